@@ -1,0 +1,40 @@
+add_library(tipcast_core SHARED
+  src/time.cpp
+  src/message.cpp
+  src/message_codec.cpp
+  src/param.cpp
+  src/node.cpp
+  src/diagnostics.cpp
+  src/plugin_registry.cpp
+  src/pipeline.cpp
+  src/graph.cpp
+  src/runtime.cpp
+  src/recording.cpp
+  src/summary.cpp
+  src/loader.cpp
+  src/sweep.cpp
+)
+add_library(tipcast::core ALIAS tipcast_core)
+target_include_directories(tipcast_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(tipcast_core
+  PUBLIC opencv_core yaml-cpp nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE opencv_imgcodecs ${CMAKE_DL_LIBS})
+set_target_properties(tipcast_core PROPERTIES OUTPUT_NAME tipcast EXPORT_NAME core
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+install(TARGETS tipcast_core EXPORT tipcastTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/tipcast DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+add_executable(tipcast
+  cli/main.cpp
+  cli/cmd_run.cpp
+  cli/cmd_info.cpp
+  cli/cmd_sweep.cpp
+)
+target_link_libraries(tipcast PRIVATE tipcast_core tipcast_server CLI11::CLI11 spdlog::spdlog)
+# The binary finds libtipcast.so and its plugins relative to itself (../lib, ../lib/tipcast).
+set_target_properties(tipcast PROPERTIES BUILD_RPATH "$ORIGIN/../lib" INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+install(TARGETS tipcast RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,219 @@
+// tipcast run: validate, then run a pipeline with optional recording, summary and server.
+#include <unistd.h>
+
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <thread>
+
+#include <spdlog/spdlog.h>
+
+#include "commands.hpp"
+#include "tipcast/recording.hpp"
+#include "tipcast/runtime.hpp"
+#include "tipcast/server/monitor.hpp"
+#include "tipcast/summary.hpp"
+
+namespace tipcast::cli {
+
+namespace {
+
+/// Turns SIGINT and SIGTERM into a clean stop request: the signals are blocked in every
+/// thread and taken by this one with sigtimedwait, so nothing runs in a signal handler.
+class SignalStopper {
+ public:
+  explicit SignalStopper(Runtime& runtime) {
+    sigemptyset(&set_);
+    sigaddset(&set_, SIGINT);
+    sigaddset(&set_, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &set_, &old_);
+    thread_ = std::thread([this, &runtime] {
+      const timespec tick{0, 100'000'000};
+      while (!done_.load()) {
+        const int sig = sigtimedwait(&set_, nullptr, &tick);
+        if (sig == SIGINT || sig == SIGTERM) {
+          spdlog::warn("{} received: stopping and flushing", sig == SIGINT ? "SIGINT" : "SIGTERM");
+          runtime.request_stop();
+        }
+      }
+    });
+  }
+  ~SignalStopper() {
+    done_.store(true);
+    thread_.join();
+    pthread_sigmask(SIG_SETMASK, &old_, nullptr);
+  }
+
+ private:
+  sigset_t set_{}, old_{};
+  std::atomic<bool> done_{false};
+  std::thread thread_;
+};
+
+/// One line on a terminal rewritten in place; on a pipe, a line per 10% of the run.
+class ProgressLine {
+ public:
+  explicit ProgressLine(bool enabled) : enabled_(enabled), tty_(isatty(STDERR_FILENO) == 1) {}
+  void update(Time now, Time end, double wall_s) {
+    if (!enabled_ || end <= 0) return;
+    const double sim = time_to_seconds(now), total = time_to_seconds(end);
+    const double factor = wall_s > 0 ? sim / wall_s : 0.0;
+    if (tty_) {
+      std::fprintf(stderr, "\r[tipcast] %8.2f / %.2f s simulated  x%.1f realtime ", sim, total, factor);
+      shown_ = true;
+    } else {
+      const int decile = static_cast<int>(10.0 * sim / total);
+      if (decile <= last_decile_) return;
+      last_decile_ = decile;
+      std::fprintf(stderr, "[tipcast] %3d%%  %.2f / %.2f s simulated  x%.1f realtime\n", decile * 10, sim, total,
+                   factor);
+    }
+  }
+  void done() {
+    if (shown_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  bool enabled_, tty_;
+  bool shown_ = false;
+  int last_decile_ = 0;
+};
+
+}  // namespace
+
+int run_command(const RunArgs& args) {
+  if (args.quiet) spdlog::set_level(spdlog::level::warn);
+  auto loaded = load_or_report(args.file, args.sets);
+  if (!loaded) return kExitBadConfig;
+  Graph& graph = loaded->graph;
+
+  RunOptions options;
+  options.clock = args.fast ? ClockMode::fast : args.realtime ? ClockMode::realtime : graph.config.clock;
+  options.duration = seconds_to_time(args.duration_s.value_or(graph.config.duration_s));
+  options.realtime_speed = graph.realtime_speed;
+
+  // Recording: check the topic list before anything starts.
+  std::unique_ptr<RecordingWriter> recorder;
+  std::vector<int> record_index;
+  if (!args.record_dir.empty()) {
+    RecordingMeta meta;
+    meta.pipeline = graph.config.name;
+    meta.seed = graph.config.seed;
+    record_index.assign(graph.topics.size(), -1);
+    for (const auto& name : graph.config.record_topics) {
+      if (graph.find_topic(name) < 0) {
+        std::fprintf(stderr, "%s:0:0: error: record.topics: no topic '%s'\n", args.file.c_str(), name.c_str());
+        return kExitBadConfig;
+      }
+    }
+    for (std::size_t i = 0; i < graph.topics.size(); ++i) {
+      const auto& t = graph.topics[i];
+      const auto& wanted = graph.config.record_topics;
+      if (!wanted.empty() && std::find(wanted.begin(), wanted.end(), t.name) == wanted.end()) continue;
+      record_index[i] = static_cast<int>(meta.topics.size());
+      meta.topics.push_back(RecordedTopic{t.name, t.type, topic_file_name(t.name)});
+    }
+    try {
+      recorder = std::make_unique<RecordingWriter>(args.record_dir, meta);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "tipcast: error: %s\n", e.what());
+      return kExitRunFailed;
+    }
+  }
+
+  const auto wall_start = std::chrono::steady_clock::now();
+  ProgressLine progress(!args.quiet);
+  options.progress = [&](Time now, Time end) {
+    progress.update(now, end, std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count());
+  };
+  const std::string pipeline_name = graph.config.name;
+  const YAML::Node server_block = graph.config.server;
+  Runtime runtime(std::move(graph), options);
+
+  std::string record_error;
+  if (recorder) {
+    runtime.add_observer([&](int topic_index, const Topic&, const Message& msg) {
+      if (!record_error.empty()) return;
+      const int idx = record_index[topic_index];
+      if (idx < 0) return;
+      try {
+        recorder->write(idx, msg);
+      } catch (const std::exception& e) {
+        record_error = e.what();
+        runtime.request_stop();
+      }
+    });
+  }
+
+  std::unique_ptr<server::MonitorServer> monitor;
+  if (!args.no_server) {
+    server::ServerOptions so;
+    if (server_block && server_block.IsMap() && server_block["listen"]) so.listen = server_block["listen"].as<std::string>();
+    if (!args.listen.empty()) so.listen = args.listen;
+    so.token = args.token;
+    if (so.token.empty()) {
+      if (const char* env = std::getenv("TIPCAST_TOKEN")) so.token = env;
+    }
+    if (server::monitor_available()) {
+      try {
+        monitor = server::start_monitor(runtime, so);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "tipcast: error: monitoring server: %s\n", e.what());
+        return kExitRunFailed;
+      }
+      if (monitor) spdlog::info("monitoring on http://{}/", monitor->address());
+    } else {
+      spdlog::debug("this build has no monitoring server; running without one");
+    }
+  }
+
+  spdlog::info("running {} ({} clock, {} s)", pipeline_name, options.clock == ClockMode::fast ? "fast" : "realtime",
+               time_to_seconds(options.duration));
+  RunResult result;
+  {
+    SignalStopper stopper(runtime);
+    result = runtime.run();
+  }
+  progress.done();
+  monitor.reset();
+  if (recorder) {
+    try {
+      recorder->close();
+    } catch (const std::exception& e) {
+      if (record_error.empty()) record_error = e.what();
+    }
+  }
+  if (!record_error.empty()) {
+    result.ok = false;
+    result.error = "recording: " + record_error;
+  }
+  if (!args.summary_json.empty()) {
+    std::ofstream out(args.summary_json);
+    out << run_summary_json(runtime.graph(), result).dump(2) << "\n";
+    if (!out) {
+      std::fprintf(stderr, "tipcast: error: %s: cannot write summary\n", args.summary_json.c_str());
+      return kExitRunFailed;
+    }
+  }
+  for (const auto& [name, m] : result.metrics) {
+    spdlog::info("{}: rmse {:.3f} mm, max {:.3f} mm over {} samples (rms truth {:.3f} mm)", name, m.rmse_m * 1e3,
+                 m.max_abs_m * 1e3, m.n, m.rms_truth_m * 1e3);
+  }
+  if (options.clock == ClockMode::realtime) {
+    spdlog::info("realtime lateness: mean {:.3f} ms, max {:.3f} ms", result.mean_lateness_s * 1e3,
+                 result.max_lateness_s * 1e3);
+  }
+  if (!result.ok) {
+    std::fprintf(stderr, "tipcast: error: %s\n", result.error.c_str());
+    return kExitRunFailed;
+  }
+  if (result.interrupted) {
+    spdlog::warn("interrupted at t={} s; outputs flushed", format_time(result.sim_end));
+    return kExitRunFailed;
+  }
+  spdlog::info("done: {} s simulated in {:.3f} s", format_time(result.sim_end), result.wall_s);
+  return kExitOk;
+}
+
+}  // namespace tipcast::cli

@@ -1,0 +1,56 @@
+// The tipcast subcommands (contract section 2). Each returns the process exit status:
+// 0 success, 1 failure while running, 2 bad usage or bad configuration.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tipcast/loader.hpp"
+#include "tipcast/pipeline.hpp"
+
+namespace tipcast::cli {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitRunFailed = 1;
+inline constexpr int kExitBadConfig = 2;
+
+struct RunArgs {
+  std::string file;
+  std::vector<std::string> sets;
+  std::optional<double> duration_s;
+  bool fast = false;
+  bool realtime = false;
+  std::string record_dir;
+  std::string summary_json;
+  std::string listen;
+  bool no_server = false;
+  std::string token;
+  bool quiet = false;
+};
+
+struct SweepArgs {
+  std::string file;
+  std::vector<std::string> sets;
+  std::vector<std::string> grids;
+  int jobs = 1;
+  std::string out_dir;
+  bool fast = false;
+  bool quiet = false;
+  std::optional<double> duration_s;
+};
+
+int run_command(const RunArgs& args);
+int validate_command(const std::string& file, const std::vector<std::string>& sets);
+int plugins_command(bool json);
+int graph_command(const std::string& file, const std::vector<std::string>& sets, bool dot);
+int sweep_command(const SweepArgs& args);
+
+/// Parses `--set` texts; prints an error and returns nothing for a malformed one.
+std::optional<std::vector<Override>> parse_sets(const std::vector<std::string>& sets);
+
+/// Loads and validates a pipeline, printing every configuration error on stderr;
+/// returns nothing (exit status 2) when it cannot be built.
+std::optional<LoadedPipeline> load_or_report(const std::string& file, const std::vector<std::string>& sets);
+
+}  // namespace tipcast::cli

@@ -1,0 +1,83 @@
+// tipcast: command-line entry point.
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  using namespace tipcast::cli;
+  CLI::App app{"tipcast: predicts the tip vibration of a mobile flexible-link manipulator from cheap sensors"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "tipcast 0.1.0");
+
+  RunArgs run;
+  auto* run_cmd = app.add_subcommand("run", "run a pipeline");
+  run_cmd->add_option("FILE", run.file, "pipeline file (YAML)")->required();
+  run_cmd->add_option("--set", run.sets, "override NODE.PARAM=VALUE or args.NAME=VALUE (repeatable)");
+  run_cmd->add_option("--duration", run.duration_s, "simulated seconds to run (overrides the file)")
+      ->check(CLI::PositiveNumber);
+  auto* fast = run_cmd->add_flag("--fast", run.fast, "run on simulated time as fast as possible");
+  auto* realtime = run_cmd->add_flag("--realtime", run.realtime, "pace the run to the wall clock");
+  fast->excludes(realtime);
+  run_cmd->add_option("--record", run.record_dir, "record every topic into DIR (contract section 5)");
+  run_cmd->add_option("--summary-json", run.summary_json, "write the run summary (JSON) to FILE");
+  run_cmd->add_option("--listen", run.listen, "monitoring server address HOST:PORT (default 127.0.0.1:8765)");
+  run_cmd->add_flag("--no-server", run.no_server, "do not start the monitoring server");
+  run_cmd->add_option("--token", run.token, "token that allows changes over the network (or TIPCAST_TOKEN)");
+  run_cmd->add_flag("--quiet", run.quiet, "no progress line, warnings and errors only");
+
+  std::string validate_file;
+  std::vector<std::string> validate_sets;
+  auto* validate_cmd = app.add_subcommand("validate", "check a pipeline file without running it");
+  validate_cmd->add_option("FILE", validate_file, "pipeline file (YAML)")->required();
+  validate_cmd->add_option("--set", validate_sets, "override NODE.PARAM=VALUE or args.NAME=VALUE");
+
+  bool plugins_json = false;
+  auto* plugins_cmd = app.add_subcommand("plugins", "list node kinds with their ports and parameters");
+  plugins_cmd->add_flag("--json", plugins_json, "machine-readable output");
+
+  std::string graph_file;
+  std::vector<std::string> graph_sets;
+  bool graph_dot = false;
+  auto* graph_cmd = app.add_subcommand("graph", "show a pipeline's nodes and connections");
+  graph_cmd->add_option("FILE", graph_file, "pipeline file (YAML)")->required();
+  graph_cmd->add_option("--set", graph_sets, "override NODE.PARAM=VALUE or args.NAME=VALUE");
+  graph_cmd->add_flag("--dot", graph_dot, "Graphviz output");
+
+  SweepArgs sweep;
+  auto* sweep_cmd = app.add_subcommand("sweep", "run every combination of parameter grids");
+  sweep_cmd->add_option("FILE", sweep.file, "pipeline file (YAML)")->required();
+  sweep_cmd->add_option("--grid", sweep.grids, "KEY=V1,V2,... (repeatable)")->required();
+  sweep_cmd->add_option("--set", sweep.sets, "fixed override for every run");
+  sweep_cmd->add_option("--jobs", sweep.jobs, "runs in parallel")->check(CLI::Range(1, 256));
+  sweep_cmd->add_option("--out", sweep.out_dir, "output directory")->required();
+  sweep_cmd->add_flag("--fast", sweep.fast, "run on simulated time (default for sweeps)");
+  sweep_cmd->add_option("--duration", sweep.duration_s, "simulated seconds per run")->check(CLI::PositiveNumber);
+  sweep_cmd->add_flag("--quiet", sweep.quiet, "no per-run progress lines");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitBadConfig;
+  }
+
+  spdlog::set_pattern("[tipcast] %^%l%$: %v");
+  try {
+    if (*run_cmd) return run_command(run);
+    if (*validate_cmd) return validate_command(validate_file, validate_sets);
+    if (*plugins_cmd) return plugins_command(plugins_json);
+    if (*graph_cmd) return graph_command(graph_file, graph_sets, graph_dot);
+    if (*sweep_cmd) return sweep_command(sweep);
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return kExitRunFailed;
+  }
+  return kExitBadConfig;
+}

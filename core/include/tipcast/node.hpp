@@ -1,0 +1,267 @@
+// The node API: what every sensor, filter, model and predictor plugin implements.
+//
+// A node tells the runtime everything about its interface in setup(), in one place:
+//
+//   class Gain final : public tipcast::Node {
+//    public:
+//     void setup(tipcast::NodeSpec& spec) override {
+//       in_ = spec.input("in", MessageType::scalar);
+//       out_ = spec.output("out", MessageType::scalar);
+//       spec.param(gain_, "gain", 1.0, "multiplies the input").runtime();
+//     }
+//     void process(tipcast::Context& ctx) override {
+//       const auto& m = ctx.input();
+//       ctx.publish(out_, m.t, Scalar{gain_ * m.as<Scalar>().value});
+//     }
+//    private:
+//     InputPort in_; OutputPort out_; Param<double> gain_;
+//   };
+//
+// Life of a node: setup() declares ports and parameters; the runtime validates and
+// assigns parameter values; configure() derives state from them (and may add outputs
+// whose names depend on parameters, or throw ConfigError); then process() is called
+// once per arriving input message, in delivery order, and once per wake-up the node
+// scheduled for itself. A source node (spec.source()) gets its first wake-up at t = 0.
+// finish() runs once at the end. All state lives in the node object.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <type_traits>
+#include <vector>
+
+#include "tipcast/message.hpp"
+#include "tipcast/param.hpp"
+
+namespace tipcast {
+
+/// What happens to the messages waiting for an input when more than `size` are queued.
+enum class QueuePolicy : std::uint8_t {
+  block,        ///< keep every message (nothing is lost; the run falls behind instead)
+  drop_oldest,  ///< drop the oldest waiting message and count the drop
+};
+
+struct InputPort {
+  int index = -1;
+};
+struct OutputPort {
+  int index = -1;
+};
+
+struct InputSpec {
+  std::string name;
+  MessageType type = MessageType::any;
+  bool optional = false;
+  std::size_t queue_size = 1024;
+  QueuePolicy policy = QueuePolicy::block;
+  std::string description;
+};
+
+struct OutputSpec {
+  std::string name;
+  MessageType type = MessageType::scalar;
+  /// Topic the output publishes on; empty means "NODE/OUTPUT". A replay node sets the
+  /// recorded topic's name here so downstream nodes refer to it as to the original.
+  std::string topic;
+  std::string description;
+};
+
+class InputBuilder {
+ public:
+  InputBuilder(InputSpec& spec, int index) : spec_(spec), index_(index) {}
+  InputBuilder& optional(bool value = true) {
+    spec_.optional = value;
+    return *this;
+  }
+  InputBuilder& queue(std::size_t size, QueuePolicy policy) {
+    spec_.queue_size = size;
+    spec_.policy = policy;
+    return *this;
+  }
+  InputBuilder& describe(std::string text) {
+    spec_.description = std::move(text);
+    return *this;
+  }
+  operator InputPort() const { return InputPort{index_}; }  // NOLINT: builder to handle
+
+ private:
+  InputSpec& spec_;
+  int index_;
+};
+
+/// A node's declared interface: ports and parameter schema.
+class NodeSpec {
+ public:
+  InputBuilder input(std::string name, MessageType type);
+  OutputPort output(std::string name, MessageType type, std::string description = {});
+
+  template <class T>
+  ParamBuilder param(Param<T>& member, std::string name, std::type_identity_t<T> default_value,
+                     std::string description);
+  ParamBuilder param(Param<YamlText>& member, std::string name, std::string default_yaml,
+                     std::string description);
+
+  /// Marks a source: the node is woken at t = 0 with no input.
+  void source(bool value = true) { source_ = value; }
+
+  const std::vector<InputSpec>& inputs() const { return inputs_; }
+  const std::vector<OutputSpec>& outputs() const { return outputs_; }
+  std::vector<OutputSpec>& mutable_outputs() { return outputs_; }
+  std::vector<InputSpec>& mutable_inputs() { return inputs_; }
+  const std::vector<ParamSpec>& params() const { return params_; }
+  const ParamSpec* find_param(std::string_view name) const;
+  int find_input(std::string_view name) const;
+  int find_output(std::string_view name) const;
+  bool is_source() const { return source_; }
+
+ private:
+  ParamSpec& add_param(std::string name, ParamType type, ParamValue default_value, std::string description);
+
+  std::vector<InputSpec> inputs_;
+  std::vector<OutputSpec> outputs_;
+  std::vector<ParamSpec> params_;
+  bool source_ = false;
+};
+
+/// Raised by configure() (or a factory) for a parameter combination that cannot work.
+/// `param` names the offending parameter, so the error points at its line in the file.
+class ConfigError : public std::runtime_error {
+ public:
+  explicit ConfigError(const std::string& message, std::string param = {})
+      : std::runtime_error(message), param_(std::move(param)) {}
+  const std::string& param() const { return param_; }
+
+ private:
+  std::string param_;
+};
+
+/// Given to configure(): adds outputs whose existence depends on parameter values.
+class ConfigureContext {
+ public:
+  ConfigureContext(NodeSpec& spec, std::string node_name, std::string pipeline_dir, double* realtime_speed = nullptr)
+      : spec_(spec),
+        node_name_(std::move(node_name)),
+        pipeline_dir_(std::move(pipeline_dir)),
+        realtime_speed_(realtime_speed) {}
+  /// Adds an output; `topic` empty means "NODE/OUTPUT".
+  OutputPort add_output(std::string name, MessageType type, std::string topic = {});
+  /// Sets the type of a declared input (for nodes whose types follow a parameter).
+  void set_input_type(InputPort port, MessageType type) { spec_.mutable_inputs().at(port.index).type = type; }
+  const std::string& node_name() const { return node_name_; }
+  /// Directory of the pipeline file, for resolving relative paths in parameters.
+  const std::string& pipeline_dir() const { return pipeline_dir_; }
+  /// Asks that realtime mode run at `speed` simulated seconds per wall second (a replay
+  /// played faster or slower than it was recorded).
+  void request_realtime_speed(double speed) {
+    if (realtime_speed_) *realtime_speed_ = speed;
+  }
+
+ private:
+  NodeSpec& spec_;
+  std::string node_name_;
+  std::string pipeline_dir_;
+  double* realtime_speed_;
+};
+
+/// Scores of an evaluation node, reported in the run summary (contract section 3).
+struct EvalMetrics {
+  double rmse_m = 0.0;
+  double max_abs_m = 0.0;
+  std::int64_t n = 0;
+  double rms_truth_m = 0.0;
+};
+
+/// The node's window onto the runtime during process() and finish().
+class Context {
+ public:
+  virtual ~Context() = default;
+  /// Current simulated time (the delivery time of the input, or the wake-up time).
+  virtual Time now() const = 0;
+  /// End of the run (its duration).
+  virtual Time end_time() const = 0;
+  /// True when this call delivers an input message (false for a wake-up).
+  virtual bool has_input() const = 0;
+  /// The input port the message arrived on (-1 for a wake-up).
+  virtual int input_index() const = 0;
+  bool is(InputPort port) const { return has_input() && input_index() == port.index; }
+  /// The message being delivered; only valid when has_input().
+  virtual const Message& input() const = 0;
+  /// Publishes on an output. `t` is when the value is true; the message is delivered
+  /// at `t_avail` (default: now), which must not be earlier than now.
+  virtual void publish(OutputPort port, Time t, Payload payload, std::optional<Time> t_avail = {}) = 0;
+  /// Asks for a wake-up (a process() call without input) at time t >= now.
+  virtual void wake_at(Time t) = 0;
+  /// A seed for this node, derived from the pipeline seed and the node's name.
+  virtual std::uint64_t seed() const = 0;
+  /// Publishes a line of text on the runtime's event topic, attributed to this node.
+  virtual void event(std::string text) = 0;
+  /// The node's name in the pipeline.
+  virtual const std::string& node_name() const = 0;
+  /// Counts input the node discarded (bad values, out-of-order rows) in its `dropped`.
+  virtual void count_drop(std::uint64_t n = 1) = 0;
+};
+
+class Node {
+ public:
+  virtual ~Node() = default;
+  /// Declares ports and parameters. Called once, before any parameter is assigned.
+  virtual void setup(NodeSpec& spec) = 0;
+  /// Derives state from the assigned parameters; throws ConfigError if they cannot work.
+  virtual void configure(ConfigureContext& /*ctx*/) {}
+  /// The one place work happens: an input arrived, or a wake-up came due.
+  virtual void process(Context& ctx) = 0;
+  /// A runtime-settable parameter was changed (between two process() calls).
+  virtual void on_parameter_changed(std::string_view /*name*/) {}
+  /// End of the run: flush what is pending.
+  virtual void finish(Context& /*ctx*/) {}
+  /// Scores, for evaluation nodes; others return nothing.
+  virtual std::optional<EvalMetrics> metrics() const { return std::nullopt; }
+};
+
+// ---------------------------------------------------------------------------------
+// Template implementation.
+
+namespace detail {
+template <class T>
+struct ParamTypeOf;
+template <>
+struct ParamTypeOf<bool> {
+  static constexpr ParamType value = ParamType::boolean;
+};
+template <>
+struct ParamTypeOf<std::int64_t> {
+  static constexpr ParamType value = ParamType::integer;
+};
+template <>
+struct ParamTypeOf<double> {
+  static constexpr ParamType value = ParamType::number;
+};
+template <>
+struct ParamTypeOf<std::string> {
+  static constexpr ParamType value = ParamType::string;
+};
+template <>
+struct ParamTypeOf<std::vector<double>> {
+  static constexpr ParamType value = ParamType::number_list;
+};
+template <>
+struct ParamTypeOf<std::vector<std::string>> {
+  static constexpr ParamType value = ParamType::string_list;
+};
+}  // namespace detail
+
+template <class T>
+ParamBuilder NodeSpec::param(Param<T>& member, std::string name, std::type_identity_t<T> default_value,
+                             std::string description) {
+  member.set(default_value);
+  ParamSpec& spec = add_param(std::move(name), detail::ParamTypeOf<T>::value, ParamValue{default_value},
+                              std::move(description));
+  spec.assign = [&member](const ParamValue& v) { member.set(std::get<T>(v)); };
+  return ParamBuilder(spec);
+}
+
+}  // namespace tipcast

@@ -1,0 +1,103 @@
+// The discrete-event runtime that runs a Graph.
+//
+// Every published message is delivered to its subscribers at its `t_avail`, and every
+// wake-up at its time, in one total order: time, then the order in which the events were
+// scheduled (a counter). Nodes run on one thread, so a run with the same seed and the
+// same parameter changes produces bit-identical outputs. In `fast` mode simulated time
+// runs as fast as the machine allows; in `realtime` mode each delivery waits for its
+// wall-clock time and the lateness of late deliveries is measured.
+//
+// Thread safety: run() is called on one thread. set_parameter(), parameters(),
+// request_stop() and stats() may be called from any thread while it runs.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tipcast/graph.hpp"
+
+namespace tipcast {
+
+namespace detail {
+struct RuntimeImpl;
+}
+
+struct RunOptions {
+  ClockMode clock = ClockMode::fast;
+  Time duration = 10 * kNanosPerSecond;
+  /// Pacing of realtime mode: simulated seconds per wall second.
+  double realtime_speed = 1.0;
+  /// Called on the run thread about every 200 ms of wall time with (now, duration).
+  std::function<void(Time, Time)> progress;
+};
+
+struct NodeStats {
+  std::string name;
+  std::string kind;
+  std::uint64_t in = 0;        ///< messages delivered to the node
+  std::uint64_t out = 0;       ///< messages it published
+  std::uint64_t dropped = 0;   ///< queue drops plus rejected (non-finite) publications
+  std::uint64_t rejected_nonfinite = 0;
+  std::uint64_t errors = 0;    ///< process() calls that threw
+  std::uint64_t wakeups = 0;
+  double mean_ns = 0.0;        ///< processing time per call
+  double p99_ns = 0.0;
+};
+
+struct RunResult {
+  bool ok = true;
+  std::string error;  ///< what stopped the run, naming the node, when !ok
+  bool interrupted = false;
+  Time sim_end = 0;
+  double wall_s = 0.0;
+  double max_lateness_s = 0.0;   ///< realtime mode: the latest delivery
+  double mean_lateness_s = 0.0;
+  std::vector<NodeStats> nodes;
+  std::map<std::string, EvalMetrics> metrics;
+};
+
+/// Sees every published message (and every event), on the run thread. Must not block.
+using TopicObserver = std::function<void(int topic_index, const Topic&, const Message&)>;
+
+class Runtime {
+ public:
+  Runtime(Graph graph, RunOptions options);
+  ~Runtime();
+  Runtime(const Runtime&) = delete;
+  Runtime& operator=(const Runtime&) = delete;
+
+  const Graph& graph() const;
+
+  /// Adds an observer; call before run().
+  void add_observer(TopicObserver observer);
+
+  /// Runs until the duration, a stop request, or a fault under `on_error: stop`.
+  RunResult run();
+
+  /// Requests a runtime parameter change; validated now, applied between two process()
+  /// calls of the node, then announced on kEventsTopic. Returns the refusal reason.
+  std::optional<std::string> set_parameter(const std::string& node, const std::string& param, const ParamValue& value);
+
+  /// Current parameter values of a node (thread-safe snapshot).
+  std::map<std::string, ParamValue> parameters(const std::string& node) const;
+
+  /// Stops the run at the next event (e.g. from a signal handler thread).
+  void request_stop();
+
+  /// Counters so far (thread-safe snapshot).
+  std::vector<NodeStats> stats() const;
+
+  /// Simulated time reached so far.
+  Time now() const;
+
+ private:
+  std::unique_ptr<detail::RuntimeImpl> impl_;
+};
+
+}  // namespace tipcast

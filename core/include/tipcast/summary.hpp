@@ -1,0 +1,16 @@
+// The run summary of contract section 3 (`--summary-json FILE`).
+#pragma once
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "tipcast/runtime.hpp"
+
+namespace tipcast {
+
+/// {"pipeline", "sim_duration_s", "wall_s", "realtime_factor", "nodes": {...}, "metrics": {...}}
+/// plus "ok", "error", "interrupted", "max_lateness_s" and "mean_lateness_s".
+nlohmann::json run_summary_json(const Graph& graph, const RunResult& result);
+
+}  // namespace tipcast

@@ -1,0 +1,63 @@
+#include "tipcast/node.hpp"
+
+namespace tipcast {
+
+InputBuilder NodeSpec::input(std::string name, MessageType type) {
+  InputSpec in;
+  in.name = std::move(name);
+  in.type = type;
+  inputs_.push_back(std::move(in));
+  return InputBuilder(inputs_.back(), static_cast<int>(inputs_.size()) - 1);
+}
+
+OutputPort NodeSpec::output(std::string name, MessageType type, std::string description) {
+  outputs_.push_back(OutputSpec{std::move(name), type, {}, std::move(description)});
+  return OutputPort{static_cast<int>(outputs_.size()) - 1};
+}
+
+ParamSpec& NodeSpec::add_param(std::string name, ParamType type, ParamValue default_value, std::string description) {
+  ParamSpec spec;
+  spec.name = std::move(name);
+  spec.type = type;
+  spec.default_value = std::move(default_value);
+  spec.description = std::move(description);
+  params_.push_back(std::move(spec));
+  return params_.back();
+}
+
+ParamBuilder NodeSpec::param(Param<YamlText>& member, std::string name, std::string default_yaml,
+                             std::string description) {
+  member.set(YamlText{default_yaml});
+  ParamSpec& spec = add_param(std::move(name), ParamType::yaml, ParamValue{default_yaml}, std::move(description));
+  spec.assign = [&member](const ParamValue& v) { member.set(YamlText{std::get<std::string>(v)}); };
+  return ParamBuilder(spec);
+}
+
+const ParamSpec* NodeSpec::find_param(std::string_view name) const {
+  for (const auto& p : params_) {
+    if (p.name == name) return &p;
+  }
+  return nullptr;
+}
+
+int NodeSpec::find_input(std::string_view name) const {
+  for (std::size_t i = 0; i < inputs_.size(); ++i) {
+    if (inputs_[i].name == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+int NodeSpec::find_output(std::string_view name) const {
+  for (std::size_t i = 0; i < outputs_.size(); ++i) {
+    if (outputs_[i].name == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+OutputPort ConfigureContext::add_output(std::string name, MessageType type, std::string topic) {
+  auto& outs = spec_.mutable_outputs();
+  outs.push_back(OutputSpec{std::move(name), type, std::move(topic), {}});
+  return OutputPort{static_cast<int>(outs.size()) - 1};
+}
+
+}  // namespace tipcast

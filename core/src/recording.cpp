@@ -1,0 +1,290 @@
+#include "tipcast/recording.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+
+#include <opencv2/imgcodecs.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "tipcast/message_codec.hpp"
+
+namespace tipcast {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr std::size_t kFlushBytes = 64 * 1024;
+
+/// A file written with plain write(2): only whole rows ever reach it, so a process
+/// killed at any moment leaves at most one half-written row (when the kernel cuts a
+/// write), which the reader recognises by its missing newline.
+class RowFile {
+ public:
+  explicit RowFile(const std::string& path) : path_(path) {
+    fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw std::runtime_error(path + ": cannot create: " + std::strerror(errno));
+  }
+  ~RowFile() {
+    flush();
+    if (fd_ >= 0) ::close(fd_);
+  }
+  RowFile(const RowFile&) = delete;
+  RowFile& operator=(const RowFile&) = delete;
+  std::string& buffer() { return buf_; }
+  void maybe_flush() {
+    if (buf_.size() >= kFlushBytes) flush();
+  }
+  void flush() {
+    std::size_t done = 0;
+    while (done < buf_.size() && fd_ >= 0) {
+      const ssize_t n = ::write(fd_, buf_.data() + done, buf_.size() - done);
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        throw std::runtime_error(path_ + ": write failed: " + std::strerror(errno));
+      }
+      done += static_cast<std::size_t>(n);
+    }
+    buf_.clear();
+  }
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+  std::string buf_;
+};
+
+void write_file_atomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    RowFile f(tmp);
+    f.buffer() = text;
+  }
+  fs::rename(tmp, path);
+}
+
+std::string meta_text(const RecordingMeta& meta) {
+  YAML::Emitter e;
+  e << YAML::BeginMap;
+  e << YAML::Key << "format" << YAML::Value << meta.format;
+  e << YAML::Key << "pipeline" << YAML::Value << meta.pipeline;
+  e << YAML::Key << "seed" << YAML::Value << meta.seed;
+  e << YAML::Key << "topics" << YAML::Value << YAML::BeginSeq;
+  for (const auto& t : meta.topics) {
+    e << YAML::Flow << YAML::BeginMap;
+    e << YAML::Key << "topic" << YAML::Value << t.topic;
+    e << YAML::Key << "type" << YAML::Value << std::string(message_type_name(t.type));
+    e << YAML::Key << "file" << YAML::Value << t.file;
+    e << YAML::EndMap;
+  }
+  e << YAML::EndSeq << YAML::EndMap;
+  return std::string(e.c_str()) + "\n";
+}
+
+bool is_safe_relative(const std::string& p) {
+  const fs::path path(p);
+  if (p.empty() || path.is_absolute()) return false;
+  for (const auto& part : path) {
+    if (part == "..") return false;
+  }
+  return true;
+}
+
+std::string frame_dir_of(const std::string& csv_file) {
+  return csv_file.size() > 4 && csv_file.ends_with(".csv") ? csv_file.substr(0, csv_file.size() - 4) : csv_file + ".d";
+}
+
+}  // namespace
+
+std::string topic_file_name(const std::string& topic) {
+  std::string out = topic;
+  for (char& c : out) {
+    if (c == '/') c = '.';
+  }
+  return out + ".csv";
+}
+
+struct RecordingWriter::TopicFile {
+  RecordedTopic topic;
+  RowFile file;
+  std::string frame_dir;  // relative, for image topics
+  std::uint64_t frames = 0;
+  TopicFile(RecordedTopic t, const std::string& path) : topic(std::move(t)), file(path) {}
+};
+
+RecordingWriter::RecordingWriter(std::string dir, RecordingMeta meta) : dir_(std::move(dir)), meta_(std::move(meta)) {
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  if (ec || !fs::is_directory(dir_)) throw std::runtime_error(dir_ + ": cannot create recording directory");
+  for (auto& t : meta_.topics) {
+    if (t.file.empty()) t.file = topic_file_name(t.topic);
+    auto tf = std::make_unique<TopicFile>(t, (fs::path(dir_) / t.file).string());
+    std::string& header = tf->file.buffer();
+    for (const auto& col : csv_columns(t.type)) header += (header.empty() ? "" : ",") + std::string(col);
+    header += '\n';
+    if (t.type == MessageType::image) {
+      tf->frame_dir = frame_dir_of(t.file);
+      fs::create_directories(fs::path(dir_) / tf->frame_dir, ec);
+      if (ec) throw std::runtime_error(dir_ + "/" + tf->frame_dir + ": cannot create frame directory");
+    }
+    tf->file.flush();
+    files_.push_back(std::move(tf));
+  }
+  write_file_atomically((fs::path(dir_) / "meta.yaml").string(), meta_text(meta_));
+}
+
+RecordingWriter::~RecordingWriter() {
+  try {
+    close();
+  } catch (...) {
+    // Destructors must not throw; close() was the place to report a failure.
+  }
+}
+
+int RecordingWriter::topic_index(const std::string& topic) const {
+  for (std::size_t i = 0; i < meta_.topics.size(); ++i) {
+    if (meta_.topics[i].topic == topic) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+void RecordingWriter::write(int topic_index, const Message& msg) {
+  if (closed_ || topic_index < 0 || topic_index >= static_cast<int>(files_.size())) return;
+  TopicFile& tf = *files_[topic_index];
+  std::string& out = tf.file.buffer();
+  ImageWriter image_writer;
+  if (tf.topic.type == MessageType::image) {
+    image_writer = [&](const Image& img) {
+      char name[32];
+      std::snprintf(name, sizeof name, "%06llu.png", static_cast<unsigned long long>(tf.frames++));
+      const std::string rel = tf.frame_dir + "/" + name;
+      if (img.mat.empty() || !cv::imwrite((fs::path(dir_) / rel).string(), img.mat)) {
+        throw std::runtime_error(dir_ + "/" + rel + ": cannot write frame");
+      }
+      return rel;
+    };
+  }
+  append_csv_row(msg, out, image_writer);
+  out += '\n';
+  ++rows_;
+  tf.file.maybe_flush();
+}
+
+void RecordingWriter::flush() {
+  for (auto& f : files_) f->file.flush();
+}
+
+void RecordingWriter::close() {
+  if (closed_) return;
+  closed_ = true;
+  flush();
+  files_.clear();
+}
+
+RecordingMeta read_recording_meta(const std::string& dir) {
+  const std::string path = (fs::path(dir) / "meta.yaml").string();
+  if (!fs::is_regular_file(path)) throw std::runtime_error(path + ": no recording here (meta.yaml not found)");
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  RecordingMeta meta;
+  const auto where = [&](const YAML::Node& n) {
+    return path + ":" + std::to_string(n.Mark().is_null() ? 0 : n.Mark().line + 1);
+  };
+  if (!root.IsMap() || !root["format"] || !root["format"].IsScalar()) throw std::runtime_error(path + ": no 'format'");
+  meta.format = root["format"].Scalar();
+  if (meta.format != "tipcast-recording/1") {
+    throw std::runtime_error(where(root["format"]) + ": unsupported format '" + meta.format +
+                             "' (this tipcast reads tipcast-recording/1)");
+  }
+  if (root["pipeline"] && root["pipeline"].IsScalar()) meta.pipeline = root["pipeline"].Scalar();
+  if (root["seed"]) {
+    try {
+      meta.seed = root["seed"].as<std::uint64_t>();
+    } catch (const YAML::Exception&) {
+      throw std::runtime_error(where(root["seed"]) + ": seed is not a non-negative integer");
+    }
+  }
+  const YAML::Node topics = root["topics"];
+  if (!topics || !topics.IsSequence()) throw std::runtime_error(path + ": 'topics' must be a list");
+  for (const auto& t : topics) {
+    if (!t.IsMap() || !t["topic"] || !t["type"] || !t["topic"].IsScalar() || !t["type"].IsScalar()) {
+      throw std::runtime_error(where(t) + ": each topic needs 'topic' and 'type'");
+    }
+    RecordedTopic rt;
+    rt.topic = t["topic"].Scalar();
+    const auto type = message_type_from_name(t["type"].Scalar());
+    if (!type || *type == MessageType::any) {
+      throw std::runtime_error(where(t["type"]) + ": unknown type '" + t["type"].Scalar() + "'");
+    }
+    rt.type = *type;
+    rt.file = t["file"] && t["file"].IsScalar() ? t["file"].Scalar() : topic_file_name(rt.topic);
+    if (!is_safe_relative(rt.file)) {
+      throw std::runtime_error(where(t) + ": file '" + rt.file + "' must be a path inside the recording");
+    }
+    for (const auto& other : meta.topics) {
+      if (other.topic == rt.topic) throw std::runtime_error(where(t) + ": topic '" + rt.topic + "' is listed twice");
+    }
+    meta.topics.push_back(std::move(rt));
+  }
+  return meta;
+}
+
+RecordingTopicReader::RecordingTopicReader(const std::string& dir, const RecordedTopic& topic)
+    : dir_(dir), path_((fs::path(dir) / topic.file).string()), topic_(topic), in_(path_, std::ios::binary) {
+  if (!in_) throw std::runtime_error(path_ + ": cannot open");
+  std::string header;
+  if (!std::getline(in_, header)) throw std::runtime_error(path_ + ":1: empty file (no header row)");
+  line_ = 1;
+  const auto fields = split_csv_line(header);
+  const auto cols = csv_columns(topic.type);
+  bool ok = fields.size() >= cols.size();
+  for (std::size_t i = 0; ok && i < cols.size(); ++i) ok = fields[i] == cols[i];
+  if (!ok) {
+    std::string want;
+    for (const auto& c : cols) want += (want.empty() ? "" : ",") + std::string(c);
+    throw std::runtime_error(path_ + ":1: header must start with " + want);
+  }
+}
+
+std::optional<Message> RecordingTopicReader::next() {
+  std::string line;
+  while (std::getline(in_, line)) {
+    ++line_;
+    const bool complete = !in_.eof();  // getline stopped at '\n', not at the end of the file
+    if (!complete) {
+      if (!line.empty()) {
+        warning_ = path_ + ":" + std::to_string(line_) + ": half-written last row ignored";
+      }
+      return std::nullopt;
+    }
+    if (line.empty() || line == "\r") continue;
+    try {
+      const auto owned = split_csv_line(line);
+      std::vector<std::string_view> fields(owned.begin(), owned.end());
+      ImageReader reader = [&](std::string_view file) {
+        const std::string rel(file);
+        if (!is_safe_relative(rel)) throw std::invalid_argument("frame file '" + rel + "' is outside the recording");
+        cv::Mat mat = cv::imread((fs::path(dir_) / rel).string(), cv::IMREAD_UNCHANGED);
+        if (mat.empty()) throw std::invalid_argument("frame file '" + rel + "' is missing or not an image");
+        if (mat.type() != CV_8UC1) throw std::invalid_argument("frame file '" + rel + "' is not 8-bit grayscale");
+        return Image{mat};
+      };
+      return parse_csv_row(topic_.type, fields, reader);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(path_ + ":" + std::to_string(line_) + ": " + e.what());
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace tipcast

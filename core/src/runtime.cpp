@@ -1,0 +1,477 @@
+#include "tipcast/runtime.hpp"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <mutex>
+#include <queue>
+#include <thread>
+
+namespace tipcast {
+
+namespace {
+
+using SteadyClock = std::chrono::steady_clock;
+
+/// A counter written by the run thread alone and read by others: relaxed loads and
+/// stores are enough and avoid locked instructions on the hot path.
+class Counter {
+ public:
+  void add(std::uint64_t n = 1) { v_.store(v_.load(std::memory_order_relaxed) + n, std::memory_order_relaxed); }
+  std::uint64_t get() const { return v_.load(std::memory_order_relaxed); }
+
+ private:
+  std::atomic<std::uint64_t> v_{0};
+};
+
+/// Processing-time histogram in quarter-octave buckets: fixed memory, p99 to within 19%.
+class TimingHistogram {
+ public:
+  static constexpr int kBuckets = 160;
+  void add(std::uint64_t ns) {
+    total_.add(ns);
+    count_.add();
+    buckets_[bucket(ns)].add();
+  }
+  double mean() const {
+    const auto n = count_.get();
+    return n ? static_cast<double>(total_.get()) / static_cast<double>(n) : 0.0;
+  }
+  double quantile(double q) const {
+    const auto n = count_.get();
+    if (n == 0) return 0.0;
+    const auto rank = static_cast<std::uint64_t>(std::ceil(q * static_cast<double>(n)));
+    std::uint64_t seen = 0;
+    for (int b = 0; b < kBuckets; ++b) {
+      seen += buckets_[b].get();
+      if (seen >= rank) return upper(b);
+    }
+    return upper(kBuckets - 1);
+  }
+
+ private:
+  static int bucket(std::uint64_t ns) {
+    if (ns < 2) return 0;
+    const int b = static_cast<int>(std::log2(static_cast<double>(ns)) * 4.0);
+    return std::min(b, kBuckets - 1);
+  }
+  static double upper(int b) { return std::exp2(static_cast<double>(b + 1) / 4.0); }
+  Counter total_, count_;
+  std::array<Counter, kBuckets> buckets_{};
+};
+
+struct InputState {
+  std::size_t pending = 0;  ///< published, not yet delivered
+  std::size_t to_skip = 0;  ///< oldest pending messages dropped by drop_oldest
+};
+
+struct NodeState {
+  Counter in, out, dropped, rejected, errors, wakeups;
+  TimingHistogram timing;
+  std::vector<InputState> inputs;
+};
+
+/// A scheduled delivery (message in a slab slot, to a topic) or wake-up (of a node).
+struct Entry {
+  Time time;
+  std::uint64_t order;  ///< scheduling counter: the deterministic tie-break
+  std::int32_t topic;   ///< -1 for a wake-up
+  std::int32_t target;  ///< slab slot for a delivery, node index for a wake-up
+  bool operator>(const Entry& o) const { return time != o.time ? time > o.time : order > o.order; }
+};
+
+struct PendingChange {
+  int node;
+  std::string param;
+  ParamValue value;
+};
+
+}  // namespace
+
+namespace detail {
+struct RuntimeImpl;
+}
+
+namespace {
+
+class RunContext final : public Context {
+ public:
+  explicit RunContext(detail::RuntimeImpl& rt) : rt_(rt) {}
+  Time now() const override;
+  Time end_time() const override;
+  bool has_input() const override { return input_ != nullptr; }
+  int input_index() const override { return input_index_; }
+  const Message& input() const override;
+  void publish(OutputPort port, Time t, Payload payload, std::optional<Time> t_avail) override;
+  void wake_at(Time t) override;
+  std::uint64_t seed() const override;
+  void event(std::string text) override;
+  const std::string& node_name() const override;
+  void count_drop(std::uint64_t n) override;
+
+  int node_ = -1;
+  const Message* input_ = nullptr;
+  int input_index_ = -1;
+  bool finishing_ = false;
+
+ private:
+  detail::RuntimeImpl& rt_;
+};
+
+}  // namespace
+
+namespace detail {
+struct RuntimeImpl {
+  Graph graph;
+  RunOptions options;
+  std::vector<NodeState> states;
+  std::vector<std::uint64_t> topic_seq;
+  std::vector<TopicObserver> observers;
+
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
+  std::vector<Message> slab;
+  std::vector<std::int32_t> free_slots;
+  std::uint64_t order = 0;
+  std::atomic<Time> now{0};
+
+  std::atomic<bool> stop_requested{false};
+  std::atomic<bool> has_changes{false};
+  mutable std::mutex mutex;  // guards changes and param snapshot
+  std::condition_variable wake_cv;
+  std::vector<PendingChange> changes;
+  std::vector<std::map<std::string, ParamValue>> param_snapshot;
+
+  RunContext ctx{*this};
+
+  RuntimeImpl(Graph g, RunOptions o) : graph(std::move(g)), options(std::move(o)) {
+    states = std::vector<NodeState>(graph.nodes.size());
+    for (std::size_t i = 0; i < graph.nodes.size(); ++i) states[i].inputs.resize(graph.nodes[i].inputs.size());
+    topic_seq.assign(graph.topics.size(), 0);
+    for (const auto& n : graph.nodes) param_snapshot.push_back(n.param_values);
+  }
+
+  std::int32_t store(Message&& m) {
+    if (!free_slots.empty()) {
+      const std::int32_t slot = free_slots.back();
+      free_slots.pop_back();
+      slab[slot] = std::move(m);
+      return slot;
+    }
+    slab.push_back(std::move(m));
+    return static_cast<std::int32_t>(slab.size() - 1);
+  }
+
+  /// Publishes on a topic: counts, checks and schedules the delivery at t_avail.
+  void publish(int producer, int topic_index, Message&& m) {
+    Topic& topic = graph.topics[topic_index];
+    if (!payload_is_finite(m.payload)) {
+      if (producer >= 0) {
+        states[producer].rejected.add();
+        states[producer].dropped.add();
+      }
+      return;
+    }
+    m.seq = topic_seq[topic_index]++;
+    if (producer >= 0) states[producer].out.add();
+    if (topic.subscribers.empty() && observers.empty()) return;
+    for (const Subscriber& s : topic.subscribers) {
+      InputState& in = states[s.node].inputs[s.input];
+      const InputBinding& binding = graph.nodes[s.node].inputs[s.input];
+      if (++in.pending > binding.queue_size && binding.policy == QueuePolicy::drop_oldest) {
+        --in.pending;
+        ++in.to_skip;
+        states[s.node].dropped.add();
+      }
+    }
+    const Time at = m.t_avail;
+    queue.push(Entry{at, order++, topic_index, store(std::move(m))});
+  }
+
+  void publish_event(int producer, std::string text) {
+    Message m;
+    m.t = m.t_avail = now.load(std::memory_order_relaxed);
+    m.payload = make_event(std::move(text));
+    publish(producer, 0, std::move(m));
+  }
+
+  /// Calls a node's process() with the context set up; returns false when the run must stop.
+  bool call(int node, const Message* input, int input_index, RunResult& result) {
+    GraphNode& g = graph.nodes[node];
+    NodeState& st = states[node];
+    ctx.node_ = node;
+    ctx.input_ = input;
+    ctx.input_index_ = input_index;
+    const auto start = SteadyClock::now();
+    try {
+      g.node->process(ctx);
+    } catch (const std::exception& e) {
+      return fault(node, e.what(), result);
+    } catch (...) {
+      return fault(node, "unknown exception", result);
+    }
+    st.timing.add(static_cast<std::uint64_t>(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(SteadyClock::now() - start).count()));
+    return true;
+  }
+
+  bool fault(int node, const std::string& what, RunResult& result) {
+    GraphNode& g = graph.nodes[node];
+    states[node].errors.add();
+    const std::string msg = "node '" + g.name + "' (" + g.kind->descriptor->kind + ") failed at t=" +
+                            format_time(now.load(std::memory_order_relaxed)) + ": " + what;
+    if (g.on_error == ErrorPolicy::skip) {
+      publish_event(node, msg + " (skipped)");
+      return true;
+    }
+    result.ok = false;
+    result.error = msg;
+    publish_event(node, msg);
+    return false;
+  }
+
+  void apply_changes() {
+    std::vector<PendingChange> todo;
+    {
+      std::lock_guard lock(mutex);
+      todo.swap(changes);
+      has_changes.store(false);
+    }
+    for (auto& c : todo) {
+      GraphNode& g = graph.nodes[c.node];
+      const ParamSpec* spec = g.spec.find_param(c.param);
+      const std::string old = param_value_text(g.param_values[c.param]);
+      spec->assign(c.value);
+      g.param_values[c.param] = c.value;
+      {
+        std::lock_guard lock(mutex);
+        param_snapshot[c.node][c.param] = c.value;
+      }
+      ctx.node_ = c.node;
+      try {
+        g.node->on_parameter_changed(c.param);
+      } catch (const std::exception& e) {
+        publish_event(c.node, "node '" + g.name + "': on_parameter_changed(" + c.param + ") threw: " + e.what());
+      }
+      publish_event(-1, "param " + g.name + "." + c.param + " = " + param_value_text(c.value) + " (was " + old + ")");
+    }
+  }
+
+  void deliver(const Entry& e, RunResult& result, bool& keep_going) {
+    if (e.topic < 0) {
+      states[e.target].wakeups.add();
+      keep_going = call(e.target, nullptr, -1, result);
+      return;
+    }
+    // Move the message out so the slot can be reused by what this delivery publishes.
+    const Message msg = std::move(slab[e.target]);
+    free_slots.push_back(e.target);
+    const Topic& topic = graph.topics[e.topic];
+    for (const auto& obs : observers) obs(e.topic, topic, msg);
+    for (const Subscriber& s : topic.subscribers) {
+      InputState& in = states[s.node].inputs[s.input];
+      if (in.to_skip > 0) {
+        --in.to_skip;
+        continue;
+      }
+      --in.pending;
+      states[s.node].in.add();
+      if (!call(s.node, &msg, s.input, result)) {
+        keep_going = false;
+        return;
+      }
+    }
+  }
+
+  RunResult run() {
+    RunResult result;
+    const auto wall_start = SteadyClock::now();
+    const Time end = options.duration;
+    for (std::size_t i = 0; i < graph.nodes.size(); ++i) {
+      if (graph.nodes[i].spec.is_source()) queue.push(Entry{0, order++, -1, static_cast<std::int32_t>(i)});
+    }
+    double lateness_sum = 0.0;
+    std::uint64_t lateness_n = 0;
+    auto next_progress = wall_start;
+    std::uint64_t events = 0;
+    bool keep_going = true;
+    while (keep_going && !queue.empty()) {
+      if (has_changes.load(std::memory_order_relaxed)) apply_changes();
+      if (stop_requested.load(std::memory_order_relaxed)) {
+        result.interrupted = true;
+        break;
+      }
+      const Entry e = queue.top();
+      if (e.time > end) break;
+      if (options.clock == ClockMode::realtime) {
+        const auto target = wall_start + std::chrono::nanoseconds(static_cast<std::int64_t>(
+                                             static_cast<double>(e.time) / options.realtime_speed));
+        auto wall = SteadyClock::now();
+        if (wall < target) {
+          std::unique_lock lock(mutex);
+          wake_cv.wait_until(lock, target, [&] { return stop_requested.load() || has_changes.load(); });
+          if (SteadyClock::now() < target) continue;  // woken for a change or a stop: handle it first
+        } else {
+          const double late = std::chrono::duration<double>(wall - target).count();
+          lateness_sum += late;
+          ++lateness_n;
+          result.max_lateness_s = std::max(result.max_lateness_s, late);
+        }
+      }
+      queue.pop();
+      now.store(e.time, std::memory_order_relaxed);
+      deliver(e, result, keep_going);
+      if (options.progress && (++events & 1023) == 0) {
+        const auto wall = SteadyClock::now();
+        if (wall >= next_progress) {
+          options.progress(e.time, end);
+          next_progress = wall + std::chrono::milliseconds(200);
+        }
+      }
+    }
+    if (keep_going && !result.interrupted && result.ok) now.store(end);
+    ctx.finishing_ = true;
+    for (std::size_t i = 0; i < graph.nodes.size(); ++i) {
+      ctx.node_ = static_cast<int>(i);
+      ctx.input_ = nullptr;
+      try {
+        graph.nodes[i].node->finish(ctx);
+      } catch (const std::exception& ex) {
+        if (result.ok) {
+          result.ok = false;
+          result.error = "node '" + graph.nodes[i].name + "' failed in finish: " + ex.what();
+        }
+      }
+    }
+    if (options.progress) options.progress(now.load(), end);
+    result.sim_end = now.load();
+    result.wall_s = std::chrono::duration<double>(SteadyClock::now() - wall_start).count();
+    result.mean_lateness_s = lateness_n ? lateness_sum / static_cast<double>(lateness_n) : 0.0;
+    result.nodes = snapshot();
+    for (const auto& g : graph.nodes) {
+      if (auto m = g.node->metrics()) result.metrics[g.name] = *m;
+    }
+    return result;
+  }
+
+  std::vector<NodeStats> snapshot() const {
+    std::vector<NodeStats> out;
+    for (std::size_t i = 0; i < graph.nodes.size(); ++i) {
+      const NodeState& s = states[i];
+      NodeStats st;
+      st.name = graph.nodes[i].name;
+      st.kind = graph.nodes[i].kind->descriptor->kind;
+      st.in = s.in.get();
+      st.out = s.out.get();
+      st.dropped = s.dropped.get();
+      st.rejected_nonfinite = s.rejected.get();
+      st.errors = s.errors.get();
+      st.wakeups = s.wakeups.get();
+      st.mean_ns = s.timing.mean();
+      st.p99_ns = s.timing.quantile(0.99);
+      out.push_back(std::move(st));
+    }
+    return out;
+  }
+};
+}  // namespace detail
+
+namespace {
+
+Time RunContext::now() const { return rt_.now.load(std::memory_order_relaxed); }
+Time RunContext::end_time() const { return rt_.options.duration; }
+
+const Message& RunContext::input() const {
+  if (!input_) throw std::logic_error("input() called during a wake-up");
+  return *input_;
+}
+
+void RunContext::publish(OutputPort port, Time t, Payload payload, std::optional<Time> t_avail) {
+  const GraphNode& g = rt_.graph.nodes[node_];
+  if (finishing_) throw std::logic_error("publish() called from finish()");
+  if (port.index < 0 || port.index >= static_cast<int>(g.output_topics.size())) {
+    throw std::logic_error("publish() on an undeclared output port");
+  }
+  const auto expected = g.spec.outputs()[port.index].type;
+  if (static_cast<MessageType>(payload.index()) != expected) {
+    throw std::logic_error("output '" + g.spec.outputs()[port.index].name + "' is " +
+                           std::string(message_type_name(expected)) + ", published " +
+                           std::string(message_type_name(static_cast<MessageType>(payload.index()))));
+  }
+  const Time current = now();
+  const Time avail = t_avail.value_or(current);
+  if (avail < current) {
+    throw std::logic_error("output '" + g.spec.outputs()[port.index].name + "' published with t_avail " +
+                           format_time(avail) + " before now " + format_time(current));
+  }
+  Message m;
+  m.t = t;
+  m.t_avail = avail;
+  m.payload = std::move(payload);
+  rt_.publish(node_, g.output_topics[port.index], std::move(m));
+}
+
+void RunContext::wake_at(Time t) {
+  if (finishing_) return;
+  const Time current = now();
+  if (t < current) throw std::logic_error("wake_at(" + format_time(t) + ") is before now " + format_time(current));
+  rt_.queue.push(Entry{t, rt_.order++, -1, node_});
+}
+
+std::uint64_t RunContext::seed() const { return rt_.graph.nodes[node_].seed; }
+
+void RunContext::event(std::string text) {
+  if (finishing_) return;
+  rt_.publish_event(node_, rt_.graph.nodes[node_].name + ": " + text);
+}
+
+const std::string& RunContext::node_name() const { return rt_.graph.nodes[node_].name; }
+
+void RunContext::count_drop(std::uint64_t n) { rt_.states[node_].dropped.add(n); }
+
+}  // namespace
+
+Runtime::Runtime(Graph graph, RunOptions options) : impl_(std::make_unique<detail::RuntimeImpl>(std::move(graph), std::move(options))) {}
+Runtime::~Runtime() = default;
+
+const Graph& Runtime::graph() const { return impl_->graph; }
+
+void Runtime::add_observer(TopicObserver observer) { impl_->observers.push_back(std::move(observer)); }
+
+RunResult Runtime::run() { return impl_->run(); }
+
+std::optional<std::string> Runtime::set_parameter(const std::string& node, const std::string& param,
+                                                  const ParamValue& value) {
+  const int n = impl_->graph.find_node(node);
+  if (n < 0) return "no node '" + node + "'";
+  const ParamSpec* spec = impl_->graph.nodes[n].spec.find_param(param);
+  if (!spec) return "node '" + node + "' has no parameter '" + param + "'";
+  if (!spec->runtime) return "parameter '" + node + "." + param + "' cannot change while running";
+  if (auto why = check_param_value(*spec, value)) return "parameter '" + node + "." + param + "' " + *why;
+  {
+    std::lock_guard lock(impl_->mutex);
+    impl_->changes.push_back(PendingChange{n, param, normalize_param_value(*spec, value)});
+    impl_->has_changes.store(true);
+  }
+  impl_->wake_cv.notify_all();
+  return std::nullopt;
+}
+
+std::map<std::string, ParamValue> Runtime::parameters(const std::string& node) const {
+  const int n = impl_->graph.find_node(node);
+  if (n < 0) return {};
+  std::lock_guard lock(impl_->mutex);
+  return impl_->param_snapshot[n];
+}
+
+void Runtime::request_stop() {
+  impl_->stop_requested.store(true);
+  impl_->wake_cv.notify_all();
+}
+
+std::vector<NodeStats> Runtime::stats() const { return impl_->snapshot(); }
+
+Time Runtime::now() const { return impl_->now.load(std::memory_order_relaxed); }
+
+}  // namespace tipcast

@@ -1,0 +1,36 @@
+#include "tipcast/summary.hpp"
+
+namespace tipcast {
+
+nlohmann::json run_summary_json(const Graph& graph, const RunResult& result) {
+  const double sim_s = time_to_seconds(result.sim_end);
+  nlohmann::json nodes = nlohmann::json::object();
+  for (const NodeStats& s : result.nodes) {
+    nodes[s.name] = {{"kind", s.kind},
+                     {"in", s.in},
+                     {"out", s.out},
+                     {"dropped", s.dropped},
+                     {"errors", s.errors},
+                     {"mean_ns", s.mean_ns},
+                     {"p99_ns", s.p99_ns},
+                     {"rejected_nonfinite", s.rejected_nonfinite},
+                     {"wakeups", s.wakeups}};
+  }
+  nlohmann::json metrics = nlohmann::json::object();
+  for (const auto& [name, m] : result.metrics) {
+    metrics[name] = {{"rmse_m", m.rmse_m}, {"max_abs_m", m.max_abs_m}, {"n", m.n}, {"rms_truth_m", m.rms_truth_m}};
+  }
+  return {{"pipeline", graph.config.name},
+          {"sim_duration_s", sim_s},
+          {"wall_s", result.wall_s},
+          {"realtime_factor", result.wall_s > 0 ? sim_s / result.wall_s : 0.0},
+          {"nodes", nodes},
+          {"metrics", metrics},
+          {"ok", result.ok},
+          {"error", result.error},
+          {"interrupted", result.interrupted},
+          {"max_lateness_s", result.max_lateness_s},
+          {"mean_lateness_s", result.mean_lateness_s}};
+}
+
+}  // namespace tipcast

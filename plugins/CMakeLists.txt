@@ -1,0 +1,3 @@
+add_subdirectory(basic)
+add_subdirectory(eval)
+add_subdirectory(replay)

@@ -1,0 +1,1 @@
+tipcast_add_plugin(eval SOURCES score.cpp)

@@ -1,0 +1,136 @@
+// eval.score: scores an estimate or a prediction against a reference (usually the rig's
+// truth), for the run summary's `metrics` (contract section 3).
+//
+//   value     (scalar | estimate | prediction) --+
+//                                                 +--> [eval.score] --> error (scalar)
+//   reference (scalar | estimate | truth)      --+
+//
+// Each value is compared with the reference at the value's time: `t` for scalars and
+// estimates, `t_target` for predictions. The reference is interpolated linearly between
+// its two samples around that time; a value whose time the reference has not reached
+// yet waits for it. Values before `warmup` seconds, or where the reference has a gap
+// longer than `max_gap`, are not scored. rms_truth_m is the RMS of the reference over
+// the scored samples: what always predicting "no deflection" would score.
+#include <cmath>
+#include <deque>
+
+#include "tipcast/plugin.hpp"
+
+namespace tipcast::eval {
+
+namespace {
+
+struct Sample {
+  Time t;
+  double v;
+};
+
+class Score final : public Node {
+ public:
+  void setup(NodeSpec& spec) override {
+    value_in_ = spec.input("value", MessageType::any).describe("scalar, estimate or prediction");
+    reference_in_ = spec.input("reference", MessageType::any).describe("scalar, estimate or truth");
+    error_out_ = spec.output("error", MessageType::scalar, "value minus reference, at the value's time");
+    spec.param(field_, "field", "tip_w", "truth field used as the reference")
+        .choices({"tip_w", "tip_w_dot", "tip_w_ddot", "base_d", "base_v", "base_a"});
+    spec.param(warmup_, "warmup", 0.0, "values before this time are not scored").unit("s").min(0);
+    spec.param(max_gap_, "max_gap", 0.05, "longest reference gap to interpolate over").unit("s").range(1e-9, 1e6);
+  }
+
+  void process(Context& ctx) override {
+    const Message& m = ctx.input();
+    if (ctx.is(reference_in_)) {
+      const auto v = reference_value(m);
+      if (!v) throw std::runtime_error("reference input takes scalar, estimate or truth, got " +
+                                       std::string(message_type_name(m.type())));
+      if (!reference_.empty() && m.t <= reference_.back().t) return;  // out of order: ignore
+      reference_.push_back({m.t, *v});
+    } else {
+      Time target = m.t;
+      double value = 0;
+      if (const auto* p = std::get_if<Prediction>(&m.payload)) {
+        target = p->t_target;
+        value = p->value;
+      } else if (const auto* s = std::get_if<Scalar>(&m.payload)) {
+        value = s->value;
+      } else if (const auto* e = std::get_if<Estimate>(&m.payload)) {
+        value = e->value;
+      } else {
+        throw std::runtime_error("value input takes scalar, estimate or prediction, got " +
+                                 std::string(message_type_name(m.type())));
+      }
+      if (target >= seconds_to_time(warmup_)) pending_.push_back({target, value});
+    }
+    resolve(ctx);
+  }
+
+  std::optional<EvalMetrics> metrics() const override {
+    EvalMetrics m;
+    m.n = n_;
+    if (n_ > 0) {
+      m.rmse_m = std::sqrt(sum_sq_error_ / static_cast<double>(n_));
+      m.rms_truth_m = std::sqrt(sum_sq_truth_ / static_cast<double>(n_));
+    }
+    m.max_abs_m = max_abs_;
+    return m;
+  }
+
+ private:
+  std::optional<double> reference_value(const Message& m) const {
+    if (const auto* s = std::get_if<Scalar>(&m.payload)) return s->value;
+    if (const auto* e = std::get_if<Estimate>(&m.payload)) return e->value;
+    if (const auto* t = std::get_if<Truth>(&m.payload)) {
+      const std::string& f = field_.get();
+      if (f == "tip_w") return t->tip_w;
+      if (f == "tip_w_dot") return t->tip_w_dot;
+      if (f == "tip_w_ddot") return t->tip_w_ddot;
+      if (f == "base_d") return t->base_d;
+      if (f == "base_v") return t->base_v;
+      return t->base_a;
+    }
+    return std::nullopt;
+  }
+
+  /// Scores every pending value the reference now covers, oldest first.
+  void resolve(Context& ctx) {
+    while (!pending_.empty() && !reference_.empty() && reference_.back().t >= pending_.front().t) {
+      const Sample value = pending_.front();
+      pending_.pop_front();
+      // Drop reference samples that no later value can need (values arrive in time order).
+      while (reference_.size() >= 2 && reference_[1].t <= value.t) reference_.pop_front();
+      const Sample& a = reference_.front();
+      if (a.t > value.t) continue;  // before the first reference sample
+      double ref = a.v;
+      if (a.t < value.t) {
+        const Sample& b = reference_[1];
+        if (b.t - a.t > seconds_to_time(max_gap_)) continue;
+        ref = a.v + (b.v - a.v) * static_cast<double>(value.t - a.t) / static_cast<double>(b.t - a.t);
+      }
+      const double err = value.v - ref;
+      sum_sq_error_ += err * err;
+      sum_sq_truth_ += ref * ref;
+      max_abs_ = std::max(max_abs_, std::fabs(err));
+      ++n_;
+      ctx.publish(error_out_, value.t, Scalar{err}, std::max(ctx.now(), value.t));
+    }
+  }
+
+  InputPort value_in_, reference_in_;
+  OutputPort error_out_;
+  Param<std::string> field_;
+  Param<double> warmup_, max_gap_;
+  std::deque<Sample> reference_;
+  std::deque<Sample> pending_;
+  double sum_sq_error_ = 0, sum_sq_truth_ = 0, max_abs_ = 0;
+  std::int64_t n_ = 0;
+};
+
+const KindDescriptor kKinds[] = {
+    kind<Score>("eval.score", "RMSE and max error of an estimate or prediction against a reference"),
+};
+
+}  // namespace
+
+}  // namespace tipcast::eval
+
+TIPCAST_PLUGIN("eval", "0.1.0", tipcast::eval::kKinds)
