@@ -1,3 +1,6 @@
-add_subdirectory(basic)
-add_subdirectory(eval)
-add_subdirectory(replay)
+# One shared library per plugin family, built into build/lib/tipcast/.
+foreach(family basic eval replay models rig signal vision fusion predict devices)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${family}/CMakeLists.txt)
+    add_subdirectory(${family})
+  endif()
+endforeach()

@@ -1,1 +1,7 @@
-
+# One folder per plugin family (and the loader's own tests); each is optional so that a
+# family's tests land with the family.
+foreach(dir loader basic eval replay models rig signal vision fusion predict devices)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
