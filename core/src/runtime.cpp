@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -52,12 +53,18 @@ class TimingHistogram {
   }
 
  private:
+  // Bucket 4*floor(log2 ns) + the next two bits: integer operations only, it is on the hot path.
   static int bucket(std::uint64_t ns) {
-    if (ns < 2) return 0;
-    const int b = static_cast<int>(std::log2(static_cast<double>(ns)) * 4.0);
+    if (ns < 4) return static_cast<int>(ns);
+    const int msb = 63 - std::countl_zero(ns);
+    const int b = 4 * msb + static_cast<int>((ns >> (msb - 2)) & 3u);
     return std::min(b, kBuckets - 1);
   }
-  static double upper(int b) { return std::exp2(static_cast<double>(b + 1) / 4.0); }
+  static double upper(int b) {
+    if (b < 4) return static_cast<double>(b + 1);
+    const int msb = b / 4;
+    return std::ldexp(1.0 + static_cast<double>(b % 4 + 1) / 4.0, msb);
+  }
   Counter total_, count_;
   std::array<Counter, kBuckets> buckets_{};
 };
@@ -69,6 +76,7 @@ struct InputState {
 
 struct NodeState {
   Counter in, out, dropped, rejected, errors, wakeups;
+  std::uint64_t calls = 0;  ///< process() calls, for the timing sample choice
   TimingHistogram timing;
   std::vector<InputState> inputs;
 };
@@ -203,7 +211,12 @@ struct RuntimeImpl {
     ctx.node_ = node;
     ctx.input_ = input;
     ctx.input_index_ = input_index;
-    const auto start = SteadyClock::now();
+    // Reading the clock twice costs about as much as a hop, so after the first 256 calls a
+    // node's processing time is sampled on every 8th call (by count: deterministic, and
+    // unbiased for mean and p99 as the choice does not depend on the message).
+    const bool timed = st.calls < 256 || (st.calls & 7u) == 0;
+    ++st.calls;
+    const auto start = timed ? SteadyClock::now() : SteadyClock::time_point{};
     try {
       g.node->process(ctx);
     } catch (const std::exception& e) {
@@ -211,8 +224,10 @@ struct RuntimeImpl {
     } catch (...) {
       return fault(node, "unknown exception", result);
     }
-    st.timing.add(static_cast<std::uint64_t>(
-        std::chrono::duration_cast<std::chrono::nanoseconds>(SteadyClock::now() - start).count()));
+    if (timed) {
+      st.timing.add(static_cast<std::uint64_t>(
+          std::chrono::duration_cast<std::chrono::nanoseconds>(SteadyClock::now() - start).count()));
+    }
     return true;
   }
 
