@@ -43,6 +43,7 @@ include(cmake/tipcast_add_plugin.cmake)
 
 add_subdirectory(core)
 add_subdirectory(server)
+add_custom_target(tipcast_plugins)  # every in-tree plugin; tests depend on it
 add_subdirectory(plugins)
 
 if(TIPCAST_BUILD_TESTS)

@@ -25,5 +25,8 @@ function(tipcast_add_plugin name)
     set_target_properties(${target} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${TIPCAST_PLUGIN_OUTPUT_DIR}
       BUILD_RPATH "$ORIGIN/.." INSTALL_RPATH "$ORIGIN/..")
     install(TARGETS ${target} LIBRARY DESTINATION ${TIPCAST_PLUGIN_INSTALL_DIR})
+    if(TARGET tipcast_plugins)
+      add_dependencies(tipcast_plugins ${target})
+    endif()
   endif()
 endfunction()

@@ -15,6 +15,7 @@ add_library(tipcast_core SHARED
   src/sweep.cpp
 )
 add_library(tipcast::core ALIAS tipcast_core)
+target_compile_definitions(tipcast_core PRIVATE TIPCAST_INSTALL_PLUGIN_SUBDIR="${TIPCAST_PLUGIN_INSTALL_DIR}")
 target_include_directories(tipcast_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -88,8 +88,14 @@ std::vector<fs::path> PluginRegistry::default_search_path() {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
-    const fs::path beside = exe.parent_path().parent_path() / "lib" / "tipcast";
-    if (fs::is_directory(beside, ec)) dirs.push_back(beside);
+    // The build tree puts plugins in lib/tipcast; an install in LIBDIR/tipcast (which may be
+    // lib/x86_64-linux-gnu on Debian), both beside the binary's bin/.
+    const fs::path prefix = exe.parent_path().parent_path();
+    for (const fs::path& sub : {fs::path("lib") / "tipcast", fs::path(TIPCAST_INSTALL_PLUGIN_SUBDIR)}) {
+      const fs::path dir = prefix / sub;
+      if (fs::is_directory(dir, ec) &&
+          std::find(dirs.begin(), dirs.end(), dir) == dirs.end()) dirs.push_back(dir);
+    }
   }
   if (const char* env = std::getenv("TIPCAST_PLUGIN_PATH")) {
     std::string_view rest(env);
