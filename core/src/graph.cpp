@@ -34,7 +34,8 @@ std::string suggestion(std::string_view wanted, const std::vector<std::string>& 
   return best.empty() ? std::string() : "; did you mean '" + best + "'?";
 }
 
-void assign_params(GraphNode& g, const NodeConfig& nc, Diagnostics& diags) {
+/// Assigns the pipeline's values; returns the names it gave.
+std::set<std::string> assign_params(GraphNode& g, const NodeConfig& nc, Diagnostics& diags) {
   for (const ParamSpec& spec : g.spec.params()) g.param_values[spec.name] = spec.default_value;
   std::set<std::string> given;
   for (const ParamEntry& p : nc.params) {
@@ -64,6 +65,7 @@ void assign_params(GraphNode& g, const NodeConfig& nc, Diagnostics& diags) {
       diags.error(nc.pos, "node '" + g.name + "' (" + nc.kind + ") needs parameter '" + spec.name + "'");
     }
   }
+  return given;
 }
 
 SourcePos param_pos(const NodeConfig& nc, const std::string& param) {
@@ -130,9 +132,9 @@ Graph build_graph(PipelineConfig config, const PluginRegistry& registry) {
       continue;
     }
     const std::size_t before = diags.items().size();
-    assign_params(g, nc, diags);
+    const std::set<std::string> given = assign_params(g, nc, diags);
     if (diags.items().size() == before) {
-      ConfigureContext ctx(g.spec, g.name, config.dir, &graph.realtime_speed);
+      ConfigureContext ctx(g.spec, g.name, config.dir, &graph.realtime_speed, &given, &g.param_values);
       try {
         g.node->configure(ctx);
       } catch (const ConfigError& e) {

@@ -60,4 +60,15 @@ OutputPort ConfigureContext::add_output(std::string name, MessageType type, std:
   return OutputPort{static_cast<int>(outs.size()) - 1};
 }
 
+void ConfigureContext::set_param(std::string_view param, const ParamValue& value) {
+  const ParamSpec* spec = spec_.find_param(param);
+  if (!spec) throw std::logic_error("set_param: no parameter '" + std::string(param) + "'");
+  if (auto why = check_param_value(*spec, value)) {
+    throw ConfigError(std::string("parameter '").append(param).append("' ").append(*why), std::string(param));
+  }
+  const ParamValue normalized = normalize_param_value(*spec, value);
+  spec->assign(normalized);
+  if (param_values_) (*param_values_)[std::string(param)] = normalized;
+}
+
 }  // namespace tipcast

@@ -26,7 +26,9 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <memory>
+#include <set>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -139,14 +141,19 @@ class ConfigError : public std::runtime_error {
   std::string param_;
 };
 
-/// Given to configure(): adds outputs whose existence depends on parameter values.
+/// Given to configure(): adds outputs whose existence depends on parameter values, and
+/// lets a node fill parameters the pipeline left unset (from a preset file, say).
 class ConfigureContext {
  public:
-  ConfigureContext(NodeSpec& spec, std::string node_name, std::string pipeline_dir, double* realtime_speed = nullptr)
+  ConfigureContext(NodeSpec& spec, std::string node_name, std::string pipeline_dir, double* realtime_speed = nullptr,
+                   const std::set<std::string>* given = nullptr,
+                   std::map<std::string, ParamValue>* param_values = nullptr)
       : spec_(spec),
         node_name_(std::move(node_name)),
         pipeline_dir_(std::move(pipeline_dir)),
-        realtime_speed_(realtime_speed) {}
+        realtime_speed_(realtime_speed),
+        given_(given),
+        param_values_(param_values) {}
   /// Adds an output; `topic` empty means "NODE/OUTPUT".
   OutputPort add_output(std::string name, MessageType type, std::string topic = {});
   /// Sets the type of a declared input (for nodes whose types follow a parameter).
@@ -159,12 +166,19 @@ class ConfigureContext {
   void request_realtime_speed(double speed) {
     if (realtime_speed_) *realtime_speed_ = speed;
   }
+  /// True when the pipeline file (or --set) gave this parameter a value.
+  bool is_given(std::string_view param) const { return given_ && given_->count(std::string(param)) > 0; }
+  /// Sets a parameter as if the pipeline had: checked against the schema (a bad value
+  /// throws ConfigError naming the parameter), assigned, and shown in the run's values.
+  void set_param(std::string_view param, const ParamValue& value);
 
  private:
   NodeSpec& spec_;
   std::string node_name_;
   std::string pipeline_dir_;
   double* realtime_speed_;
+  const std::set<std::string>* given_;
+  std::map<std::string, ParamValue>* param_values_;
 };
 
 /// Scores of an evaluation node, reported in the run summary (contract section 3).
