@@ -1,0 +1,148 @@
+// model.platform, model.mflm and model.beam: the thesis's models as nodes.
+//
+//   voltage (scalar, V) --> [model.platform] --> velocity, acceleration (m/s^2), position (m)
+//   voltage (scalar, V) --> [model.mflm]     --> velocity (m/s), deflection (m),
+//                                               deflection_rate, acceleration, position
+//   accel (scalar, m/s^2) --> [model.beam]   --> deflection (m), rate (m/s)
+//
+// Equations: eq. 3.48 with the load torque of eq. 3.39 as in Appendix D.11 (platform),
+// eq. 3.128 (beam on the platform); see tipcast/models/mflm_model.hpp. Parameters: the
+// physical constants (thesis values by default, or a preset), plus `dead_zone` (platform).
+// Each input sample advances the model from the previous sample's time with the previous
+// value held (zero-order hold, exact); outputs carry the input's time. A sample older
+// than the previous one is dropped and counted.
+#include <cmath>
+#include <memory>
+#include <optional>
+
+#include "model_params.hpp"
+#include "tipcast/plugin.hpp"
+
+namespace tipcast::models {
+
+namespace {
+
+/// Advances `advance(value, h)` over the gap since the last sample; false for a sample
+/// that goes back in time.
+template <class Advance>
+bool hold_and_advance(HeldInput& held, const Message& m, Advance&& advance) {
+  const double value = m.as<Scalar>().value;
+  if (held.started && m.t < held.t) return false;
+  if (held.started) advance(held.value, time_to_seconds(m.t - held.t));
+  held.started = true;
+  held.t = m.t;
+  held.value = value;
+  return true;
+}
+
+class PlatformNode : public Node {
+ public:
+  explicit PlatformNode(bool with_beam) : with_beam_(with_beam) {}
+  void setup(NodeSpec& spec) override {
+    in_ = spec.input("voltage", MessageType::scalar).describe("motor input voltage, V");
+    velocity_ = spec.output("velocity", MessageType::scalar, "platform velocity, m/s (eq. 3.50)");
+    if (with_beam_) {
+      deflection_ = spec.output("deflection", MessageType::scalar, "tip deflection w relative to the base, m (eq. 3.128)");
+      deflection_rate_ = spec.output("deflection_rate", MessageType::scalar, "dw/dt, m/s");
+    }
+    accel_ = spec.output("acceleration", MessageType::scalar, "platform acceleration, m/s^2");
+    position_ = spec.output("position", MessageType::scalar, "platform position, m");
+    params_.declare(spec, kMotorGroup | kVehicleGroup | kPayloadGroup | (with_beam_ ? kBeamGroup : 0u));
+    spec.param(dead_zone_, "dead_zone", true,
+               "the load torque resists motion and holds the platform at rest (Fig. 3.19); false: bare linear eq. 3.48 as D.11");
+  }
+  void configure(ConfigureContext& ctx) override {
+    MflmParams p = params_.resolve(ctx);
+    p.dead_zone = dead_zone_;
+    try {
+      model_.emplace(p);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(e.what());
+    }
+  }
+  void process(Context& ctx) override {
+    const Message& m = ctx.input();
+    if (!hold_and_advance(held_, m, [&](double v, double h) { model_->advance(v, h); })) {
+      ctx.count_drop();
+      return;
+    }
+    ctx.publish(velocity_, m.t, Scalar{model_->velocity()});
+    if (with_beam_) {
+      ctx.publish(deflection_, m.t, Scalar{model_->state().deflection});
+      ctx.publish(deflection_rate_, m.t, Scalar{model_->state().deflection_rate});
+    }
+    // The acceleration for the voltage now applied.
+    ctx.publish(accel_, m.t, Scalar{acceleration_for(held_.value)});
+    ctx.publish(position_, m.t, Scalar{model_->state().position});
+  }
+
+ private:
+  double acceleration_for(double voltage) {
+    // Zero-length step: applies the new voltage's at-rest/breakaway logic without moving.
+    model_->advance(voltage, 0.0);
+    return model_->acceleration();
+  }
+  bool with_beam_;
+  InputPort in_;
+  OutputPort velocity_, deflection_, deflection_rate_, accel_, position_;
+  ModelParams params_;
+  Param<bool> dead_zone_;
+  std::optional<MflmModel> model_;
+  HeldInput held_;
+};
+
+class PlatformOnly final : public PlatformNode {
+ public:
+  PlatformOnly() : PlatformNode(false) {}
+};
+class Mflm final : public PlatformNode {
+ public:
+  Mflm() : PlatformNode(true) {}
+};
+
+class BeamNode final : public Node {
+ public:
+  void setup(NodeSpec& spec) override {
+    in_ = spec.input("accel", MessageType::scalar).describe("base (platform) acceleration, m/s^2");
+    deflection_ = spec.output("deflection", MessageType::scalar, "tip deflection w relative to the base, m");
+    rate_ = spec.output("rate", MessageType::scalar, "dw/dt, m/s");
+    params_.declare(spec, kBeamGroup | kPayloadGroup);
+  }
+  void configure(ConfigureContext& ctx) override {
+    const MflmParams p = params_.resolve(ctx);
+    try {
+      validate(p);
+      beam_.emplace(p.beam);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(e.what());
+    }
+  }
+  void process(Context& ctx) override {
+    const Message& m = ctx.input();
+    if (!hold_and_advance(held_, m, [&](double a, double h) { beam_->advance(a, h); })) {
+      ctx.count_drop();
+      return;
+    }
+    ctx.publish(deflection_, m.t, Scalar{beam_->deflection()});
+    ctx.publish(rate_, m.t, Scalar{beam_->rate()});
+  }
+
+ private:
+  InputPort in_;
+  OutputPort deflection_, rate_;
+  ModelParams params_;
+  std::optional<BeamDynamics> beam_;
+  HeldInput held_;
+};
+
+const KindDescriptor kKinds[] = {
+    kind<PlatformOnly>("model.platform", "thesis platform model: DC motor and load torque, eq. 3.48 (D.11), exact"),
+    kind<Mflm>("model.mflm", "thesis mobile flexible manipulator: platform eq. 3.48 driving the beam eq. 3.128"),
+    kind<BeamNode>("model.beam", "flexible beam on the platform, eq. 3.128, driven by the base acceleration"),
+};
+
+}  // namespace
+
+}  // namespace tipcast::models
+
+TIPCAST_PLUGIN("models", "0.1.0", tipcast::models::kKinds)
