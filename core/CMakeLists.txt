@@ -15,6 +15,9 @@ add_library(tipcast_core SHARED
   src/sweep.cpp
 )
 add_library(tipcast::core ALIAS tipcast_core)
+# The public headers are C++20: say so in the package, so a plugin project built with
+# find_package(tipcast) compiles as C++20 without setting CMAKE_CXX_STANDARD itself.
+target_compile_features(tipcast_core PUBLIC cxx_std_20)
 target_compile_definitions(tipcast_core PRIVATE TIPCAST_INSTALL_PLUGIN_SUBDIR="${TIPCAST_PLUGIN_INSTALL_DIR}")
 target_include_directories(tipcast_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
