@@ -110,6 +110,10 @@ Graph build_graph(PipelineConfig config, const PluginRegistry& registry) {
 
   // 1. Instantiate, assign parameters, configure.
   std::vector<const NodeConfig*> node_configs;
+  // Outputs are added in configure(), some under topic names of their own (a replay's):
+  // references into a node that could not be configured are not reported again.
+  std::vector<bool> configured;
+  bool configure_failed = false;
   for (const NodeConfig& nc : config.nodes) {
     if (nc.kind.empty()) continue;  // already reported by the parser
     const KindInfo* kind = registry.find(nc.kind);
@@ -133,16 +137,21 @@ Graph build_graph(PipelineConfig config, const PluginRegistry& registry) {
     }
     const std::size_t before = diags.items().size();
     const std::set<std::string> given = assign_params(g, nc, diags);
+    bool is_configured = false;
     if (diags.items().size() == before) {
       ConfigureContext ctx(g.spec, g.name, config.dir, &graph.realtime_speed, &given, &g.param_values);
       try {
         g.node->configure(ctx);
+        is_configured = true;
       } catch (const ConfigError& e) {
         diags.error(param_pos(nc, e.param()), "node '" + nc.name + "': " + e.what());
+        configure_failed = true;
       } catch (const std::exception& e) {
         diags.error(nc.pos, "node '" + nc.name + "': " + e.what());
+        configure_failed = true;
       }
     }
+    configured.push_back(is_configured);
     graph.nodes.push_back(std::move(g));
     node_configs.push_back(&nc);
   }
@@ -186,11 +195,13 @@ Graph build_graph(PipelineConfig config, const PluginRegistry& registry) {
         const std::string src = in.topic.substr(0, slash);
         const std::string out = in.topic.substr(slash + 1);
         const int src_node = graph.find_node(src);
-        if (src_node >= 0) {
+        if (src_node >= 0 && !configured[src_node]) {
+          // its outputs are unknown; what stopped it is reported already
+        } else if (src_node >= 0) {
           diags.error(in.pos, "node '" + src + "' has no output '" + out + "' (outputs: " +
                                   join(names_of(graph.nodes[src_node].spec.outputs())) + ")" +
                                   suggestion(out, names_of(graph.nodes[src_node].spec.outputs())));
-        } else if (!all_node_names.count(src)) {
+        } else if (!all_node_names.count(src) && !configure_failed) {
           std::vector<std::string> names(all_node_names.begin(), all_node_names.end());
           diags.error(in.pos, "input '" + in.port + "' of node '" + g.name + "' refers to unknown node '" + src + "'" +
                                   suggestion(src, names));
