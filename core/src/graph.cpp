@@ -230,7 +230,20 @@ Graph build_graph(PipelineConfig config, const PluginRegistry& registry) {
     }
   }
 
-  // 4. Cycles: Kahn's algorithm over edges that do not leave a delay node.
+  // 4. Topics named by `record: {topics: [...]}` must exist (unless their node failed to build).
+  for (std::size_t i = 0; i < config.record_topics.size(); ++i) {
+    const std::string& name = config.record_topics[i];
+    if (graph.find_topic(name) >= 0) continue;
+    const std::string src = name.substr(0, name.rfind('/'));
+    const int src_node = graph.find_node(src);
+    if (src_node >= 0 ? !configured[src_node] : all_node_names.count(src) || configure_failed) continue;
+    std::vector<std::string> names;
+    for (const Topic& t : graph.topics) names.push_back(t.name);
+    const SourcePos pos = i < config.record_topic_pos.size() ? config.record_topic_pos[i] : SourcePos{config.file, 0, 0};
+    diags.error(pos, "record.topics: the pipeline has no topic '" + name + "'" + suggestion(name, names));
+  }
+
+  // 5. Cycles: Kahn's algorithm over edges that do not leave a delay node.
   if (diags.empty()) {
     const std::size_t count = graph.nodes.size();
     std::vector<std::set<std::size_t>> next(count);

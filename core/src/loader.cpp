@@ -1,6 +1,7 @@
 #include "tipcast/loader.hpp"
 
 #include <algorithm>
+#include <filesystem>
 
 namespace tipcast {
 
@@ -38,15 +39,23 @@ LoadedPipeline load_pipeline_graph(const std::string& file, const std::vector<Ov
   if (!diags.empty()) throw ConfigurationFailed(sorted(diags));
   auto registry = std::make_shared<PluginRegistry>();
   auto errors = registry->load_default();
-  for (const auto& dir : config.plugin_paths) {
-    auto more = std::filesystem::is_directory(dir) ? registry->load_directory(dir)
-                                                   : std::vector<std::string>{};
-    if (!std::filesystem::is_directory(dir)) {
-      if (auto e = registry->load(dir)) more.push_back(*e);
-    }
-    errors.insert(errors.end(), more.begin(), more.end());
-  }
   if (!errors.empty()) throw PluginLoadFailed(errors);
+  // A pipeline's own plugin_path entries are configuration: report them at their place.
+  Diagnostics plugin_diags;
+  for (std::size_t i = 0; i < config.plugin_paths.size(); ++i) {
+    const std::string& dir = config.plugin_paths[i];
+    std::vector<std::string> more;
+    if (std::filesystem::is_directory(dir)) {
+      more = registry->load_directory(dir);
+    } else if (!std::filesystem::exists(dir)) {
+      more.push_back(dir + ": no such plugin directory or file");
+    } else if (auto e = registry->load(dir)) {
+      more.push_back(*e);
+    }
+    const SourcePos pos = i < config.plugin_path_pos.size() ? config.plugin_path_pos[i] : SourcePos{file, 0, 0};
+    for (const auto& e : more) plugin_diags.error(pos, "plugin_path: " + e);
+  }
+  if (!plugin_diags.empty()) throw ConfigurationFailed(sorted(plugin_diags));
   try {
     Graph graph = build_graph(std::move(config), *registry);
     return LoadedPipeline{registry, std::move(graph)};

@@ -253,14 +253,16 @@ void parse_node(const std::string& name, const YAML::Node& key, const YAML::Node
 }
 
 std::vector<std::string> string_list(const YAML::Node& n, const std::string& file, const std::string& what,
-                                     Diagnostics& diags) {
+                                     Diagnostics& diags, std::vector<SourcePos>* positions = nullptr) {
   std::vector<std::string> out;
   if (n.IsScalar()) {
     out.push_back(n.Scalar());
+    if (positions) positions->push_back(pos_of(file, n));
   } else if (n.IsSequence()) {
     for (const auto& e : n) {
       if (e.IsScalar()) {
         out.push_back(e.Scalar());
+        if (positions) positions->push_back(pos_of(file, e));
       } else {
         diags.error(pos_of(file, e), what + " entries must be strings");
       }
@@ -384,7 +386,7 @@ PipelineConfig parse_pipeline(const std::string& text, const std::string& file, 
     }
   }
   if (const YAML::Node n = root["plugin_path"]) {
-    for (const auto& p : string_list(n, file, "plugin_path", diags)) {
+    for (const auto& p : string_list(n, file, "plugin_path", diags, &config.plugin_path_pos)) {
       const fs::path path(p);
       config.plugin_paths.push_back(path.is_absolute() ? p : (fs::path(config.dir) / path).string());
     }
@@ -396,7 +398,9 @@ PipelineConfig parse_pipeline(const std::string& text, const std::string& file, 
           diags.error(pos_of(file, kv.first), "unknown key '" + scalar_or_empty(kv.first) + "' in record (expected topics)");
         }
       }
-      if (n["topics"]) config.record_topics = string_list(n["topics"], file, "record.topics", diags);
+      if (n["topics"]) {
+        config.record_topics = string_list(n["topics"], file, "record.topics", diags, &config.record_topic_pos);
+      }
     } else {
       diags.error(pos_of(file, n), "'record' must be a map {topics: [...]}");
     }

@@ -67,8 +67,10 @@ struct PipelineConfig {
   double duration_s = 10.0;
   std::uint64_t seed = 1;
   std::vector<std::string> plugin_paths;  ///< resolved against dir
+  std::vector<SourcePos> plugin_path_pos;  ///< where each plugin_path entry is written
   std::vector<NodeConfig> nodes;
   std::vector<std::string> record_topics;  ///< empty: every topic
+  std::vector<SourcePos> record_topic_pos; ///< where each record.topics entry is written
   YAML::Node server;                       ///< the `server:` block, read by the server
   YAML::Node args;                         ///< final argument values
 };
