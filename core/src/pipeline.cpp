@@ -1,5 +1,7 @@
 #include "tipcast/pipeline.hpp"
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -282,9 +284,14 @@ std::optional<Override> parse_override(const std::string& text) {
 }
 
 PipelineConfig load_pipeline(const std::string& file, const std::vector<Override>& overrides, Diagnostics& diags) {
+  std::error_code ec;
+  if (fs::is_directory(file, ec)) {
+    diags.error({file, 0, 0}, "cannot read pipeline file: it is a directory");
+    return {};
+  }
   std::ifstream in(file, std::ios::binary);
   if (!in) {
-    diags.error({file, 0, 0}, "cannot open pipeline file");
+    diags.error({file, 0, 0}, std::string("cannot open pipeline file: ").append(std::strerror(errno)));
     return {};
   }
   std::stringstream text;
