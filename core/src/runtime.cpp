@@ -345,6 +345,18 @@ struct RuntimeImpl {
         }
       }
     }
+    if (!result.ok) {
+      // A fault under `on_error: stop` ends the loop before the event announcing it is
+      // delivered: hand the events due by now to the observers (the recording, the
+      // monitor) all the same, so a recording says why it ends.
+      const Time stopped = now.load(std::memory_order_relaxed);
+      while (!queue.empty() && queue.top().time <= stopped) {
+        const Entry e = queue.top();
+        queue.pop();
+        if (e.topic != 0) continue;
+        for (const auto& obs : observers) obs(e.topic, graph.topics[0], slab[e.target]);
+      }
+    }
     if (keep_going && !result.interrupted && result.ok) now.store(end);
     ctx.finishing_ = true;
     for (std::size_t i = 0; i < graph.nodes.size(); ++i) {
