@@ -78,6 +78,14 @@ int plugins_command(bool json) {
   for (const KindInfo* k : registry->kinds()) {
     NodeSpec spec;
     auto node = registry->create(*k, spec);
+    // Some kinds add their outputs (and set their input types) in configure(), from their
+    // parameters: show them as they are with the defaults.
+    try {
+      ConfigureContext ctx(spec, k->descriptor->kind, ".");
+      node->configure(ctx);
+    } catch (const std::exception&) {
+      // No usable default (replay.recording needs a recording): the ports as declared.
+    }
     nlohmann::json inputs = nlohmann::json::array(), outputs = nlohmann::json::array(), params = nlohmann::json::array();
     for (const auto& in : spec.inputs()) inputs.push_back(port_json(in.name, in.type));
     for (const auto& out : spec.outputs()) outputs.push_back(port_json(out.name, out.type));
