@@ -1,11 +1,34 @@
 // tipcast: command-line entry point.
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <functional>
+#include <string>
+
 #include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include "commands.hpp"
 
 int main(int argc, char** argv) {
   using namespace tipcast::cli;
+  // CLI11's own PositiveNumber check prints its range as 0.000000 to DBL_MAX in 300 digits.
+  const CLI::Validator positive_seconds(
+      [](std::string& text) -> std::string {
+        std::size_t used = 0;
+        double v = 0;
+        try {
+          v = std::stod(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used != text.size() || !std::isfinite(v) || !(v > 0)) {
+          return std::string("must be a number of seconds above 0, got '").append(text).append("'");
+        }
+        return {};
+      },
+      "SECONDS");
   CLI::App app{"tipcast: predicts the tip vibration of a mobile flexible-link manipulator from cheap sensors"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "tipcast 0.1.0");
@@ -15,7 +38,7 @@ int main(int argc, char** argv) {
   run_cmd->add_option("FILE", run.file, "pipeline file (YAML)")->required();
   run_cmd->add_option("--set", run.sets, "override NODE.PARAM=VALUE or args.NAME=VALUE (repeatable)");
   run_cmd->add_option("--duration", run.duration_s, "simulated seconds to run (overrides the file)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_seconds);
   auto* fast = run_cmd->add_flag("--fast", run.fast, "run on simulated time as fast as possible");
   auto* realtime = run_cmd->add_flag("--realtime", run.realtime, "pace the run to the wall clock");
   fast->excludes(realtime);
@@ -52,9 +75,23 @@ int main(int argc, char** argv) {
   sweep_cmd->add_option("--jobs", sweep.jobs, "runs in parallel")->check(CLI::Range(1, 256));
   sweep_cmd->add_option("--out", sweep.out_dir, "output directory")->required();
   sweep_cmd->add_flag("--fast", sweep.fast, "run on simulated time (default for sweeps)");
-  sweep_cmd->add_option("--duration", sweep.duration_s, "simulated seconds per run")->check(CLI::PositiveNumber);
+  sweep_cmd->add_option("--duration", sweep.duration_s, "simulated seconds per run")->check(positive_seconds);
   sweep_cmd->add_flag("--quiet", sweep.quiet, "no per-run progress lines");
 
+  // Without this CLI11 answers a mistyped command with "A subcommand is required".
+  if (argc > 1 && argv[1][0] != '-') {
+    std::string names;
+    bool known = false;
+    const std::function<bool(CLI::App*)> all = [](CLI::App*) { return true; };
+    for (const CLI::App* sub : app.get_subcommands(all)) {
+      known |= sub->check_name(argv[1]);
+      names.append(names.empty() ? "" : ", ").append(sub->get_name());
+    }
+    if (!known) {
+      std::fprintf(stderr, "tipcast: error: unknown command '%s' (commands: %s)\n", argv[1], names.c_str());
+      return kExitBadConfig;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -68,6 +105,9 @@ int main(int argc, char** argv) {
     return kExitBadConfig;
   }
 
+  // Log lines and warnings go to stderr with the progress line and the errors; stdout
+  // carries only what a command outputs (validate's verdict, plugins --json, graph --dot).
+  spdlog::set_default_logger(spdlog::stderr_color_mt("tipcast"));
   spdlog::set_pattern("[tipcast] %^%l%$: %v");
   try {
     if (*run_cmd) return run_command(run);
