@@ -2,4 +2,10 @@
 # pipeline files, command-line manners, run summaries, determinism, recording and replay,
 # error policies and sweeps. Every test suite is named Cli*, so `ctest -R Cli` runs them.
 tipcast_add_gtest(tipcast_cli_tests
-  broken_pipelines_test.cpp)
+  broken_pipelines_test.cpp
+  manners_test.cpp
+  run_test.cpp
+  recording_test.cpp
+  sweep_test.cpp)
+# The image round trip writes its source frames with OpenCV.
+target_link_libraries(tipcast_cli_tests PRIVATE opencv_core opencv_imgcodecs)

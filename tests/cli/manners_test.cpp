@@ -1,0 +1,331 @@
+// Command-line manners (contract section 2): help, exit statuses of bad usage, clear
+// messages, the plugin listing (human and JSON) and the graph views.
+#include <set>
+
+#include "cli_util.hpp"
+
+namespace cli_test {
+namespace {
+
+fs::path default_pipeline() { return source_dir() / "pipelines" / "default.yaml"; }
+
+TEST(CliManners, HelpOnEverySubcommandExitsZero) {
+  for (const std::string sub : {"run", "validate", "plugins", "graph", "sweep"}) {
+    const auto r = run_tipcast({sub, "--help"});
+    EXPECT_EQ(r.exit_code, 0) << sub << "\n" << describe(r);
+    EXPECT_NE(r.out.find("Usage:"), std::string::npos) << sub << "\n" << describe(r);
+    EXPECT_NE(r.out.find(sub), std::string::npos) << sub;
+  }
+  const auto top = run_tipcast({"--help"});
+  EXPECT_EQ(top.exit_code, 0) << describe(top);
+  for (const std::string sub : {"run", "validate", "plugins", "graph", "sweep"}) {
+    EXPECT_NE(top.out.find(sub), std::string::npos) << "top-level help does not list " << sub;
+  }
+}
+
+TEST(CliManners, RunHelpListsTheContractOptions) {
+  const auto r = run_tipcast({"run", "--help"});
+  for (const std::string opt : {"--set", "--duration", "--fast", "--realtime", "--record", "--summary-json", "--listen",
+                                "--no-server", "--token", "--quiet"}) {
+    EXPECT_NE(r.out.find(opt), std::string::npos) << opt;
+  }
+  const auto s = run_tipcast({"sweep", "--help"});
+  for (const std::string opt : {"--grid", "--jobs", "--out", "--fast"}) EXPECT_NE(s.out.find(opt), std::string::npos) << opt;
+}
+
+TEST(CliManners, UnknownSubcommandIsBadUsage) {
+  const auto r = run_tipcast({"frobnicate"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err.rfind("tipcast: error: unknown command 'frobnicate' (commands: run, validate, plugins, graph, sweep", 0), 0u)
+      << describe(r);
+  EXPECT_EQ(r.out, "");
+}
+
+TEST(CliManners, NoSubcommandIsBadUsage) {
+  const auto r = run_tipcast({});
+  EXPECT_EQ(r.exit_code, 2) << describe(r);
+  EXPECT_NE(r.err.find("subcommand is required"), std::string::npos) << describe(r);
+  const auto opt = run_tipcast({"--bogus"});
+  EXPECT_EQ(opt.exit_code, 2) << describe(opt);
+  EXPECT_FALSE(opt.err.empty());
+}
+
+TEST(CliManners, UnknownOptionIsBadUsage) {
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"run", default_pipeline().string(), "--bogus"},
+        std::vector<std::string>{"validate", default_pipeline().string(), "--fast"},
+        std::vector<std::string>{"plugins", "--dot"},
+        std::vector<std::string>{"graph", default_pipeline().string(), "--json"}}) {
+    const auto r = run_tipcast(args);
+    EXPECT_EQ(r.exit_code, 2) << args[0] << " " << describe(r);
+    EXPECT_NE(r.err.find("not expected"), std::string::npos) << describe(r);
+  }
+}
+
+TEST(CliManners, MissingArgumentsAreBadUsage) {
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"run"}, std::vector<std::string>{"validate"}, std::vector<std::string>{"graph"},
+        std::vector<std::string>{"sweep", default_pipeline().string(), "--out", "x"},
+        std::vector<std::string>{"sweep", default_pipeline().string(), "--grid", "args.seed=1,2"},
+        std::vector<std::string>{"run", default_pipeline().string(), "--set"}}) {
+    const auto r = run_tipcast(args);
+    EXPECT_EQ(r.exit_code, 2) << args[0] << " " << describe(r);
+    EXPECT_FALSE(r.err.empty());
+  }
+}
+
+TEST(CliManners, BadOptionValuesAreBadUsageWithAClearMessage) {
+  for (const std::string d : {"-1", "0", "soon", "inf"}) {
+    const auto r = run_tipcast({"run", default_pipeline().string(), "--fast", "--no-server", "--duration", d});
+    EXPECT_EQ(r.exit_code, 2) << d << " " << describe(r);
+    EXPECT_NE(r.err.find("must be a number of seconds above 0, got '" + d + "'"), std::string::npos) << describe(r);
+    EXPECT_LT(r.err.size(), 300u) << "an unreadable message: " << r.err;
+  }
+  const auto both = run_tipcast({"run", default_pipeline().string(), "--fast", "--realtime"});
+  EXPECT_EQ(both.exit_code, 2);
+  EXPECT_NE(both.err.find("--fast excludes --realtime"), std::string::npos) << describe(both);
+  TempDir tmp;
+  const auto jobs = run_tipcast({"sweep", default_pipeline().string(), "--grid", "args.seed=1,2", "--jobs", "0", "--out",
+                                 (tmp / "out").string()});
+  EXPECT_EQ(jobs.exit_code, 2) << describe(jobs);
+  EXPECT_FALSE(fs::exists(tmp / "out"));
+  const auto grid = run_tipcast({"sweep", default_pipeline().string(), "--grid", "args.seed", "--out", (tmp / "out").string()});
+  EXPECT_EQ(grid.exit_code, 2) << describe(grid);
+  EXPECT_NE(grid.err.find("--grid 'args.seed': expected KEY=V1,V2,..."), std::string::npos) << describe(grid);
+  const auto empty = run_tipcast({"sweep", default_pipeline().string(), "--grid", "args.seed=1,,2", "--out", (tmp / "out").string()});
+  EXPECT_EQ(empty.exit_code, 2) << describe(empty);
+  EXPECT_NE(empty.err.find("empty value"), std::string::npos) << describe(empty);
+  EXPECT_FALSE(fs::exists(tmp / "out"));
+}
+
+TEST(CliManners, MissingPipelineFileIsAClearConfigurationError) {
+  TempDir tmp;
+  const std::string missing = (tmp / "no_such.yaml").string();
+  for (const std::string sub : {"validate", "run", "graph"}) {
+    const auto r = sub == "run" ? run_fast(missing) : run_tipcast({sub, missing});
+    EXPECT_EQ(r.exit_code, 2) << sub << " " << describe(r);
+    EXPECT_EQ(r.err, missing + ":0:0: error: cannot open pipeline file: No such file or directory\n") << sub;
+  }
+  const auto sweep = run_tipcast({"sweep", missing, "--grid", "args.seed=1,2", "--out", (tmp / "out").string()});
+  EXPECT_EQ(sweep.exit_code, 2) << describe(sweep);
+  EXPECT_NE(sweep.err.find("cannot open pipeline file"), std::string::npos) << describe(sweep);
+  EXPECT_FALSE(fs::exists(tmp / "out"));
+  const auto dir = run_tipcast({"validate", tmp.path().string()});
+  EXPECT_EQ(dir.exit_code, 2);
+  EXPECT_EQ(dir.err, tmp.path().string() + ":0:0: error: cannot read pipeline file: it is a directory\n");
+}
+
+/// A small pipeline with a known graph.
+constexpr const char* kSmall = R"(name: small
+clock: realtime
+duration: 3
+seed: ${seed}
+args: {seed: 4}
+nodes:
+  rig: {kind: basic.signal, params: {rate: 100}}
+  fusion: {kind: basic.gain, inputs: {in: rig/out}}
+  predictor: {kind: basic.delay, params: {retime: true}, inputs: {in: fusion/out}}
+  eval: {kind: eval.score, inputs: {value: predictor/out, reference: rig/out}}
+  probe: {kind: basic.probe, inputs: {in: {from: eval/error, queue: {size: 4, policy: drop_oldest}}}}
+)";
+
+struct Small {
+  TempDir tmp;
+  fs::path file = tmp / "small.yaml";
+  Small() { write_file(file, kSmall); }
+};
+
+TEST(CliManners, ValidateSaysOkWithCounts) {
+  Small s;
+  const auto r = run_tipcast({"validate", s.file.string()});
+  EXPECT_EQ(r.exit_code, 0) << describe(r);
+  EXPECT_EQ(r.out, s.file.string() + ": ok (5 nodes, 5 topics)\n");  // 4 outputs + runtime/events
+  EXPECT_EQ(r.err, "");
+  const auto set = run_tipcast({"validate", s.file.string(), "--set", "fusion.gain=2", "--set", "args.seed=3"});
+  EXPECT_EQ(set.exit_code, 0) << describe(set);
+  // The shipped pipelines validate too.
+  const auto def = run_tipcast({"validate", default_pipeline().string()});
+  EXPECT_EQ(def.exit_code, 0) << describe(def);
+  EXPECT_EQ(def.err, "");
+}
+
+// --- plugins --------------------------------------------------------------------------
+
+const std::set<std::string> kKinds = {"basic.signal", "basic.gain", "basic.delay", "basic.decimator",
+                                      "basic.probe",  "eval.score", "replay.recording"};
+
+TEST(CliPlugins, JsonHasTheContractShape) {
+  const auto r = run_tipcast({"plugins", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << describe(r);
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j.is_object());
+  ASSERT_TRUE(j.contains("kinds"));
+  ASSERT_TRUE(j["kinds"].is_array());
+  std::set<std::string> seen;
+  for (const auto& k : j["kinds"]) {
+    ASSERT_TRUE(k["kind"].is_string());
+    const std::string kind = k["kind"];
+    SCOPED_TRACE(kind);
+    seen.insert(kind);
+    EXPECT_TRUE(k["plugin"].is_string());
+    EXPECT_FALSE(k["plugin"].get<std::string>().empty());
+    EXPECT_TRUE(k["description"].is_string());
+    EXPECT_FALSE(k["description"].get<std::string>().empty());
+    for (const char* ports : {"inputs", "outputs"}) {
+      ASSERT_TRUE(k[ports].is_array()) << ports;
+      for (const auto& p : k[ports]) {
+        EXPECT_TRUE(p["name"].is_string());
+        EXPECT_TRUE(p["type"].is_string());
+      }
+    }
+    ASSERT_TRUE(k["params"].is_array());
+    for (const auto& p : k["params"]) {
+      for (const char* key : {"name", "type", "default", "min", "max", "runtime", "description"}) {
+        EXPECT_TRUE(p.contains(key)) << p.dump() << " has no " << key;
+      }
+      EXPECT_TRUE(p["name"].is_string());
+      EXPECT_TRUE(p["type"].is_string());
+      EXPECT_TRUE(p["min"].is_null() || p["min"].is_number()) << p.dump();
+      EXPECT_TRUE(p["max"].is_null() || p["max"].is_number()) << p.dump();
+      EXPECT_TRUE(p["runtime"].is_boolean());
+      EXPECT_TRUE(p["description"].is_string());
+    }
+  }
+  for (const auto& k : kKinds) EXPECT_TRUE(seen.count(k)) << k << " missing from plugins --json";
+}
+
+const nlohmann::json* find_kind(const nlohmann::json& j, const std::string& kind) {
+  for (const auto& k : j["kinds"]) {
+    if (k["kind"] == kind) return &k;
+  }
+  return nullptr;
+}
+
+const nlohmann::json* find_named(const nlohmann::json& list, const std::string& name) {
+  for (const auto& e : list) {
+    if (e["name"] == name) return &e;
+  }
+  return nullptr;
+}
+
+TEST(CliPlugins, JsonDescribesPortsAndParametersFaithfully) {
+  const auto j = nlohmann::json::parse(run_tipcast({"plugins", "--json"}).out);
+  const auto* gain = find_kind(j, "basic.gain");
+  ASSERT_TRUE(gain);
+  EXPECT_EQ((*gain)["inputs"], nlohmann::json::parse(R"([{"name": "in", "type": "scalar"}])"));
+  EXPECT_EQ((*gain)["outputs"], nlohmann::json::parse(R"([{"name": "out", "type": "scalar"}])"));
+  const auto* g = find_named((*gain)["params"], "gain");
+  ASSERT_TRUE(g);
+  EXPECT_EQ((*g)["type"], "double");
+  EXPECT_EQ((*g)["default"], 1.0);
+  EXPECT_EQ((*g)["runtime"], true);
+  EXPECT_TRUE((*g)["min"].is_null());
+
+  const auto* signal = find_kind(j, "basic.signal");
+  ASSERT_TRUE(signal);
+  EXPECT_TRUE((*signal)["inputs"].empty());
+  const auto* rate = find_named((*signal)["params"], "rate");
+  ASSERT_TRUE(rate);
+  EXPECT_EQ((*rate)["min"], 1e-3);
+  EXPECT_EQ((*rate)["max"], 1e8);
+  EXPECT_EQ((*rate)["runtime"], false);
+
+  // Kinds whose outputs follow a parameter show them for the defaults.
+  for (const std::string kind : {"basic.delay", "basic.decimator"}) {
+    const auto* k = find_kind(j, kind);
+    ASSERT_TRUE(k) << kind;
+    EXPECT_EQ((*k)["outputs"], nlohmann::json::parse(R"([{"name": "out", "type": "scalar"}])")) << kind;
+  }
+  const auto* probe = find_kind(j, "basic.probe");
+  ASSERT_TRUE(probe);
+  EXPECT_EQ((*probe)["inputs"], nlohmann::json::parse(R"([{"name": "in", "type": "any"}])"));
+  const auto* throw_at = find_named((*probe)["params"], "throw_at");
+  ASSERT_TRUE(throw_at);
+  EXPECT_EQ((*throw_at)["type"], "int");
+  EXPECT_EQ((*throw_at)["default"], -1);
+
+  const auto* score = find_kind(j, "eval.score");
+  ASSERT_TRUE(score);
+  EXPECT_EQ((*score)["outputs"], nlohmann::json::parse(R"([{"name": "error", "type": "scalar"}])"));
+  ASSERT_EQ((*score)["inputs"].size(), 2u);
+}
+
+TEST(CliPlugins, HumanTableListsEveryKindWithItsPortsAndParams) {
+  const auto r = run_tipcast({"plugins"});
+  ASSERT_EQ(r.exit_code, 0) << describe(r);
+  const auto lines = lines_of(r.out);
+  std::set<std::string> headings;
+  for (const auto& l : lines) {
+    if (!l.empty() && l[0] != ' ') headings.insert(l);
+  }
+  for (const auto& k : kKinds) EXPECT_TRUE(headings.count(k)) << k << " is not listed";
+  for (const auto& h : headings) EXPECT_NE(h.find('.'), std::string::npos) << "not a kind heading: " << h;
+  EXPECT_NE(r.out.find("\nbasic.gain\n  scalar gain and offset: y = gain * x + offset\n  plugin basic 0.1.0 ("),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("  in   in             scalar     x\n"), std::string::npos);
+  EXPECT_NE(r.out.find("  out  out            scalar     gain * x + offset\n"), std::string::npos);
+  EXPECT_NE(r.out.find("  param gain          double    default 1   [runtime]\n        multiplies the input\n"),
+            std::string::npos);
+  EXPECT_NE(r.out.find("  param rate          double    default 1000 [0.001, 1e+08] Hz\n"), std::string::npos);
+  EXPECT_NE(r.out.find("{constant|step|sine|chirp|noise}"), std::string::npos);
+  EXPECT_NE(r.out.find("  source: wakes itself from t = 0\n"), std::string::npos);
+}
+
+// --- graph ----------------------------------------------------------------------------
+
+TEST(CliGraph, TextShowsNodesAndConnections) {
+  Small s;
+  const auto r = run_tipcast({"graph", s.file.string()});
+  ASSERT_EQ(r.exit_code, 0) << describe(r);
+  EXPECT_EQ(r.out,
+            "pipeline small (realtime clock, 3 s, seed 4)\n"
+            "rig (basic.signal)\n"
+            "  out out          -> rig/out (scalar, 2 readers)\n"
+            "fusion (basic.gain)\n"
+            "  in  in           <- rig/out\n"
+            "  out out          -> fusion/out (scalar, 1 readers)\n"
+            "predictor (basic.delay)\n"
+            "  in  in           <- fusion/out\n"
+            "  out out          -> predictor/out (scalar, 1 readers)\n"
+            "eval (eval.score)\n"
+            "  in  value        <- predictor/out\n"
+            "  in  reference    <- rig/out\n"
+            "  out error        -> eval/error (scalar, 1 readers)\n"
+            "probe (basic.probe)\n"
+            "  in  in           <- eval/error\n");
+  EXPECT_EQ(r.err, "");
+  const auto set = run_tipcast({"graph", s.file.string(), "--set", "args.seed=7"});
+  EXPECT_NE(set.out.find("(realtime clock, 3 s, seed 7)"), std::string::npos) << set.out;
+  // The shipped pipeline shows its contract nodes.
+  const auto def = run_tipcast({"graph", default_pipeline().string()});
+  ASSERT_EQ(def.exit_code, 0) << describe(def);
+  for (const std::string node : {"rig", "fusion", "predictor", "eval"}) {
+    EXPECT_NE(def.out.find("\n" + node + " ("), std::string::npos) << node;
+  }
+}
+
+TEST(CliGraph, DotIsADigraphWithEveryEdge) {
+  Small s;
+  const auto r = run_tipcast({"graph", s.file.string(), "--dot"});
+  ASSERT_EQ(r.exit_code, 0) << describe(r);
+  EXPECT_EQ(r.out.rfind("digraph \"small\" {\n", 0), 0u) << r.out;
+  EXPECT_EQ(r.out.substr(r.out.size() - 2), "}\n");
+  for (const std::string node : {"rig", "fusion", "predictor", "eval", "probe"}) {
+    EXPECT_NE(r.out.find("  \"" + node + "\" [label=\"" + node + "\\n"), std::string::npos) << node;
+  }
+  std::size_t edges = 0;
+  for (const auto& l : lines_of(r.out)) edges += l.find(" -> ") != std::string::npos ? 1 : 0;
+  EXPECT_EQ(edges, 5u) << r.out;
+  EXPECT_NE(r.out.find("\"eval\" -> \"probe\" [label=\"eval/error -> in\\nscalar\"];"), std::string::npos);
+  const auto def = run_tipcast({"graph", default_pipeline().string(), "--dot"});
+  ASSERT_EQ(def.exit_code, 0) << describe(def);
+  EXPECT_EQ(def.out.rfind("digraph \"default\" {\n", 0), 0u) << def.out;
+  EXPECT_NE(def.out.find(" -> "), std::string::npos) << def.out;
+  EXPECT_NE(r.out.find("\"rig\" -> \"fusion\" [label=\"rig/out -> in\\nscalar\"];"), std::string::npos);
+  EXPECT_NE(r.out.find("\"predictor\" -> \"eval\" [label=\"predictor/out -> value\\nscalar\"];"), std::string::npos);
+  EXPECT_NE(r.out.find("\"rig\" -> \"eval\" [label=\"rig/out -> reference\\nscalar\"];"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace cli_test

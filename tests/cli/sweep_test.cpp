@@ -1,0 +1,175 @@
+// `tipcast sweep` (contract section 2): every combination of the grids, in parallel,
+// summary.csv and summary.md; a run that fails is reported and the others finish; a grid
+// value that is a configuration error stops everything before any run.
+#include "cli_util.hpp"
+
+namespace cli_test {
+namespace {
+
+constexpr const char* kSweepPipeline = R"(name: sweepable
+clock: realtime
+duration: 0.5
+args: {amp: 0.01}
+nodes:
+  rig: {kind: basic.signal, params: {amplitude: "${amp}", rate: 100}}
+  fusion: {kind: basic.gain, inputs: {in: rig/out}}
+  eval: {kind: eval.score, inputs: {value: fusion/out, reference: rig/out}}
+  eval_zero:
+    kind: eval.score
+    inputs: {value: zero/out, reference: rig/out}
+  zero: {kind: basic.signal, params: {shape: constant, amplitude: 0, rate: 50}}
+  probe: {kind: basic.probe, inputs: {in: rig/out}}
+)";
+
+struct Sweep {
+  TempDir tmp;
+  fs::path file = tmp / "sweep.yaml";
+  fs::path out = tmp / "out";
+  Sweep() { write_file(file, kSweepPipeline); }
+  CommandResult run(const std::vector<std::string>& grids, std::vector<std::string> extra = {}) {
+    std::vector<std::string> args = {"sweep", file.string()};
+    for (const auto& g : grids) args.insert(args.end(), {"--grid", g});
+    args.insert(args.end(), {"--jobs", "2", "--out", out.string(), "--fast"});
+    args.insert(args.end(), extra.begin(), extra.end());
+    return run_tipcast(args);
+  }
+};
+
+TEST(CliSweep, EveryCombinationRunsAndIsSummarised) {
+  Sweep s;
+  const auto r = s.run({"args.amp=0.01,0.02", "fusion.gain=1,2"});
+  ASSERT_EQ(r.exit_code, 0) << describe(r);
+  EXPECT_NE(r.err.find("sweep: 4 runs, 0 failed"), std::string::npos) << describe(r);
+  for (int i = 0; i < 4; ++i) {
+    char name[16];
+    std::snprintf(name, sizeof name, "run%04d", i);
+    EXPECT_TRUE(fs::exists(s.out / "runs" / (std::string(name) + ".json"))) << name;
+    EXPECT_TRUE(fs::exists(s.out / "runs" / (std::string(name) + ".log"))) << name;
+  }
+
+  const auto rows = read_csv(s.out / "summary.csv");
+  ASSERT_EQ(rows.size(), 1u + 4 * 2) << read_file(s.out / "summary.csv");
+  EXPECT_EQ(rows[0], (std::vector<std::string>{"args.amp", "fusion.gain", "eval", "rmse_m", "max_abs_m", "n",
+                                               "rms_truth_m", "status"}));
+  // The first grid varies slowest; one row per eval node of each run.
+  const std::vector<std::pair<std::string, std::string>> combos = {{"0.01", "1"}, {"0.01", "2"}, {"0.02", "1"}, {"0.02", "2"}};
+  for (std::size_t c = 0; c < combos.size(); ++c) {
+    for (std::size_t e = 0; e < 2; ++e) {
+      const auto& row = rows[1 + 2 * c + e];
+      SCOPED_TRACE(read_file(s.out / "summary.csv"));
+      EXPECT_EQ(row[0], combos[c].first);
+      EXPECT_EQ(row[1], combos[c].second);
+      EXPECT_EQ(row[2], e == 0 ? "eval" : "eval_zero");
+      EXPECT_EQ(row[7], "ok");
+    }
+  }
+  const double amp[] = {0.01, 0.01, 0.02, 0.02};
+  const double gain[] = {1, 2, 1, 2};
+  for (std::size_t c = 0; c < 4; ++c) {
+    const auto& ev = rows[1 + 2 * c];
+    const auto& zero = rows[2 + 2 * c];
+    const double truth = std::stod(ev[6]);
+    // A sine sampled over whole periods: RMS amplitude / sqrt(2) (51 samples, one extra at t = 0.5 s).
+    EXPECT_NEAR(truth, amp[c] / std::sqrt(2.0), 0.01 * amp[c]);
+    EXPECT_NEAR(std::stod(ev[3]), (gain[c] - 1) * truth, 1e-12);
+    EXPECT_NEAR(std::stod(ev[4]), (gain[c] - 1) * amp[c], 1e-9);
+    EXPECT_EQ(ev[5], "51");
+    // Predicting "no deflection" scores its own rms truth.
+    EXPECT_NEAR(std::stod(zero[3]), std::stod(zero[6]), 1e-15);
+    // The summary agrees with the run's own summary.
+    char name[16];
+    std::snprintf(name, sizeof name, "run%04zu", c);
+    const auto j = read_json(s.out / "runs" / (std::string(name) + ".json"));
+    EXPECT_EQ(j["metrics"]["eval"]["n"], 51);
+    EXPECT_NEAR(j["metrics"]["eval"]["rmse_m"].get<double>(), std::stod(ev[3]), 1e-15);
+    EXPECT_EQ(j["metrics"]["eval"]["n"].get<int>(), std::stoi(ev[5]));
+  }
+
+  // summary.md: a row per combination, RMSE and max in mm per eval node, a mean-RMSE row.
+  const auto md = lines_of(read_file(s.out / "summary.md"));
+  std::vector<std::string> table;
+  for (const auto& l : md) {
+    if (!l.empty() && l[0] == '|') table.push_back(l);
+  }
+  ASSERT_EQ(table.size(), 2u + 4 + 1) << read_file(s.out / "summary.md");
+  EXPECT_EQ(table[0],
+            "| args.amp | fusion.gain | eval RMSE (mm) | eval max (mm) | eval_zero RMSE (mm) | eval_zero max (mm) |");
+  EXPECT_EQ(table[1], "| --- | --- | ---: | ---: | ---: | ---: |");
+  EXPECT_EQ(table[2].rfind("| 0.01 | 1 | 0.000 | 0.000 | ", 0), 0u) << table[2];
+  EXPECT_EQ(table[5].rfind("| 0.02 | 2 | 14.003 | 20.000 | ", 0), 0u) << table[5];
+  EXPECT_EQ(table[6].rfind("| **mean RMSE** | | **5.251** | | **", 0), 0u) << table[6];
+  for (const auto& row : table) {
+    EXPECT_EQ(std::count(row.begin(), row.end(), '|'), 7) << "ragged table row: " << row;
+  }
+}
+
+TEST(CliSweep, ARunThatFailsIsReportedAndTheOthersFinish) {
+  Sweep s;
+  // amp 0.02 with max 0.015: the probe throws on the first value above 15 mm.
+  const auto r = s.run({"args.amp=0.01,0.02", "probe.max=1,0.015"});
+  EXPECT_EQ(r.exit_code, 1) << describe(r);
+  EXPECT_NE(r.err.find("sweep: 4 runs, 1 failed"), std::string::npos) << describe(r);
+  EXPECT_NE(r.err.find("args.amp=0.02 probe.max=0.015: failed (node 'probe' (basic.probe) failed at t="), std::string::npos)
+      << describe(r);
+  const auto rows = read_csv(s.out / "summary.csv");
+  ASSERT_EQ(rows.size(), 1u + 3 * 2 + 1) << read_file(s.out / "summary.csv");
+  std::size_t ok = 0, failed = 0;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const auto& row = rows[i];
+    if (row[0] == "0.02" && row[1] == "0.015") {
+      ++failed;
+      EXPECT_EQ(row[2], "");
+      EXPECT_EQ(row[7].rfind("failed: node 'probe' (basic.probe) failed at t=", 0), 0u) << row[7];
+      EXPECT_NE(row[7].find("probe: value 0.01541"), std::string::npos) << row[7];
+    } else {
+      ++ok;
+      EXPECT_EQ(row[7], "ok");
+      EXPECT_EQ(row[5], row[2] == "eval" ? "51" : row[5]);
+    }
+  }
+  EXPECT_EQ(ok, 6u);
+  EXPECT_EQ(failed, 1u);
+  const std::string md = read_file(s.out / "summary.md");
+  EXPECT_NE(md.find("| 0.02 | 0.015 | failed | | failed | |"), std::string::npos) << md;
+  EXPECT_NE(md.find("1 of 4 runs failed; see summary.csv."), std::string::npos) << md;
+  EXPECT_NE(read_file(s.out / "runs" / "run0003.log").find("tipcast: error: node 'probe'"), std::string::npos);
+}
+
+TEST(CliSweep, AConfigurationErrorInAnyCombinationStopsBeforeRunning) {
+  Sweep s;
+  const auto r = s.run({"args.amp=0.01,0.02", "rig.shape=sine,square"});
+  EXPECT_EQ(r.exit_code, 2) << describe(r);
+  EXPECT_EQ(r.err, s.file.string() +
+                       ":6:3: error: parameter 'rig.shape' must be one of constant, step, sine, chirp, noise, got "
+                       "'square' (from --set)\n");
+  EXPECT_FALSE(fs::exists(s.out)) << "the sweep started";
+
+  const auto unknown = s.run({"args.speed=1,2"});
+  EXPECT_EQ(unknown.exit_code, 2) << describe(unknown);
+  EXPECT_NE(unknown.err.find("--set args.speed: the pipeline has no argument 'speed'"), std::string::npos) << describe(unknown);
+  EXPECT_FALSE(fs::exists(s.out));
+
+  const auto node = s.run({"predictor.horizon=0.1,0.2"});
+  EXPECT_EQ(node.exit_code, 2) << describe(node);
+  EXPECT_NE(node.err.find("the pipeline has no node 'predictor'"), std::string::npos) << describe(node);
+  EXPECT_FALSE(fs::exists(s.out));
+}
+
+TEST(CliSweep, FixedSetsAndDurationApplyToEveryRun) {
+  Sweep s;
+  const auto r = s.run({"fusion.gain=0,3"}, {"--set", "args.amp=0.02", "--duration", "0.2", "--quiet"});
+  ASSERT_EQ(r.exit_code, 0) << describe(r);
+  EXPECT_EQ(r.err.find("sweep 1/2"), std::string::npos) << "--quiet still printed progress";
+  const auto rows = read_csv(s.out / "summary.csv");
+  ASSERT_EQ(rows.size(), 5u);
+  EXPECT_EQ(rows[1][0], "0");
+  EXPECT_EQ(rows[0], (std::vector<std::string>{"fusion.gain", "eval", "rmse_m", "max_abs_m", "n", "rms_truth_m", "status"}));
+  EXPECT_EQ(rows[1][4], "21");  // 0.2 s at 100 Hz
+  // Gain 0: the error is the truth, whose peak within 0.2 s of a 1 Hz sine is at t = 0.2 s.
+  const double peak = 0.02 * std::sin(2 * std::numbers::pi * 0.2);
+  EXPECT_NEAR(std::stod(rows[1][3]), peak, 1e-9);
+  EXPECT_NEAR(std::stod(rows[3][3]), 2 * peak, 1e-9);  // gain 3: twice the truth
+}
+
+}  // namespace
+}  // namespace cli_test
