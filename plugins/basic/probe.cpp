@@ -10,6 +10,7 @@
 #include <string>
 
 #include "kinds.hpp"
+#include "tipcast/message_codec.hpp"
 
 namespace tipcast::basic {
 
@@ -37,9 +38,15 @@ class Probe final : public Node {
     }
     last_t_ = m.t;
     if (const auto* s = std::get_if<Scalar>(&m.payload)) {
-      if (s->value < min_ || s->value > max_) {
-        throw std::runtime_error("probe: value " + std::to_string(s->value) + " outside [" + std::to_string(min_) +
-                                 ", " + std::to_string(max_) + "]");
+      // Shortest exact text: std::to_string would print the default bounds (+-DBL_MAX)
+      // with 300 digits and round small values to 0.000000.
+      if (s->value < min_) {
+        std::string what("probe: value ");
+        throw std::runtime_error(what.append(format_double(s->value)).append(" is below min ").append(format_double(min_)));
+      }
+      if (s->value > max_) {
+        std::string what("probe: value ");
+        throw std::runtime_error(what.append(format_double(s->value)).append(" is above max ").append(format_double(max_)));
       }
     }
   }
