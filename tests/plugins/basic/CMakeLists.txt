@@ -1,0 +1,1 @@
+tipcast_add_plugin_gtest(plugin_basic_test basic_nodes_test.cpp)

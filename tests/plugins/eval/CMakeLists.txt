@@ -1,0 +1,1 @@
+tipcast_add_plugin_gtest(plugin_eval_test score_test.cpp)

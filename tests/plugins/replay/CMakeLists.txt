@@ -1,0 +1,1 @@
+tipcast_add_plugin_gtest(plugin_replay_test replay_test.cpp)
