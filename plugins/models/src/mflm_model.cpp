@@ -142,11 +142,17 @@ void MflmModel::advance(double voltage, double h) {
         const double ratio = (target - i_inf) / (i0 - i_inf);
         if (ratio > 0.0 && ratio <= 1.0) t_break = -(L / R) * std::log(ratio);
       }
+      // At rest the wheel and the position are held exactly (no rounding creep).
+      const double parked = x(kD);
       if (t_break < 0.0 || t_break >= remaining) {
         x = stuck_system_.advance(x, u, remaining);
+        x(kW) = 0.0;
+        x(kD) = parked;
         break;
       }
       x = stuck_system_.advance(x, u, t_break);
+      x(kW) = 0.0;
+      x(kD) = parked;
       stuck_ = false;
       direction_ = sign_of(x(kI));
       remaining -= t_break;
