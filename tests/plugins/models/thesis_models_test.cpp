@@ -296,3 +296,22 @@ TEST(ThesisPresets, ThesisPresetFileEqualsTheBuiltInValues) {
   }
   EXPECT_EQ(values.size(), models::model_constants().size());
 }
+
+TEST(ThesisVehicle, WheelLoadsBalanceForcesAndMoments) {
+  const models::VehicleParams v;
+  for (double a : {0.0, 0.05, 0.5, -0.3}) {
+    const auto n = models::wheel_loads(v, a);
+    EXPECT_NEAR(n.front + n.rear, v.mass * v.gravity, 1e-12);  // eq. 3.24
+    // eq. 3.26 about the centre of gravity, with F_t + F_w = m a (eq. 3.25) and l = x1 + x2.
+    EXPECT_NEAR(n.rear * v.x_rear - n.front * v.x_front - v.mass * a * v.cg_height, 0.0, 1e-12);
+    EXPECT_NEAR(n.rear_each * 2.0, n.rear, 1e-15);  // eq. 3.31
+  }
+  // Accelerating shifts load to the rear (the front wheel lifts).
+  EXPECT_LT(models::wheel_loads(v, 1.0).front, models::wheel_loads(v, 0.0).front);
+  EXPECT_NEAR(models::virtual_radius(v), 0.016, 1e-15);  // eq. 3.34
+  EXPECT_NEAR(models::acceleration_torque(v, 0.2), 0.2 * v.mass * v.wheel_radius, 1e-15);  // eq. 3.40
+  EXPECT_NEAR(models::platform_velocity(v, 2.0), 0.065, 1e-15);  // eq. 3.50
+  // eq. 3.41: J dw/dt + T_fr + (tau_t + tau_acc) / eta.
+  EXPECT_NEAR(models::motor_torque(v, 0.2, 0.01, 3.0, 0.005, 46.85),
+              0.01 * 3.0 + 0.005 + (models::total_wheel_torque(v, 0.2) + models::acceleration_torque(v, 0.2)) / 46.85, 1e-15);
+}
