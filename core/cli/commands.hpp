@@ -45,6 +45,10 @@ int validate_command(const std::string& file, const std::vector<std::string>& se
 int plugins_command(bool json);
 int graph_command(const std::string& file, const std::vector<std::string>& sets, bool dot);
 int sweep_command(const SweepArgs& args);
+/// tipcast identify motor FILE.csv [--json]: DC motor constants from test data.
+int identify_motor_command(const std::string& file, bool json);
+/// The CSV format and exit status, shown after `tipcast identify motor --help`.
+std::string identify_motor_help();
 
 /// Parses `--set` texts; prints an error and returns nothing for a malformed one.
 std::optional<std::vector<Override>> parse_sets(const std::vector<std::string>& sets);

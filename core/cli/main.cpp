@@ -78,6 +78,16 @@ int main(int argc, char** argv) {
   sweep_cmd->add_option("--duration", sweep.duration_s, "simulated seconds per run")->check(positive_seconds);
   sweep_cmd->add_flag("--quiet", sweep.quiet, "no per-run progress lines");
 
+  std::string identify_file;
+  bool identify_json = false;
+  auto* identify_cmd = app.add_subcommand("identify", "identify model constants from test data");
+  identify_cmd->require_subcommand(1);
+  auto* identify_motor_cmd =
+      identify_cmd->add_subcommand("motor", "DC motor constants (thesis Table 4.4) from a CSV of test data");
+  identify_motor_cmd->add_option("FILE", identify_file, "test data (CSV, columns below)")->required();
+  identify_motor_cmd->add_flag("--json", identify_json, "machine-readable output");
+  identify_motor_cmd->footer(identify_motor_help());
+
   // Without this CLI11 answers a mistyped command with "A subcommand is required".
   if (argc > 1 && argv[1][0] != '-') {
     std::string names;
@@ -115,6 +125,7 @@ int main(int argc, char** argv) {
     if (*plugins_cmd) return plugins_command(plugins_json);
     if (*graph_cmd) return graph_command(graph_file, graph_sets, graph_dot);
     if (*sweep_cmd) return sweep_command(sweep);
+    if (*identify_motor_cmd) return identify_motor_command(identify_file, identify_json);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return kExitRunFailed;
