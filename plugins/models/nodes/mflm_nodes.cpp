@@ -20,6 +20,8 @@
 
 namespace tipcast::models {
 
+KindDescriptor vibration_fit_kind();  // vibration_fit_node.cpp
+
 namespace {
 
 /// Advances `advance(value, h)` over the gap since the last sample; false for a sample
@@ -139,6 +141,7 @@ const KindDescriptor kKinds[] = {
     kind<PlatformOnly>("model.platform", "thesis platform model: DC motor and load torque, eq. 3.48 (D.11), exact"),
     kind<Mflm>("model.mflm", "thesis mobile flexible manipulator: platform eq. 3.48 driving the beam eq. 3.128"),
     kind<BeamNode>("model.beam", "flexible beam on the platform, eq. 3.128, driven by the base acceleration"),
+    vibration_fit_kind(),
 };
 
 }  // namespace

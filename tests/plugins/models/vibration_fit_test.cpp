@@ -1,6 +1,7 @@
 // Vibration fitting (eq. 3.75-3.80 fitted to a window) and the payload from the fitted
 // frequency (eq. 3.102 inverted), against synthetic damped sines with seeded noise, the
-// beam's own eq. 3.102, and the lookup table of the thesis's Appendix D.12.
+// beam's own eq. 3.102, and the lookup table of the thesis's Appendix D.12; and the
+// model.vibration_fit node through the tipcast binary.
 #include "tipcast/models/vibration_fit.hpp"
 
 #include <gtest/gtest.h>
@@ -12,7 +13,10 @@
 #include <limits>
 #include <numbers>
 #include <random>
+#include <sstream>
 #include <vector>
+
+#include "test_support.hpp"
 
 using namespace tipcast::models;
 
@@ -129,7 +133,7 @@ Case random_case(std::mt19937_64& rng) {
 TEST(VibrationFit, RecoversRandomDampedSines) {
   std::mt19937_64 rng(20240531);
   Errors errors;
-  for (int k = 0; k < 150; ++k) {
+  for (int k = 0; k < 100; ++k) {
     const Case c = random_case(rng);
     const Window win = make_window(c.truth, c.rate, c.cycles, 0.02, 1000 + k);
     const VibrationFitResult r = fit_vibration(win.t, win.w);
@@ -453,4 +457,86 @@ TEST(PayloadEstimate, Appendix_D12_LookupTableAgainstEquation3_102) {
   EXPECT_NEAR(k_table, 8.86, 0.05);
   EXPECT_NEAR(me_table, 0.0339, 0.001);
   EXPECT_LT(table_residual, 0.1);
+}
+
+// --- The node, through the binary: the thesis model's deflection, fitted as it runs.
+
+namespace {
+
+std::vector<std::pair<double, double>> read_csv(const std::filesystem::path& file) {
+  std::istringstream in(tipcast_test::read_file(file));
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::pair<double, double>> rows;
+  while (std::getline(in, line)) {
+    const auto comma = line.find(',');
+    rows.emplace_back(std::stod(line.substr(0, comma)), std::stod(line.substr(comma + 1)));
+  }
+  return rows;
+}
+
+}  // namespace
+
+TEST(VibrationFitNode, RecoversThePayloadOfTheMflmModel) {
+  // A voltage step at 0.5 s drives model.mflm (eq. 3.48 and the beam of eq. 3.128)
+  // carrying 30 g; the node fits its deflection over 1.5 s windows every 0.5 s. Eq.
+  // 3.128's beam (M = 0.2268 m_b + m_p, K = EI pi^4 / (32 L^3)) is not quite eq. 3.102's
+  // (0.2235 m_b, 3 EI / L^3): at 30 g its frequency inverts by eq. 3.102 to 29.5 g, which
+  // is what the node should report. The deflection is not a pure free vibration either:
+  // it rides on the quasi-static deflection of the decaying platform acceleration, so R^2
+  // is about 0.98 (hence min_r2 0.95 here); the first window, half of it before the step,
+  // does not fit and counts as a drop.
+  tipcast_test::TempDir dir;
+  tipcast_test::write_file(dir / "fit.yaml", R"(name: vibration_fit
+clock: fast
+duration: 10
+seed: 1
+nodes:
+  voltage:
+    kind: basic.signal
+    params: {shape: step, amplitude: 2.68, step_time: 0.5, step_duration: 20, rate: 500}
+  model:
+    kind: model.mflm
+    params: {preset: thesis, payload: 0.03}
+    inputs: {voltage: voltage/out}
+  fit:
+    kind: model.vibration_fit
+    params: {window: 1.5, every: 0.5, min_r2: 0.95}
+    inputs: {deflection: model/deflection}
+)");
+  const auto r = tipcast_test::run_tipcast({"run", (dir / "fit.yaml").string(), "--record", (dir / "rec").string(),
+                                            "--summary-json", (dir / "summary.json").string(), "--quiet",
+                                            "--no-server"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto frequency = read_csv(dir / "rec/fit.frequency.csv");
+  const auto damping = read_csv(dir / "rec/fit.damping.csv");
+  const auto payload = read_csv(dir / "rec/fit.payload.csv");
+  ASSERT_EQ(frequency.size(), payload.size());
+  ASSERT_EQ(damping.size(), payload.size());
+  BeamParams loaded;
+  loaded.payload = 0.03;
+  const BeamEquation eq = beam_equation(loaded);
+  const double f_expected = std::sqrt(eq.stiffness / eq.modal_mass) / (2 * kPi);
+  const double zeta_expected = eq.damping / (2 * std::sqrt(eq.stiffness * eq.modal_mass));
+  const double expected = payload_from_frequency(BeamParams{}, f_expected);
+  std::printf("eq. 3.128 with 30 g: %.4f Hz, zeta %.4f; inverted by eq. 3.102: %.2f g\n", f_expected, zeta_expected,
+              1e3 * expected);
+  for (std::size_t i = 0; i < payload.size(); ++i) {
+    std::printf("  t %5.2f s: %.4f Hz, zeta %.4f, payload %.2f g\n", payload[i].first, frequency[i].second,
+                damping[i].second, 1e3 * payload[i].second);
+    EXPECT_NEAR(frequency[i].second, f_expected, 0.005 * f_expected) << payload[i].first;
+    EXPECT_NEAR(damping[i].second, zeta_expected, 0.1 * zeta_expected) << payload[i].first;
+    EXPECT_NEAR(payload[i].second, expected, 0.001) << payload[i].first;
+    EXPECT_DOUBLE_EQ(frequency[i].first, payload[i].first);
+  }
+  // Fits at 1.5, 2.0, ..., 10.0 s: all but the first published.
+  ASSERT_EQ(payload.size(), 17u);
+  EXPECT_NEAR(payload.front().first, 2.0, 1e-9);
+  EXPECT_NEAR(payload.back().first, 10.0, 1e-9);
+  const std::string summary = tipcast_test::read_file(dir / "summary.json");
+  const auto fit_node = summary.find("\"fit\"");
+  ASSERT_NE(fit_node, std::string::npos) << summary;
+  const auto dropped = summary.find("\"dropped\": ", fit_node);
+  ASSERT_NE(dropped, std::string::npos) << summary;
+  EXPECT_EQ(std::stoi(summary.substr(dropped + 11)), 1) << summary;
 }

@@ -14,9 +14,10 @@
 // with t_end the window's last sample, so A and phi describe the current cycle and
 // predict(t) continues it. Method: the samples are resampled to a uniform grid, where a
 // search over frequency (and a few decay rates) fits offset + damped sine/cosine by linear
-// least squares and keeps the best few minima of the residual; each is refined by
-// Levenberg-Marquardt (Eigen's MINPACK port) on the original, possibly non-uniform samples;
-// the lowest residual wins. Standard errors come from the Jacobian at the solution,
+// least squares and keeps the best three minima of the residual; each is refined by
+// Levenberg-Marquardt (Eigen's MINPACK port) on the original, possibly non-uniform samples
+// (at most 1000 evenly spread ones for a long window, whose winner is then polished on all
+// of them); the lowest residual wins. Standard errors come from the Jacobian at the solution,
 // s^2 (J^T J)^-1 with s^2 = RSS / (n - 5), propagated to w_n, zeta, A and phi; they assume
 // independent noise of equal variance.
 //

@@ -1,0 +1,108 @@
+// model.vibration_fit: the free vibration of the tip fitted to the latest window of
+// deflection, and the payload it implies (thesis section 5.2.1's reverse dynamics).
+//
+//   deflection (scalar, m) --> [model.vibration_fit] --> frequency (Hz), damping (zeta),
+//                                                        payload (kg)
+//
+// Once `window` seconds of input have arrived, and then every `every` seconds, the samples
+// of the last `window` seconds (inclusive) are fitted with eq. 3.75 (see
+// tipcast/models/vibration_fit.hpp); the payload inverts eq. 3.102 with the beam
+// constants (Table 5.1 by default, or a preset), clamped at 0. The three outputs carry the
+// time of the window's last sample. A window that cannot be fitted (too short, no
+// oscillation, R^2 below min_r2, ...) publishes nothing and counts a drop; so do samples
+// that are not finite or older than the previous one (they are not kept).
+#include <cmath>
+#include <deque>
+#include <vector>
+
+#include "model_params.hpp"
+#include "tipcast/models/mflm_model.hpp"
+#include "tipcast/models/vibration_fit.hpp"
+#include "tipcast/plugin.hpp"
+
+namespace tipcast::models {
+
+namespace {
+
+class VibrationFitNode final : public Node {
+ public:
+  void setup(NodeSpec& spec) override {
+    in_ = spec.input("deflection", MessageType::scalar).describe("tip deflection, m");
+    frequency_ = spec.output("frequency", MessageType::scalar, "fitted natural frequency w_n / (2 pi), Hz");
+    damping_ = spec.output("damping", MessageType::scalar, "fitted damping ratio zeta");
+    payload_ = spec.output("payload", MessageType::scalar, "tip payload from the frequency, eq. 3.102 inverted, kg (>= 0)");
+    spec.param(window_, "window", 1.0, "length of the window fitted").unit("s").min(1e-6);
+    spec.param(every_, "every", 0.1, "time between fits").unit("s").min(0.0);
+    spec.param(min_r2_, "min_r2", 0.9, "smallest R^2 of a fit that is published").range(0.0, 1.0);
+    params_.declare(spec, kBeamGroup);
+  }
+
+  void configure(ConfigureContext& ctx) override {
+    const MflmParams p = params_.resolve(ctx);
+    try {
+      validate(p);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(e.what());
+    }
+    beam_ = p.beam;
+    beam_.payload = 0.0;
+    window_ns_ = seconds_to_time(window_);
+    every_ns_ = seconds_to_time(every_);
+    options_.min_r2 = min_r2_;
+  }
+
+  void process(Context& ctx) override {
+    const Message& m = ctx.input();
+    const double w = m.as<Scalar>().value;
+    if (!std::isfinite(w) || (!times_.empty() && m.t <= times_.back())) {
+      ctx.count_drop();
+      return;
+    }
+    if (!started_) {
+      started_ = true;
+      next_fit_ = m.t + window_ns_;
+    }
+    times_.push_back(m.t);
+    values_.push_back(w);
+    while (times_.front() < m.t - window_ns_) {
+      times_.pop_front();
+      values_.pop_front();
+    }
+    if (m.t < next_fit_) return;
+    next_fit_ = m.t + every_ns_;
+
+    t_.assign(times_.size(), 0.0);
+    for (std::size_t i = 0; i < times_.size(); ++i) t_[i] = time_to_seconds(times_[i] - times_.back());
+    w_.assign(values_.begin(), values_.end());
+    const VibrationFitResult r = fit_vibration(t_, w_, options_);
+    if (!r.ok()) {
+      ctx.count_drop();
+      return;
+    }
+    ctx.publish(frequency_, m.t, Scalar{r.fit.frequency_hz});
+    ctx.publish(damping_, m.t, Scalar{r.fit.zeta});
+    ctx.publish(payload_, m.t, Scalar{estimate_payload(beam_, r.fit).payload});
+  }
+
+ private:
+  InputPort in_;
+  OutputPort frequency_, damping_, payload_;
+  Param<double> window_, every_, min_r2_;
+  ModelParams params_;
+  BeamParams beam_;
+  VibrationFitOptions options_;
+  Time window_ns_ = 0, every_ns_ = 0, next_fit_ = 0;
+  bool started_ = false;
+  std::deque<Time> times_;
+  std::deque<double> values_;
+  std::vector<double> t_, w_;  // the window, seconds relative to its last sample
+};
+
+}  // namespace
+
+KindDescriptor vibration_fit_kind() {
+  return kind<VibrationFitNode>("model.vibration_fit",
+                                "fits the free vibration (eq. 3.75) to a deflection window: frequency, damping, payload");
+}
+
+}  // namespace tipcast::models
