@@ -16,6 +16,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <variant>
 
 #include <opencv2/core/mat.hpp>
@@ -90,10 +91,19 @@ constexpr std::size_t kMessageTypeCount = std::variant_size_v<Payload>;
 std::string_view message_type_name(MessageType type);
 std::optional<MessageType> message_type_from_name(std::string_view name);
 
-template <class T>
+/// The type of a payload struct, found by its place in Payload (no payload is built, so
+/// this works for Image and Event too, which are not literal types).
+template <class T, std::size_t I = 0>
 constexpr MessageType message_type_of() {
-  constexpr Payload probe{T{}};
-  return static_cast<MessageType>(probe.index());
+  static_assert(I < kMessageTypeCount, "message_type_of: not a payload type");
+  if constexpr (I < kMessageTypeCount) {
+    if constexpr (std::is_same_v<T, std::variant_alternative_t<I, Payload>>) {
+      return static_cast<MessageType>(I);
+    } else {
+      return message_type_of<T, I + 1>();
+    }
+  }
+  return MessageType::any;
 }
 
 struct Message {
