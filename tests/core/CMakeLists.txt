@@ -10,10 +10,12 @@ set_target_properties(tipcast_coretest_nodes PROPERTIES PREFIX "lib"
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
   BUILD_RPATH "${PROJECT_BINARY_DIR}/lib")
 
-foreach(name time message_codec sweep param pipeline graph plugin_registry)
+foreach(name time message_codec param pipeline graph runtime recording sweep plugin_registry summary)
   tipcast_add_gtest(core_${name}_test ${name}_test.cpp)
   target_include_directories(core_${name}_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(core_${name}_test PRIVATE
     TIPCAST_CORETEST_PLUGIN="$<TARGET_FILE:tipcast_coretest_nodes>")
   add_dependencies(core_${name}_test tipcast_coretest_nodes)
 endforeach()
+# Image frames are written and read back with OpenCV's codecs.
+target_link_libraries(core_recording_test PRIVATE opencv_imgcodecs)

@@ -1,0 +1,392 @@
+// tipcast/recording.hpp: recording directories of contract section 5, written and read back.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <set>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "test_support.hpp"
+#include "tipcast/recording.hpp"
+
+using namespace tipcast;
+using ::testing::HasSubstr;
+using tipcast_test::read_file;
+using tipcast_test::TempDir;
+using tipcast_test::write_file;
+namespace fs = std::filesystem;
+
+namespace {
+
+Message msg(Time t, Payload p, Time t_avail = -1) {
+  Message m;
+  m.t = t;
+  m.t_avail = t_avail < 0 ? t : t_avail;
+  m.payload = std::move(p);
+  return m;
+}
+
+cv::Mat frame(int k) {
+  cv::Mat m(24, 32, CV_8UC1);
+  for (int r = 0; r < m.rows; ++r) {
+    for (int c = 0; c < m.cols; ++c) m.at<unsigned char>(r, c) = static_cast<unsigned char>((r * 7 + c * 3 + k * 11) % 256);
+  }
+  return m;
+}
+
+bool pixel_equal(const cv::Mat& a, const cv::Mat& b) {
+  return a.size() == b.size() && a.type() == b.type() && cv::countNonZero(a != b) == 0;
+}
+
+std::vector<Message> read_all(const std::string& dir, const RecordedTopic& topic, std::string* warning = nullptr) {
+  RecordingTopicReader reader(dir, topic);
+  std::vector<Message> out;
+  while (auto m = reader.next()) out.push_back(std::move(*m));
+  if (warning) *warning = reader.truncation_warning();
+  return out;
+}
+
+void open_first_topic(const std::string& dir) {
+  RecordingTopicReader reader(dir, read_recording_meta(dir).topics.at(0));
+  (void)reader;
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+RecordingMeta demo_meta() {
+  RecordingMeta meta;
+  meta.pipeline = "demo";
+  meta.seed = 7;
+  meta.topics = {
+      {"rig/voltage", MessageType::scalar, ""},   {"rig/accel", MessageType::vector3, ""},
+      {"rig/encoder", MessageType::count, ""},    {"rig/camera", MessageType::image, ""},
+      {"rig/truth", MessageType::truth, ""},      {"fusion/estimate", MessageType::estimate, ""},
+      {"predictor/out", MessageType::prediction, ""}, {"runtime/events", MessageType::event, ""},
+  };
+  return meta;
+}
+
+/// A scalar recording with the given CSV body after the header.
+std::string scalar_recording(const TempDir& tmp, const std::string& body) {
+  const std::string dir = (tmp / "rec").string();
+  {
+    RecordingMeta meta;
+    meta.pipeline = "p";
+    meta.topics = {{"rig/voltage", MessageType::scalar, ""}};
+    RecordingWriter w(dir, meta);
+  }
+  std::ofstream(fs::path(dir) / "rig.voltage.csv", std::ios::app) << body;
+  return dir;
+}
+
+}  // namespace
+
+TEST(CoreRecording, TopicFileNames) {
+  EXPECT_EQ(topic_file_name("rig/accel"), "rig.accel.csv");
+  EXPECT_EQ(topic_file_name("runtime/events"), "runtime.events.csv");
+  EXPECT_EQ(topic_file_name("a/b/c"), "a.b.c.csv");
+}
+
+TEST(CoreRecording, RoundTripEveryType) {
+  TempDir tmp;
+  const std::string dir = (tmp / "nested" / "rec").string();  // parents are created
+  std::vector<cv::Mat> frames;
+  {
+    RecordingWriter w(dir, demo_meta());
+    EXPECT_EQ(w.dir(), dir);
+    EXPECT_EQ(w.topic_index("rig/accel"), 1);
+    EXPECT_EQ(w.topic_index("nope"), -1);
+    for (int k = 0; k < 5; ++k) {
+      const Time t = k * 1'000'000 + 1;
+      const double x = 0.1 * k + 1e-17;
+      w.write(0, msg(t, Scalar{x}));
+      w.write(1, msg(t, Vector3{x, -x, 1.0 / (k + 3)}));
+      w.write(2, msg(t, Count{-k * 1000}));
+      frames.push_back(frame(k));
+      w.write(3, msg(t, Image{frames.back()}, t + 40'000'000));
+      w.write(4, msg(t, Truth{x, 2 * x, 3 * x, 4 * x, 5 * x, 6 * x}));
+      w.write(5, msg(t, Estimate{x, -x, x * x}));
+      w.write(6, msg(t, Prediction{t + 150'000'000, x, 1e-300}));
+      w.write(7, msg(t, make_event("param a.b = " + std::to_string(k) + ", \"quoted\"")));
+    }
+    w.write(99, msg(0, Scalar{1}));  // unknown topic index: ignored
+    EXPECT_EQ(w.rows_written(), 40u);
+  }
+
+  const RecordingMeta meta = read_recording_meta(dir);
+  EXPECT_EQ(meta.format, "tipcast-recording/1");
+  EXPECT_EQ(meta.pipeline, "demo");
+  EXPECT_EQ(meta.seed, 7u);
+  ASSERT_EQ(meta.topics.size(), 8u);
+  EXPECT_EQ(meta.topics[3].topic, "rig/camera");
+  EXPECT_EQ(meta.topics[3].type, MessageType::image);
+  EXPECT_EQ(meta.topics[3].file, "rig.camera.csv");
+
+  for (int k = 0; k < 5; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%06d.png", k);
+    EXPECT_TRUE(fs::is_regular_file(fs::path(dir) / "rig.camera" / name)) << name;
+  }
+
+  const auto voltage = read_all(dir, meta.topics[0]);
+  const auto accel = read_all(dir, meta.topics[1]);
+  const auto encoder = read_all(dir, meta.topics[2]);
+  const auto camera = read_all(dir, meta.topics[3]);
+  const auto truth = read_all(dir, meta.topics[4]);
+  const auto estimate = read_all(dir, meta.topics[5]);
+  const auto prediction = read_all(dir, meta.topics[6]);
+  const auto events = read_all(dir, meta.topics[7]);
+  for (const auto* v : {&voltage, &accel, &encoder, &camera, &truth, &estimate, &prediction, &events}) {
+    ASSERT_EQ(v->size(), 5u);
+  }
+  for (int k = 0; k < 5; ++k) {
+    const Time t = k * 1'000'000 + 1;
+    const double x = 0.1 * k + 1e-17;
+    EXPECT_EQ(voltage[k].t, t);
+    EXPECT_EQ(voltage[k].t_avail, t);
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(voltage[k].as<Scalar>().value), std::bit_cast<std::uint64_t>(x));
+    EXPECT_EQ(accel[k].as<Vector3>().z, 1.0 / (k + 3));
+    EXPECT_EQ(accel[k].as<Vector3>().y, -x);
+    EXPECT_EQ(encoder[k].as<Count>().count, -k * 1000);
+    EXPECT_EQ(camera[k].t, t);
+    EXPECT_EQ(camera[k].t_avail, t + 40'000'000);
+    EXPECT_TRUE(pixel_equal(camera[k].as<Image>().mat, frames[k])) << "frame " << k;
+    EXPECT_EQ(truth[k].as<Truth>().base_a, 6 * x);
+    EXPECT_EQ(estimate[k].as<Estimate>().variance, x * x);
+    EXPECT_EQ(prediction[k].as<Prediction>().t_target, t + 150'000'000);
+    EXPECT_EQ(prediction[k].as<Prediction>().variance, 1e-300);
+    EXPECT_EQ(events[k].as<Event>().str(), "param a.b = " + std::to_string(k) + ", \"quoted\"");
+  }
+}
+
+TEST(CoreRecording, FilesAndHeadersFollowTheContract) {
+  TempDir tmp;
+  const std::string dir = (tmp / "rec").string();
+  {
+    RecordingWriter w(dir, demo_meta());
+    w.write(3, msg(1'000'000'000, Image{frame(0)}, 1'040'000'000));
+    w.write(0, msg(2'500'000'000, Scalar{0.5}));
+  }
+  const auto first_line = [&](const std::string& file) {
+    const std::string text = read_file(fs::path(dir) / file);
+    return text.substr(0, text.find('\n'));
+  };
+  EXPECT_EQ(first_line("rig.voltage.csv"), "t,value");
+  EXPECT_EQ(first_line("rig.accel.csv"), "t,x,y,z");
+  EXPECT_EQ(first_line("rig.encoder.csv"), "t,count");
+  EXPECT_EQ(first_line("rig.camera.csv"), "t,t_avail,file");
+  EXPECT_EQ(first_line("rig.truth.csv"), "t,tip_w,tip_w_dot,tip_w_ddot,base_d,base_v,base_a");
+  EXPECT_EQ(first_line("fusion.estimate.csv"), "t,value,rate,variance");
+  EXPECT_EQ(first_line("predictor.out.csv"), "t,t_target,value,variance");
+  EXPECT_EQ(read_file(fs::path(dir) / "rig.voltage.csv"), "t,value\n2.500000000,0.5\n");
+  // The frame's file column is relative to the recording directory.
+  EXPECT_EQ(read_file(fs::path(dir) / "rig.camera.csv"), "t,t_avail,file\n1.000000000,1.040000000,rig.camera/000000.png\n");
+  const cv::Mat png = cv::imread((fs::path(dir) / "rig.camera" / "000000.png").string(), cv::IMREAD_UNCHANGED);
+  EXPECT_EQ(png.type(), CV_8UC1);  // 8-bit grayscale
+  EXPECT_TRUE(pixel_equal(png, frame(0)));
+  // Nothing else: no temporary files left behind.
+  std::set<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
+  EXPECT_EQ(names, (std::set<std::string>{"meta.yaml", "rig.voltage.csv", "rig.accel.csv", "rig.encoder.csv",
+                                          "rig.camera.csv", "rig.camera", "rig.truth.csv", "fusion.estimate.csv",
+                                          "predictor.out.csv", "runtime.events.csv"}));
+}
+
+TEST(CoreRecording, MetaYamlContents) {
+  TempDir tmp;
+  const std::string dir = (tmp / "rec").string();
+  {
+    RecordingMeta meta;
+    meta.pipeline = "compare_predictors";
+    meta.seed = 42;
+    meta.topics = {{"rig/accel", MessageType::vector3, ""}, {"rig/camera", MessageType::image, ""}};
+    RecordingWriter w(dir, meta);
+    // meta.yaml exists from the start, so a recording cut short is still readable.
+    EXPECT_TRUE(fs::is_regular_file(fs::path(dir) / "meta.yaml"));
+  }
+  const YAML::Node root = YAML::LoadFile((fs::path(dir) / "meta.yaml").string());
+  EXPECT_EQ(root["format"].as<std::string>(), "tipcast-recording/1");
+  EXPECT_EQ(root["pipeline"].as<std::string>(), "compare_predictors");
+  EXPECT_EQ(root["seed"].as<int>(), 42);
+  ASSERT_TRUE(root["topics"].IsSequence());
+  ASSERT_EQ(root["topics"].size(), 2u);
+  EXPECT_EQ(root["topics"][0]["topic"].as<std::string>(), "rig/accel");
+  EXPECT_EQ(root["topics"][0]["type"].as<std::string>(), "vector3");
+  EXPECT_EQ(root["topics"][0]["file"].as<std::string>(), "rig.accel.csv");
+  EXPECT_EQ(root["topics"][1]["topic"].as<std::string>(), "rig/camera");
+  EXPECT_EQ(root["topics"][1]["type"].as<std::string>(), "image");
+  EXPECT_EQ(root["topics"][1]["file"].as<std::string>(), "rig.camera.csv");
+  EXPECT_TRUE(fs::is_directory(fs::path(dir) / "rig.camera"));
+}
+
+TEST(CoreRecording, HandWrittenMetaIsRead) {
+  TempDir tmp;
+  write_file(tmp / "meta.yaml",
+             "format: tipcast-recording/1\n"
+             "pipeline: bench\n"
+             "seed: 3\n"
+             "topics:\n"
+             "  - {topic: rig/voltage, type: scalar}\n"  // file defaults to the topic's name
+             "  - {topic: x/y, type: count, file: data/xy.csv}\n");
+  const RecordingMeta meta = read_recording_meta(tmp.path().string());
+  ASSERT_EQ(meta.topics.size(), 2u);
+  EXPECT_EQ(meta.topics[0].file, "rig.voltage.csv");
+  EXPECT_EQ(meta.topics[1].file, "data/xy.csv");
+  EXPECT_EQ(meta.topics[1].type, MessageType::count);
+}
+
+TEST(CoreRecording, HalfWrittenLastRowIsIgnoredWithAWarning) {
+  TempDir tmp;
+  const std::string dir = scalar_recording(tmp, "0.001000000,1\n0.002000000,2\n0.003000000,3");
+  std::string warning;
+  const auto rows = read_all(dir, read_recording_meta(dir).topics[0], &warning);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[1].as<Scalar>().value, 2.0);
+  EXPECT_THAT(warning, HasSubstr("rig.voltage.csv:4: half-written last row ignored"));
+
+  // Cut in the middle of a number: the same.
+  TempDir tmp2;
+  const std::string dir2 = scalar_recording(tmp2, "0.001000000,1\n0.0020");
+  const auto rows2 = read_all(dir2, read_recording_meta(dir2).topics[0], &warning);
+  EXPECT_EQ(rows2.size(), 1u);
+  EXPECT_THAT(warning, HasSubstr("half-written"));
+
+  // A complete file has no warning; blank lines are skipped.
+  TempDir tmp3;
+  const std::string dir3 = scalar_recording(tmp3, "0.001000000,1\n\n0.002000000,2\n");
+  EXPECT_EQ(read_all(dir3, read_recording_meta(dir3).topics[0], &warning).size(), 2u);
+  EXPECT_EQ(warning, "");
+}
+
+TEST(CoreRecording, MalformedRowNamesFileAndLine) {
+  TempDir tmp;
+  const std::string dir = scalar_recording(tmp, "0.001000000,1\n0.002000000,oops\n0.003000000,3\n");
+  RecordingTopicReader reader(dir, read_recording_meta(dir).topics[0]);
+  ASSERT_TRUE(reader.next().has_value());
+  const std::string e = error_of([&] { reader.next(); });
+  const std::string file = (fs::path(dir) / "rig.voltage.csv").string();
+  EXPECT_THAT(e, HasSubstr(file + ":3: "));
+  EXPECT_THAT(e, HasSubstr("'value'"));
+
+  TempDir tmp2;
+  const std::string dir2 = scalar_recording(tmp2, "0.001000000\n");
+  EXPECT_THAT(error_of([&] { read_all(dir2, read_recording_meta(dir2).topics[0]); }),
+              HasSubstr("rig.voltage.csv:2: expected 2 columns, found 1"));
+}
+
+TEST(CoreRecording, BadHeaderOrMissingFileIsRefused) {
+  TempDir tmp;
+  const std::string dir = scalar_recording(tmp, "");
+  write_file(fs::path(dir) / "rig.voltage.csv", "time,value\n1,1\n");
+  EXPECT_THAT(error_of([&] { open_first_topic(dir); }),
+              HasSubstr("rig.voltage.csv:1: header must start with t,value"));
+  write_file(fs::path(dir) / "rig.voltage.csv", "");
+  EXPECT_THAT(error_of([&] { open_first_topic(dir); }),
+              HasSubstr("rig.voltage.csv:1: empty file"));
+  fs::remove(fs::path(dir) / "rig.voltage.csv");
+  EXPECT_THAT(error_of([&] { open_first_topic(dir); }),
+              HasSubstr("rig.voltage.csv: cannot open"));
+}
+
+TEST(CoreRecording, UnsafeMetaIsRefused) {
+  for (const std::string& file : {std::string("../outside.csv"), std::string("/etc/passwd"),
+                                  std::string("sub/../../x.csv")}) {
+    TempDir tmp;
+    write_file(tmp / "meta.yaml",
+               "format: tipcast-recording/1\n"
+               "topics:\n"
+               "  - {topic: rig/voltage, type: scalar, file: \"" + file + "\"}\n");
+    const std::string e = error_of([&] { read_recording_meta(tmp.path().string()); });
+    EXPECT_THAT(e, HasSubstr("meta.yaml:3: file '" + file + "' must be a path inside the recording")) << file;
+  }
+}
+
+TEST(CoreRecording, UnsafeFramePathIsRefused) {
+  TempDir tmp;
+  const std::string dir = (tmp / "rec").string();
+  {
+    RecordingMeta meta;
+    meta.topics = {{"rig/camera", MessageType::image, ""}};
+    RecordingWriter w(dir, meta);
+  }
+  cv::imwrite((tmp / "secret.png").string(), frame(1));
+  std::ofstream(fs::path(dir) / "rig.camera.csv", std::ios::app) << "0.000000000,0.000000000,../secret.png\n";
+  const std::string e = error_of([&] { read_all(dir, read_recording_meta(dir).topics[0]); });
+  EXPECT_THAT(e, HasSubstr("rig.camera.csv:2: "));
+  EXPECT_THAT(e, HasSubstr("outside the recording"));
+}
+
+TEST(CoreRecording, MissingOrBrokenFrameIsAnError) {
+  TempDir tmp;
+  const std::string dir = (tmp / "rec").string();
+  {
+    RecordingMeta meta;
+    meta.topics = {{"rig/camera", MessageType::image, ""}};
+    RecordingWriter w(dir, meta);
+    w.write(0, msg(0, Image{frame(0)}));
+    w.write(0, msg(1, Image{frame(1)}));
+  }
+  fs::remove(fs::path(dir) / "rig.camera" / "000001.png");
+  RecordingTopicReader reader(dir, read_recording_meta(dir).topics[0]);
+  ASSERT_TRUE(reader.next().has_value());
+  EXPECT_THAT(error_of([&] { reader.next(); }), HasSubstr("rig.camera.csv:3: frame file 'rig.camera/000001.png' is missing"));
+}
+
+TEST(CoreRecording, BadMetaIsRefusedWithItsPlace) {
+  const auto meta_error = [](const std::string& text) {
+    TempDir tmp;
+    write_file(tmp / "meta.yaml", text);
+    return error_of([&] { read_recording_meta(tmp.path().string()); });
+  };
+  EXPECT_THAT(meta_error("format: tipcast-recording/2\ntopics: []\n"),
+              HasSubstr("meta.yaml:1: unsupported format 'tipcast-recording/2'"));
+  EXPECT_THAT(meta_error("topics: []\n"), HasSubstr("no 'format'"));
+  EXPECT_THAT(meta_error("format: tipcast-recording/1\n"), HasSubstr("'topics' must be a list"));
+  EXPECT_THAT(meta_error("format: tipcast-recording/1\ntopics:\n  - {topic: a/b, type: vector4}\n"),
+              HasSubstr("meta.yaml:3: unknown type 'vector4'"));
+  EXPECT_THAT(meta_error("format: tipcast-recording/1\ntopics:\n  - {topic: a/b, type: any}\n"), HasSubstr("unknown type 'any'"));
+  EXPECT_THAT(meta_error("format: tipcast-recording/1\ntopics:\n  - {topic: a/b}\n"), HasSubstr("needs 'topic' and 'type'"));
+  EXPECT_THAT(meta_error("format: tipcast-recording/1\ntopics:\n  - {topic: a/b, type: scalar}\n  - {topic: a/b, type: count}\n"),
+              HasSubstr("meta.yaml:4: topic 'a/b' is listed twice"));
+  EXPECT_THAT(meta_error("format: tipcast-recording/1\nseed: -1\ntopics: []\n"), HasSubstr("meta.yaml:2: seed"));
+  EXPECT_THAT(meta_error("format: [unclosed\n"), HasSubstr("meta.yaml:"));
+  TempDir empty;
+  EXPECT_THAT(error_of([&] { read_recording_meta(empty.path().string()); }), HasSubstr("meta.yaml not found"));
+}
+
+TEST(CoreRecording, WritesAfterCloseAreIgnoredAndFlushIsSafe) {
+  TempDir tmp;
+  const std::string dir = (tmp / "rec").string();
+  RecordingMeta meta;
+  meta.topics = {{"a/b", MessageType::scalar, ""}};
+  RecordingWriter w(dir, meta);
+  w.write(0, msg(1, Scalar{1}));
+  w.flush();
+  EXPECT_EQ(read_file(fs::path(dir) / "a.b.csv"), "t,value\n0.000000001,1\n");  // flushed rows are whole rows
+  w.close();
+  w.write(0, msg(2, Scalar{2}));
+  w.close();
+  EXPECT_EQ(read_file(fs::path(dir) / "a.b.csv"), "t,value\n0.000000001,1\n");
+  EXPECT_EQ(w.rows_written(), 1u);
+}
+
+TEST(CoreRecording, UncreatableDirectoryIsAnError) {
+  TempDir tmp;
+  write_file(tmp / "file", "x");
+  RecordingMeta meta;
+  meta.topics = {{"a/b", MessageType::scalar, ""}};
+  EXPECT_THROW(RecordingWriter((tmp / "file" / "rec").string(), meta), std::runtime_error);
+}
