@@ -126,7 +126,7 @@ RecordingWriter::RecordingWriter(std::string dir, RecordingMeta meta) : dir_(std
     if (t.file.empty()) t.file = topic_file_name(t.topic);
     auto tf = std::make_unique<TopicFile>(t, (fs::path(dir_) / t.file).string());
     std::string& header = tf->file.buffer();
-    for (const auto& col : csv_columns(t.type)) header += (header.empty() ? "" : ",") + std::string(col);
+    for (const auto& col : csv_columns(t.type)) header.append(header.empty() ? "" : ",").append(col);
     header += '\n';
     if (t.type == MessageType::image) {
       tf->frame_dir = frame_dir_of(t.file);
@@ -251,7 +251,7 @@ RecordingTopicReader::RecordingTopicReader(const std::string& dir, const Recorde
   for (std::size_t i = 0; ok && i < cols.size(); ++i) ok = fields[i] == cols[i];
   if (!ok) {
     std::string want;
-    for (const auto& c : cols) want += (want.empty() ? "" : ",") + std::string(c);
+    for (const auto& c : cols) want.append(want.empty() ? "" : ",").append(c);
     throw std::runtime_error(path_ + ":1: header must start with " + want);
   }
 }

@@ -326,13 +326,14 @@ struct RuntimeImpl {
         if (wall < target) {
           std::unique_lock lock(mutex);
           wake_cv.wait_until(lock, target, [&] { return stop_requested.load() || has_changes.load(); });
-          if (SteadyClock::now() < target) continue;  // woken for a change or a stop: handle it first
-        } else {
-          const double late = std::chrono::duration<double>(wall - target).count();
-          lateness_sum += late;
-          ++lateness_n;
-          result.max_lateness_s = std::max(result.max_lateness_s, late);
+          wall = SteadyClock::now();
+          if (wall < target) continue;  // woken for a change or a stop: handle it first
         }
+        // Lateness includes the oversleep after a wait, not only deliveries already late.
+        const double late = std::chrono::duration<double>(wall - target).count();
+        lateness_sum += late;
+        ++lateness_n;
+        result.max_lateness_s = std::max(result.max_lateness_s, late);
       }
       queue.pop();
       now.store(e.time, std::memory_order_relaxed);

@@ -52,7 +52,7 @@ struct Topic {
 
 struct Graph {
   PipelineConfig config;
-  std::vector<GraphNode> nodes;  ///< in a topological order (delay edges excepted)
+  std::vector<GraphNode> nodes;  ///< in the order of the pipeline file
   std::vector<Topic> topics;     ///< topic 0 is kEventsTopic
   double realtime_speed = 1.0;   ///< requested by a node's configure() (replay speed)
   int find_node(std::string_view name) const;
