@@ -165,7 +165,9 @@ TEST(ThesisBeam, NaturalFrequencyWithPayloadEq3102) {
     const double ratio = f / models::exact_first_mode_hz(b);
     EXPECT_GT(ratio, 1.0) << grams << " g";
     EXPECT_LT(ratio, 1.043) << grams << " g";
-    if (grams > 0) EXPECT_LT(ratio, previous_ratio) << grams << " g";
+    if (grams > 0) {
+      EXPECT_LT(ratio, previous_ratio) << grams << " g";
+    }
     previous_ratio = ratio;
     EXPECT_NEAR(models::payload_from_frequency(b, f), b.payload, 1e-12);
   }
