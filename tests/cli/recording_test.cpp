@@ -344,3 +344,40 @@ TEST(CliErrorPolicy, SkippedErrorsAreCountedAndTheRunGoesOn) {
 
 }  // namespace
 }  // namespace cli_test
+
+namespace cli_test {
+namespace {
+
+/// Starts a long realtime run recording into `rec`, waits until the recording exists (so
+/// the signal handler is installed), sends `signal`, and returns the run's outcome.
+CommandResult interrupt_recording_run(const TempDir& tmp, const char* signal) {
+  write_file(tmp / "long.yaml",
+             "name: long\nclock: realtime\nduration: 120\nnodes:\n"
+             "  rig: {kind: basic.signal, params: {shape: sine, amplitude: 0.01, rate: 1000}}\n"
+             "  gain: {kind: basic.gain, inputs: {in: rig/out}}\n");
+  const std::string script = std::string("\"$0\" run \"$1\" --no-server --quiet --record \"$2\" --summary-json \"$3\" & pid=$!\n") +
+                             "for i in $(seq 1 600); do [ -s \"$2/rig.out.csv\" ] && break; sleep 0.05; done\n"
+                             "sleep 0.3; kill -" + signal + " $pid; wait $pid; exit $?\n";
+  return run_command("/bin/sh", {"-c", script, tipcast_binary().string(), (tmp / "long.yaml").string(),
+                                 (tmp / "rec").string(), (tmp / "s.json").string()});
+}
+
+}  // namespace
+
+TEST(CliSignals, InterruptFlushesAValidRecordingAndExitsOne) {
+  for (const char* signal : {"INT", "TERM"}) {
+    TempDir tmp;
+    const auto r = interrupt_recording_run(tmp, signal);
+    EXPECT_EQ(r.exit_code, 1) << signal << ": " << describe(r);
+    EXPECT_NE(r.err.find("interrupted at t="), std::string::npos) << r.err;
+    const auto rec = check_recording(tmp / "rec");  // meta.yaml and every CSV whole
+    ASSERT_GT(rec.at("rig/out").size(), 10u) << signal;
+    // The stop comes between two deliveries: the gain may not have had the last sample yet.
+    EXPECT_LE(rec.at("rig/out").size() - rec.at("gain/out").size(), 1u) << signal;
+    const auto j = read_json(tmp / "s.json");
+    EXPECT_EQ(j["interrupted"], true);
+    EXPECT_LT(j["sim_duration_s"].get<double>(), 120.0);
+  }
+}
+
+}  // namespace cli_test
