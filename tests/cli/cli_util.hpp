@@ -39,6 +39,8 @@ inline std::vector<std::string> lines_of(const std::string& text) {
 }
 
 /// One CSV line split on commas, honouring double quotes ("" inside quotes is a quote).
+/// Written apart from tipcast's own split_csv_line on purpose: the tests read the
+/// recordings independently, so a bug in the writer cannot hide behind the same reader.
 inline std::vector<std::string> csv_fields(const std::string& line) {
   std::vector<std::string> fields(1);
   bool quoted = false;
