@@ -1,0 +1,231 @@
+// rig.mflm: the simulated test rig (issue 4, contract section 6).
+//
+//   (source) --> [rig.mflm] --> voltage (scalar, 1 kHz)   motor input voltage, V
+//                           --> encoder (count, 1 kHz)    driving wheel's encoder count
+//                           --> truth   (truth, 2 kHz)    tip w (lag positive) and rates, platform d, v, a
+//
+// The truth dynamics are tipcast::rig::MflmRig (plugins/rig/include/tipcast/rig/): every
+// constant is a parameter here under the name of rig_constants(). The node wakes at each
+// output sample time, integrates the rig up to it and samples it; later sensors (camera,
+// accelerometer, IR) are further output streams on the same schedule.
+//
+// Input: a step (`voltage` from `step_start` for `step_duration`), or `voltage_profile`
+// [t0, V0, t1, V1, ...] when given. `disturbances` is a YAML list of
+//   {kind: halt, t: 8, duration: 4}             platform held still (section 6.2.4)
+//   {kind: push, t: 5, impulse: 0.2, duration: 0.02}   force pulse, N s forward
+//   {kind: payload, t: 12, payload: 0.03}       tip payload changes, kg
+// Encoder: floor(wheel angle * counts_per_rev / 2 pi) plus an error walk: each edge the
+// encoder passes is, with probability `encoder_error_rate`, lost or counted twice (half
+// each), from a generator seeded by the node's seed; so same seed, same counts.
+#include <cmath>
+#include <deque>
+#include <numbers>
+#include <random>
+
+#include <yaml-cpp/yaml.h>
+
+#include "tipcast/node.hpp"
+#include "tipcast/plugin.hpp"
+#include "tipcast/rig/mflm_rig.hpp"
+
+namespace tipcast::rig {
+
+namespace {
+
+class MflmNode final : public Node {
+ public:
+  void setup(NodeSpec& spec) override {
+    spec.source();
+    voltage_out_ = spec.output("voltage", MessageType::scalar, "motor input voltage, V");
+    encoder_out_ = spec.output("encoder", MessageType::count, "driving wheel's encoder count");
+    truth_out_ = spec.output("truth", MessageType::truth,
+                             "tip deflection w (m, lag positive) and rates, platform position, velocity, acceleration");
+    spec.param(voltage_, "voltage", 2.68, "step input voltage (args.voltage)").unit("V").range(-24, 24);
+    spec.param(step_start_, "step_start", 1.0, "time the step starts (args.step_start)").unit("s").min(0);
+    spec.param(step_duration_, "step_duration", 10.0, "how long the step lasts (args.step_duration; negative: for ever)")
+        .unit("s");
+    spec.param(profile_, "voltage_profile", std::vector<double>{},
+               "scripted input [t0, V0, t1, V1, ...] (s, V) replacing the step when given; 0 V before t0")
+        .range(-1e6, 1e6);
+    spec.param(profile_mode_, "profile_interpolation", "hold", "hold each profile value, or linear between points")
+        .choices({"hold", "linear"});
+    spec.param(disturbances_, "disturbances", std::string("[]"),
+               "scripted disturbances: list of {kind: halt|push|payload, t, duration, impulse, payload}");
+    constants_.reserve(rig_constants().size());
+    const RigParams defaults;
+    for (const auto& c : rig_constants()) {
+      constants_.emplace_back();
+      spec.param(constants_.back(), c.name, defaults.*c.field, c.description).range(c.min, c.max).unit(c.unit);
+    }
+    spec.param(modes_, "modes", std::int64_t{2}, "assumed bending modes of the beam").range(1, kMaxModes);
+    spec.param(table_mass_, "table_mass", defaults.table_mass,
+               "beam + payload masses of the natural frequency table (D.12); empty: no calibration")
+        .unit("kg")
+        .range(0, 100);
+    spec.param(table_omega_, "table_omega", defaults.table_omega, "measured first-mode natural frequencies (D.12)")
+        .unit("rad/s")
+        .range(0.01, 1e5);
+    spec.param(initial_w_, "initial_tip_deflection", 0.0, "tip deflection released at t = 0 (static shape)")
+        .unit("m")
+        .range(-0.3, 0.3);
+    spec.param(hold_base_, "hold_base", false, "clamp the platform for the whole run (beam alone)");
+    spec.param(truth_rate_, "truth_rate", 2000.0, "truth sample rate").unit("Hz").range(1, 1e6);
+    spec.param(encoder_rate_, "encoder_rate", 1000.0, "encoder sample rate").unit("Hz").range(1, 1e6);
+    spec.param(voltage_rate_, "voltage_rate", 1000.0, "voltage sample rate").unit("Hz").range(1, 1e6);
+    spec.param(counts_per_rev_, "encoder_counts_per_rev", 2248.8, "encoder counts per wheel revolution").range(1, 1e7);
+    spec.param(encoder_error_rate_, "encoder_error_rate", 2e-4, "probability that an edge is lost or counted twice")
+        .range(0, 0.5);
+  }
+
+  void configure(ConfigureContext&) override {
+    RigParams p;
+    for (std::size_t i = 0; i < rig_constants().size(); ++i) p.*(rig_constants()[i].field) = constants_[i].get();
+    p.modes = static_cast<int>(modes_.get());
+    p.table_mass = table_mass_.get();
+    p.table_omega = table_omega_.get();
+    if (p.table_mass.size() != p.table_omega.size()) throw ConfigError("table_mass and table_omega differ in length", "table_omega");
+    for (std::size_t i = 1; i < p.table_mass.size(); ++i) {
+      if (!(p.table_mass[i] > p.table_mass[i - 1])) throw ConfigError("table_mass must increase", "table_mass");
+    }
+    if (!(p.rolling_static >= p.rolling_coulomb)) throw ConfigError("rolling_static must be at least rolling_coulomb", "rolling_static");
+    VoltageFunction v;
+    if (!profile_->empty()) {
+      if (profile_->size() % 2 != 0) throw ConfigError("voltage_profile needs (t, V) pairs", "voltage_profile");
+      std::vector<std::pair<double, double>> pts;
+      for (std::size_t i = 0; i < profile_->size(); i += 2) pts.emplace_back(profile_.get()[i], profile_.get()[i + 1]);
+      v = profile_voltage(std::move(pts), profile_mode_.get() == "linear");
+    } else {
+      v = step_voltage(voltage_, step_start_, step_duration_);
+    }
+    rig_.emplace(p, std::move(v), parse_disturbances());
+    if (initial_w_ != 0.0) rig_->set_tip_deflection(initial_w_);
+    rig_->hold_base(hold_base_);
+    streams_ = {{voltage_out_, voltage_rate_}, {encoder_out_, encoder_rate_}, {truth_out_, truth_rate_}};
+  }
+
+  void process(Context& ctx) override {
+    if (!seeded_) {
+      rng_.seed(ctx.seed());
+      seeded_ = true;
+    }
+    const Time now = ctx.now();
+    rig_->advance_to(now);
+    const RigTruth s = rig_->sample(now);
+    Time next = -1;
+    for (auto& st : streams_) {
+      if (st.next() == now) {
+        publish(ctx, st.port, now, s);
+        ++st.k;
+      }
+      const Time n = st.next();
+      if (n <= ctx.end_time() && (next < 0 || n < next)) next = n;
+    }
+    if (next >= 0) ctx.wake_at(next);
+  }
+
+ private:
+  struct Stream {
+    OutputPort port;
+    double rate;
+    std::uint64_t k = 0;
+    Time next() const { return static_cast<Time>(std::llround(static_cast<double>(k) * 1e9 / rate)); }
+  };
+
+  void publish(Context& ctx, OutputPort port, Time t, const RigTruth& s) {
+    if (port.index == voltage_out_.index) {
+      ctx.publish(port, t, Scalar{s.voltage});
+    } else if (port.index == encoder_out_.index) {
+      ctx.publish(port, t, Count{encoder_count(s.wheel_angle)});
+    } else {
+      ctx.publish(port, t, Truth{s.tip_w, s.tip_w_dot, s.tip_w_ddot, s.base_d, s.base_v, s.base_a});
+    }
+  }
+
+  std::int64_t encoder_count(double wheel_angle) {
+    const auto ideal = static_cast<std::int64_t>(std::floor(wheel_angle * counts_per_rev_ / (2.0 * std::numbers::pi)));
+    const std::int64_t delta = ideal - last_ideal_;
+    last_ideal_ = ideal;
+    if (encoder_error_rate_ > 0) {
+      const std::int64_t dir = delta > 0 ? 1 : -1;
+      for (std::int64_t e = 0; e < std::abs(delta); ++e) {
+        if (uniform_(rng_) < encoder_error_rate_) error_ += (uniform_(rng_) < 0.5 ? -dir : dir);
+      }
+    }
+    return ideal + error_;
+  }
+
+  std::vector<Disturbance> parse_disturbances() const {
+    std::vector<Disturbance> out;
+    YAML::Node root;
+    try {
+      root = YAML::Load(disturbances_->text);
+    } catch (const YAML::Exception& e) {
+      throw ConfigError(std::string("disturbances: ").append(e.what()), "disturbances");
+    }
+    if (!root || root.IsNull()) return out;
+    if (!root.IsSequence()) throw ConfigError("disturbances must be a list", "disturbances");
+    for (const auto& item : root) {
+      auto num = [&](const char* key, double def, bool required) {
+        if (!item[key]) {
+          if (required) throw ConfigError(std::string("disturbance needs '").append(key).append("'"), "disturbances");
+          return def;
+        }
+        try {
+          return item[key].as<double>();
+        } catch (const YAML::Exception&) {
+          throw ConfigError(std::string("disturbance '").append(key).append("' must be a number"), "disturbances");
+        }
+      };
+      if (!item.IsMap() || !item["kind"]) throw ConfigError("each disturbance is a map with a 'kind'", "disturbances");
+      const std::string kind = item["kind"].as<std::string>();
+      Disturbance d;
+      d.t = num("t", 0, true);
+      if (d.t < 0) throw ConfigError("disturbance t must be >= 0", "disturbances");
+      if (kind == "halt") {
+        d.kind = Disturbance::Kind::halt;
+        d.duration = num("duration", 0, true);
+      } else if (kind == "push") {
+        d.kind = Disturbance::Kind::push;
+        d.value = num("impulse", 0, true);
+        d.duration = num("duration", 0.02, false);
+      } else if (kind == "payload") {
+        d.kind = Disturbance::Kind::payload;
+        d.value = num("payload", 0, true);
+        if (d.value < 0 || d.value > 10) throw ConfigError("disturbance payload must be 0 to 10 kg", "disturbances");
+      } else {
+        throw ConfigError(std::string("unknown disturbance kind '").append(kind).append("' (halt, push, payload)"),
+                          "disturbances");
+      }
+      if (d.kind != Disturbance::Kind::payload && !(d.duration > 0))
+        throw ConfigError("disturbance duration must be > 0", "disturbances");
+      out.push_back(d);
+    }
+    return out;
+  }
+
+  OutputPort voltage_out_, encoder_out_, truth_out_;
+  Param<double> voltage_, step_start_, step_duration_, initial_w_, truth_rate_, encoder_rate_, voltage_rate_, counts_per_rev_,
+      encoder_error_rate_;
+  Param<std::vector<double>> profile_, table_mass_, table_omega_;
+  Param<std::string> profile_mode_;
+  Param<YamlText> disturbances_;
+  Param<std::int64_t> modes_;
+  Param<bool> hold_base_;
+  std::vector<Param<double>> constants_;
+  std::optional<MflmRig> rig_;
+  std::vector<Stream> streams_;
+  std::mt19937_64 rng_;
+  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
+  bool seeded_ = false;
+  std::int64_t last_ideal_ = 0, error_ = 0;
+};
+
+const KindDescriptor kKinds[] = {
+    kind<MflmNode>("rig.mflm", "simulated test rig: motor, platform and flexible beam truth, voltage and encoder"),
+};
+
+}  // namespace
+
+}  // namespace tipcast::rig
+
+TIPCAST_PLUGIN("rig", "0.1.0", tipcast::rig::kKinds)
