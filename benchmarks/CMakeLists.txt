@@ -1,4 +1,4 @@
-add_executable(tipcast_bench message_hop_bench.cpp alloc_counter.cpp)
-target_link_libraries(tipcast_bench PRIVATE tipcast_core benchmark::benchmark)
+add_executable(tipcast_bench message_hop_bench.cpp alloc_counter.cpp rig_bench.cpp)
+target_link_libraries(tipcast_bench PRIVATE tipcast_core tipcast_rig_library benchmark::benchmark)
 target_compile_definitions(tipcast_bench PRIVATE TIPCAST_PLUGIN_DIR="${TIPCAST_PLUGIN_OUTPUT_DIR}")
 set_target_properties(tipcast_bench PROPERTIES BUILD_RPATH "${PROJECT_BINARY_DIR}/lib")
