@@ -3,6 +3,8 @@
 //   (source) --> [rig.mflm] --> voltage (scalar, 1 kHz)   motor input voltage, V
 //                           --> encoder (count, 1 kHz)    driving wheel's encoder count
 //                           --> truth   (truth, 2 kHz)    tip w (lag positive) and rates, platform d, v, a
+//                           --> accel   (vector3, 11 kHz) tip accelerometer MMA7260Q, raw x, y, z voltages
+//                           --> ir_tip  (scalar, 2.5 kHz) Sharp GP2Y0A21YK output voltage, distance to the tip
 //
 // The truth dynamics are tipcast::rig::MflmRig (plugins/rig/include/tipcast/rig/): every
 // constant is a parameter here under the name of rig_constants(). The node wakes at each
@@ -17,15 +19,26 @@
 // Encoder: floor(wheel angle * counts_per_rev / 2 pi) plus an error walk: each edge the
 // encoder passes is, with probability `encoder_error_rate`, lost or counted twice (half
 // each), from a generator seeded by the node's seed; so same seed, same counts.
+// Accelerometer (accelerometer.hpp) and IR sensor (ir_range.hpp) draw from their own
+// generators, derived from the node's seed and a per-sensor tag: the encoder's errors do
+// not depend on them. Their samples are taken at their own instants on the ns grid
+// (k * 1e9 / rate rounded, like every stream here); the truth there is the rig's linear
+// interpolation between its 50 us steps (MflmRig::sample), and the accelerometer's
+// filter and bias advance once per sample with dt = 1 / accel_rate exactly.
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <deque>
 #include <numbers>
+#include <optional>
 #include <random>
 
 #include <yaml-cpp/yaml.h>
 
 #include "tipcast/node.hpp"
 #include "tipcast/plugin.hpp"
+#include "tipcast/rig/accelerometer.hpp"
+#include "tipcast/rig/ir_range.hpp"
 #include "tipcast/rig/mflm_rig.hpp"
 
 namespace tipcast::rig {
@@ -40,6 +53,9 @@ class MflmNode final : public Node {
     encoder_out_ = spec.output("encoder", MessageType::count, "driving wheel's encoder count");
     truth_out_ = spec.output("truth", MessageType::truth,
                              "tip deflection w (m, lag positive) and rates, platform position, velocity, acceleration");
+    accel_out_ = spec.output("accel", MessageType::vector3,
+                             "tip accelerometer raw output voltages x (along the vibration), y, z (facing gravity), V");
+    ir_out_ = spec.output("ir_tip", MessageType::scalar, "short-range IR sensor output voltage (distance to the tip), V");
     spec.param(voltage_, "voltage", 2.68, "step input voltage (args.voltage)").unit("V").range(-24, 24);
     spec.param(step_start_, "step_start", 1.0, "time the step starts (args.step_start)").unit("s").min(0);
     spec.param(step_duration_, "step_duration", 10.0, "how long the step lasts (args.step_duration; negative: for ever)")
@@ -75,6 +91,44 @@ class MflmNode final : public Node {
     spec.param(counts_per_rev_, "encoder_counts_per_rev", 2248.8, "encoder counts per wheel revolution").range(1, 1e7);
     spec.param(encoder_error_rate_, "encoder_error_rate", 2e-4, "probability that an edge is lost or counted twice")
         .range(0, 0.5);
+    const AccelerometerParams a;
+    auto vec = [](const auto& arr) { return std::vector<double>(arr.begin(), arr.end()); };
+    spec.param(accel_rate_, "accel_rate", a.rate, "accelerometer sample rate (section 3.1.3)").unit("Hz").range(1, 1e6);
+    spec.param(accel_offset_, "accel_offset", vec(a.offset), "accelerometer x, y, z output at 0 g (Table 4.2)")
+        .unit("V")
+        .range(-10, 10);
+    spec.param(accel_gain_, "accel_gain", vec(a.gain), "accelerometer x, y, z gain (Table 4.2)").unit("V/g").range(-10, 10);
+    spec.param(accel_cross_axis_, "accel_cross_axis", vec(a.cross_axis),
+               "cross-axis sensitivities c_xy, c_xz, c_yx, c_yz, c_zx, c_zy (Table 4.3; datasheet: up to 5 %)")
+        .range(-1, 1);
+    spec.param(accel_bandwidth_, "accel_bandwidth", vec(a.bandwidth),
+               "x, y, z bandwidth of the single-pole output filter (section 3.1.3)")
+        .unit("Hz")
+        .range(1e-3, 1e6);
+    spec.param(accel_noise_pp_, "accel_noise_pp", vec(a.noise_pp),
+               "x, y, z white noise: expected peak to peak at rest over accel_noise_window (section 4.1.1)")
+        .unit("m/s^2")
+        .range(0, 1e3);
+    spec.param(accel_noise_window_, "accel_noise_window", a.noise_window, "window over which accel_noise_pp is the expected range")
+        .unit("s")
+        .range(1e-3, 1e4);
+    spec.param(accel_bias_std_, "accel_bias_std", a.bias_std, "walking bias: stationary standard deviation (section 4.1.4)")
+        .unit("m/s^2")
+        .range(0, 100);
+    spec.param(accel_bias_tau_, "accel_bias_tau", a.bias_tau, "walking bias: correlation time (0: white)").unit("s").range(0, 1e6);
+    spec.param(accel_supply_, "accel_supply", a.supply, "supply voltage: the outputs clip to [0, supply]").unit("V").range(0.1, 10);
+    spec.param(accel_adc_range_, "accel_adc_range", a.adc_range, "acquisition input range +-accel_adc_range").unit("V").range(0.1, 100);
+    spec.param(accel_adc_bits_, "accel_adc_bits", std::int64_t{a.adc_bits}, "acquisition resolution").range(1, 32);
+    const IrRangeParams ir;
+    spec.param(ir_rate_, "ir_rate", ir.rate, "IR sensor sample rate (the thesis: 25 kHz)").unit("Hz").range(1, 25000);
+    spec.param(ir_curve_a_, "ir_curve_a", ir.curve_a, "IR curve V = a / (d + b): a").unit("V m").range(1e-6, 100);
+    spec.param(ir_curve_b_, "ir_curve_b", ir.curve_b, "IR curve V = a / (d + b): b").unit("m").range(-0.09, 10);
+    spec.param(ir_standoff_, "ir_standoff", ir.standoff, "IR sensor to tip distance at rest (sensor on the platform, ahead of the tip)")
+        .unit("m")
+        .range(0, 10);
+    spec.param(ir_d_min_, "ir_d_min", ir.d_min, "IR sensor range: shortest distance (clamped below)").unit("m").range(0, 10);
+    spec.param(ir_d_max_, "ir_d_max", ir.d_max, "IR sensor range: longest distance (clamped above)").unit("m").range(0, 10);
+    spec.param(ir_noise_, "ir_noise", ir.noise, "IR output noise standard deviation").unit("V").range(0, 10);
   }
 
   void configure(ConfigureContext&) override {
@@ -100,7 +154,33 @@ class MflmNode final : public Node {
     rig_.emplace(p, std::move(v), parse_disturbances());
     if (initial_w_ != 0.0) rig_->set_tip_deflection(initial_w_);
     rig_->hold_base(hold_base_);
-    streams_ = {{voltage_out_, voltage_rate_}, {encoder_out_, encoder_rate_}, {truth_out_, truth_rate_}};
+    auto three = [](const Param<std::vector<double>>& v, const char* name, std::array<double, 3>& out) {
+      if (v->size() != 3) throw ConfigError(std::string(name).append(" needs 3 values (x, y, z)"), name);
+      std::copy(v->begin(), v->end(), out.begin());
+    };
+    accel_params_ = AccelerometerParams{};
+    accel_params_.rate = accel_rate_;
+    three(accel_offset_, "accel_offset", accel_params_.offset);
+    three(accel_gain_, "accel_gain", accel_params_.gain);
+    three(accel_bandwidth_, "accel_bandwidth", accel_params_.bandwidth);
+    three(accel_noise_pp_, "accel_noise_pp", accel_params_.noise_pp);
+    if (accel_cross_axis_->size() != 6)
+      throw ConfigError("accel_cross_axis needs 6 values (c_xy, c_xz, c_yx, c_yz, c_zx, c_zy)", "accel_cross_axis");
+    std::copy(accel_cross_axis_->begin(), accel_cross_axis_->end(), accel_params_.cross_axis.begin());
+    accel_params_.noise_window = accel_noise_window_;
+    accel_params_.bias_std = accel_bias_std_;
+    accel_params_.bias_tau = accel_bias_tau_;
+    accel_params_.supply = accel_supply_;
+    accel_params_.adc_range = accel_adc_range_;
+    accel_params_.adc_bits = static_cast<int>(accel_adc_bits_.get());
+    accel_params_.gravity = p.gravity;
+    ir_params_ = IrRangeParams{ir_rate_, ir_curve_a_, ir_curve_b_, ir_standoff_, ir_d_min_, ir_d_max_, ir_noise_};
+    if (!(ir_params_.d_max > ir_params_.d_min)) throw ConfigError("ir_d_max must exceed ir_d_min", "ir_d_max");
+    if (!(ir_params_.d_min + ir_params_.curve_b > 0)) throw ConfigError("ir_d_min + ir_curve_b must be positive", "ir_curve_b");
+    accel_.reset();
+    ir_.reset();
+    streams_ = {{voltage_out_, voltage_rate_}, {encoder_out_, encoder_rate_}, {truth_out_, truth_rate_},
+                {accel_out_, accel_rate_},     {ir_out_, ir_rate_}};
   }
 
   void process(Context& ctx) override {
@@ -108,6 +188,8 @@ class MflmNode final : public Node {
       rng_.seed(ctx.seed());
       seeded_ = true;
     }
+    if (!accel_) accel_.emplace(accel_params_, ctx.seed());
+    if (!ir_) ir_.emplace(ir_params_, ctx.seed());
     const Time now = ctx.now();
     rig_->advance_to(now);
     const RigTruth s = rig_->sample(now);
@@ -136,6 +218,11 @@ class MflmNode final : public Node {
       ctx.publish(port, t, Scalar{s.voltage});
     } else if (port.index == encoder_out_.index) {
       ctx.publish(port, t, Count{encoder_count(s.wheel_angle)});
+    } else if (port.index == accel_out_.index) {
+      const auto v = accel_->sample(tip_specific_force(s, accel_params_.gravity));
+      ctx.publish(port, t, Vector3{v[0], v[1], v[2]});
+    } else if (port.index == ir_out_.index) {
+      ctx.publish(port, t, Scalar{ir_->sample(s)});
     } else {
       ctx.publish(port, t, Truth{s.tip_w, s.tip_w_dot, s.tip_w_ddot, s.base_d, s.base_v, s.base_a});
     }
@@ -203,16 +290,24 @@ class MflmNode final : public Node {
     return out;
   }
 
-  OutputPort voltage_out_, encoder_out_, truth_out_;
+  OutputPort voltage_out_, encoder_out_, truth_out_, accel_out_, ir_out_;
   Param<double> voltage_, step_start_, step_duration_, initial_w_, truth_rate_, encoder_rate_, voltage_rate_, counts_per_rev_,
       encoder_error_rate_;
+  Param<double> accel_rate_, accel_noise_window_, accel_bias_std_, accel_bias_tau_, accel_supply_, accel_adc_range_;
+  Param<double> ir_rate_, ir_curve_a_, ir_curve_b_, ir_standoff_, ir_d_min_, ir_d_max_, ir_noise_;
+  Param<std::int64_t> accel_adc_bits_;
   Param<std::vector<double>> profile_, table_mass_, table_omega_;
+  Param<std::vector<double>> accel_offset_, accel_gain_, accel_cross_axis_, accel_bandwidth_, accel_noise_pp_;
   Param<std::string> profile_mode_;
   Param<YamlText> disturbances_;
   Param<std::int64_t> modes_;
   Param<bool> hold_base_;
   std::vector<Param<double>> constants_;
   std::optional<MflmRig> rig_;
+  AccelerometerParams accel_params_;
+  IrRangeParams ir_params_;
+  std::optional<Accelerometer> accel_;
+  std::optional<IrRangeSensor> ir_;
   std::vector<Stream> streams_;
   std::mt19937_64 rng_;
   std::uniform_real_distribution<double> uniform_{0.0, 1.0};
@@ -221,7 +316,7 @@ class MflmNode final : public Node {
 };
 
 const KindDescriptor kKinds[] = {
-    kind<MflmNode>("rig.mflm", "simulated test rig: motor, platform and flexible beam truth, voltage and encoder"),
+    kind<MflmNode>("rig.mflm", "simulated test rig: motor, platform and flexible beam truth, voltage, encoder, accelerometer, IR"),
 };
 
 }  // namespace

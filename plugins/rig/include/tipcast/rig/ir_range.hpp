@@ -1,0 +1,56 @@
+// The short-range IR distance sensor at the tip: a Sharp GP2Y0A21YK (thesis section 5.7.1,
+// the reference the thesis measured the tip vibration with), output voltage.
+//
+// Mounting: on the platform, at the tip's height, `standoff` metres ahead of the tip at
+// rest and looking back at it, so it moves with the base and the distance is
+//   d = standoff + w           (w: the tip's lag, truth tip_w)
+// Curve: the datasheet's voltage-distance curve over its 10-80 cm range, V = a / (d + b)
+// (a = 0.307 V m, b = 0.0333 m fit the typical curve: 2.30 V at 10 cm, 1.32 V at 20 cm,
+// 0.92 V at 30 cm, 0.37 V at 80 cm). Outside [d_min, d_max] the distance is clamped (the
+// real part folds back below about 7 cm, not modelled). Noise: white, Gaussian, in volts.
+//
+// Standoff (default 0.20 m): the middle of the distances the tip sweeps in the step tests
+// (up to about +-8 cm, so d stays within the 10-80 cm range). The curve is linear only near
+// its working point: over +-2 cm (the "about 4 cm" of section 5.7.1) it departs from its
+// tangent at 20 cm by about 10 % of the swing, over +-8 cm by 25 to 50 %: read it with
+// distance_from_voltage, not a linear scale.
+#pragma once
+
+#include <cstdint>
+
+#include "tipcast/rig/mflm_rig.hpp"
+#include "tipcast/rig/sensor_random.hpp"
+
+namespace tipcast::rig {
+
+struct IrRangeParams {
+  double rate = 2500.0;     ///< Hz (the thesis acquired it at 25 kHz)
+  double curve_a = 0.307;   ///< V m
+  double curve_b = 0.0333;  ///< m
+  double standoff = 0.20;   ///< m, sensor to tip at rest
+  double d_min = 0.10;      ///< m, datasheet range
+  double d_max = 0.80;      ///< m
+  double noise = 0.005;     ///< V, standard deviation of the output noise
+};
+
+class IrRangeSensor {
+ public:
+  IrRangeSensor(const IrRangeParams& p, std::uint64_t seed);
+
+  /// Noise-free output voltage at distance d (m).
+  double voltage(double d) const;
+  /// The curve inverted: distance (m) for an output voltage.
+  double distance_from_voltage(double v) const;
+  /// Distance (m) from the sensor to the tip for the truth.
+  double distance(const RigTruth& s) const { return p_.standoff + s.tip_w; }
+  /// Next sample: the noisy output voltage for the truth at its time.
+  double sample(const RigTruth& s);
+
+  const IrRangeParams& params() const { return p_; }
+
+ private:
+  IrRangeParams p_;
+  Gaussian noise_;
+};
+
+}  // namespace tipcast::rig
