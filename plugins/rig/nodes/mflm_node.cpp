@@ -5,11 +5,13 @@
 //                           --> truth   (truth, 2 kHz)    tip w (lag positive) and rates, platform d, v, a
 //                           --> accel   (vector3, 11 kHz) tip accelerometer MMA7260Q, raw x, y, z voltages
 //                           --> ir_tip  (scalar, 2.5 kHz) Sharp GP2Y0A21YK output voltage, distance to the tip
+//                           --> camera  (image, 57-60 fps) tip-LED frames, t mid-exposure, t_avail + ~0.097 s
 //
 // The truth dynamics are tipcast::rig::MflmRig (plugins/rig/include/tipcast/rig/): every
 // constant is a parameter here under the name of rig_constants(). The node wakes at each
-// output sample time, integrates the rig up to it and samples it; later sensors (camera,
-// accelerometer, IR) are further output streams on the same schedule.
+// output sample time, integrates the rig up to it and samples it. The camera (led_camera.hpp)
+// samples the tip at its blur instants across each exposure and publishes the frame at
+// the last one, to be delivered at its t_avail.
 //
 // Input: a step (`voltage` from `step_start` for `step_duration`), or `voltage_profile`
 // [t0, V0, t1, V1, ...] when given. `disturbances` is a YAML list of
@@ -38,6 +40,7 @@
 #include "tipcast/node.hpp"
 #include "tipcast/plugin.hpp"
 #include "tipcast/rig/accelerometer.hpp"
+#include "tipcast/rig/led_camera.hpp"
 #include "tipcast/rig/ir_range.hpp"
 #include "tipcast/rig/mflm_rig.hpp"
 
@@ -53,6 +56,8 @@ class MflmNode final : public Node {
     encoder_out_ = spec.output("encoder", MessageType::count, "driving wheel's encoder count");
     truth_out_ = spec.output("truth", MessageType::truth,
                              "tip deflection w (m, lag positive) and rates, platform position, velocity, acceleration");
+    camera_out_ = spec.output("camera", MessageType::image,
+                              "tip-LED camera frames (8-bit), t mid-exposure, t_avail after the processing lag");
     accel_out_ = spec.output("accel", MessageType::vector3,
                              "tip accelerometer raw output voltages x (along the vibration), y, z (facing gravity), V");
     ir_out_ = spec.output("ir_tip", MessageType::scalar, "short-range IR sensor output voltage (distance to the tip), V");
@@ -129,6 +134,23 @@ class MflmNode final : public Node {
     spec.param(ir_d_min_, "ir_d_min", ir.d_min, "IR sensor range: shortest distance (clamped below)").unit("m").range(0, 10);
     spec.param(ir_d_max_, "ir_d_max", ir.d_max, "IR sensor range: longest distance (clamped above)").unit("m").range(0, 10);
     spec.param(ir_noise_, "ir_noise", ir.noise, "IR output noise standard deviation").unit("V").range(0, 10);
+    const LedCameraParams cam;
+    spec.param(camera_fps_min_, "camera_fps_min", cam.fps_min, "camera frame rate, lowest (section 5.7.1)").unit("Hz").range(0.1, 1000);
+    spec.param(camera_fps_max_, "camera_fps_max", cam.fps_max, "camera frame rate, highest").unit("Hz").range(0.1, 1000);
+    spec.param(camera_width_, "camera_width", std::int64_t{cam.width}, "camera frame width").unit("px").range(8, 8192);
+    spec.param(camera_height_, "camera_height", std::int64_t{cam.height}, "camera frame height").unit("px").range(8, 8192);
+    spec.param(camera_x_rest_, "camera_x_rest", cam.x_rest, "LED column at zero deflection").unit("px").range(-1e5, 1e5);
+    spec.param(camera_px_per_m_, "camera_px_per_m", cam.px_per_m, "image scale at the tip (26.02 px/cm, section 3.2.4)")
+        .unit("px/m")
+        .range(1, 1e7);
+    spec.param(camera_exposure_, "camera_exposure", cam.exposure, "exposure time (section 4.2.5)").unit("s").range(1e-6, 1);
+    spec.param(camera_lag_mean_, "camera_lag_mean", cam.lag_mean, "mean mid-exposure to arrival lag (sections 4.2.5, 6.3.3)")
+        .unit("s")
+        .range(0, 10);
+    spec.param(camera_lag_spread_, "camera_lag_spread", cam.lag_spread, "lag standard deviation").unit("s").range(0, 1);
+    spec.param(camera_drop_probability_, "camera_drop_probability", cam.drop_probability, "probability a frame is lost")
+        .range(0, 0.99);
+    spec.param(camera_noise_, "camera_noise", cam.noise, "camera temporal noise (grey levels, sd)").range(0, 100);
   }
 
   void configure(ConfigureContext&) override {
@@ -177,8 +199,27 @@ class MflmNode final : public Node {
     ir_params_ = IrRangeParams{ir_rate_, ir_curve_a_, ir_curve_b_, ir_standoff_, ir_d_min_, ir_d_max_, ir_noise_};
     if (!(ir_params_.d_max > ir_params_.d_min)) throw ConfigError("ir_d_max must exceed ir_d_min", "ir_d_max");
     if (!(ir_params_.d_min + ir_params_.curve_b > 0)) throw ConfigError("ir_d_min + ir_curve_b must be positive", "ir_curve_b");
+    camera_params_ = LedCameraParams{};
+    camera_params_.fps_min = camera_fps_min_;
+    camera_params_.fps_max = camera_fps_max_;
+    camera_params_.width = static_cast<int>(camera_width_.get());
+    camera_params_.height = static_cast<int>(camera_height_.get());
+    camera_params_.y_spot = camera_params_.height / 2.0;
+    camera_params_.x_rest = camera_x_rest_;
+    camera_params_.px_per_m = camera_px_per_m_;
+    camera_params_.exposure = camera_exposure_;
+    camera_params_.lag_mean = camera_lag_mean_;
+    camera_params_.lag_spread = camera_lag_spread_;
+    camera_params_.drop_probability = camera_drop_probability_;
+    camera_params_.noise = camera_noise_;
+    try {
+      validate(camera_params_);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(e.what(), "camera_exposure");
+    }
     accel_.reset();
     ir_.reset();
+    camera_.reset();
     streams_ = {{voltage_out_, voltage_rate_}, {encoder_out_, encoder_rate_}, {truth_out_, truth_rate_},
                 {accel_out_, accel_rate_},     {ir_out_, ir_rate_}};
   }
@@ -190,6 +231,7 @@ class MflmNode final : public Node {
     }
     if (!accel_) accel_.emplace(accel_params_, ctx.seed());
     if (!ir_) ir_.emplace(ir_params_, ctx.seed());
+    if (!camera_) camera_.emplace(camera_params_, ctx.seed());
     const Time now = ctx.now();
     rig_->advance_to(now);
     const RigTruth s = rig_->sample(now);
@@ -202,6 +244,8 @@ class MflmNode final : public Node {
       const Time n = st.next();
       if (n <= ctx.end_time() && (next < 0 || n < next)) next = n;
     }
+    const Time camera_next = camera_step(ctx, now, s);
+    if (camera_next <= ctx.end_time() && (next < 0 || camera_next < next)) next = camera_next;
     if (next >= 0) ctx.wake_at(next);
   }
 
@@ -212,6 +256,24 @@ class MflmNode final : public Node {
     std::uint64_t k = 0;
     Time next() const { return static_cast<Time>(std::llround(static_cast<double>(k) * 1e9 / rate)); }
   };
+
+  /// Samples the tip for the frame being exposed; at its last blur instant renders and
+  /// publishes it (t mid-exposure, delivered at t_avail). Returns the next camera instant.
+  Time camera_step(Context& ctx, Time now, const RigTruth& s) {
+    const CameraFrameTiming* f = &camera_->next();
+    if (f->blur_times[blur_w_.size()] == now) {
+      blur_w_.push_back(s.tip_w);
+      if (blur_w_.size() == f->blur_times.size()) {
+        if (!f->dropped) {
+          ctx.publish(camera_out_, f->mid, Image{camera_->render(blur_w_)}, f->available);
+        }
+        blur_w_.clear();
+        camera_->advance();
+        f = &camera_->next();
+      }
+    }
+    return f->blur_times[blur_w_.size()];
+  }
 
   void publish(Context& ctx, OutputPort port, Time t, const RigTruth& s) {
     if (port.index == voltage_out_.index) {
@@ -290,7 +352,13 @@ class MflmNode final : public Node {
     return out;
   }
 
-  OutputPort voltage_out_, encoder_out_, truth_out_, accel_out_, ir_out_;
+  OutputPort voltage_out_, encoder_out_, truth_out_, accel_out_, ir_out_, camera_out_;
+  Param<double> camera_fps_min_, camera_fps_max_, camera_x_rest_, camera_px_per_m_, camera_exposure_, camera_lag_mean_,
+      camera_lag_spread_, camera_drop_probability_, camera_noise_;
+  Param<std::int64_t> camera_width_, camera_height_;
+  LedCameraParams camera_params_;
+  std::optional<LedCamera> camera_;
+  std::vector<double> blur_w_;
   Param<double> voltage_, step_start_, step_duration_, initial_w_, truth_rate_, encoder_rate_, voltage_rate_, counts_per_rev_,
       encoder_error_rate_;
   Param<double> accel_rate_, accel_noise_window_, accel_bias_std_, accel_bias_tau_, accel_supply_, accel_adc_range_;
@@ -316,7 +384,7 @@ class MflmNode final : public Node {
 };
 
 const KindDescriptor kKinds[] = {
-    kind<MflmNode>("rig.mflm", "simulated test rig: motor, platform and flexible beam truth, voltage, encoder, accelerometer, IR"),
+    kind<MflmNode>("rig.mflm", "simulated test rig: motor, platform and flexible beam truth, voltage, encoder, accelerometer, IR, tip-LED camera"),
 };
 
 }  // namespace
