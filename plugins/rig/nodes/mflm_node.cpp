@@ -46,6 +46,8 @@
 
 namespace tipcast::rig {
 
+KindDescriptor beam_bench_kind(), linear_track_kind();  // beam_bench_node.cpp, linear_track_node.cpp
+
 namespace {
 
 class MflmNode final : public Node {
@@ -385,6 +387,8 @@ class MflmNode final : public Node {
 
 const KindDescriptor kKinds[] = {
     kind<MflmNode>("rig.mflm", "simulated test rig: motor, platform and flexible beam truth, voltage, encoder, accelerometer, IR, tip-LED camera"),
+    beam_bench_kind(),
+    linear_track_kind(),
 };
 
 }  // namespace
