@@ -2,7 +2,8 @@
 # processing. `rig` (rig.mflm) is driven by the step input args.voltage from
 # args.step_start for args.step_duration seconds (the thesis's 10 s tests, section 5.6)
 # with args.payload at the tip; it publishes rig/voltage, rig/encoder, rig/truth,
-# rig/accel, rig/ir_tip and rig/camera.
+# rig/accel, rig/ir_tip, rig/camera (tip LED) and rig/webcam (the upward webcam's 30 fps
+# frames of the ceiling marker 2.4 m above the start).
 # Record the truth (and the rest) with:
 #   tipcast run pipelines/rig_only.yaml --record out/
 # args.horizon is accepted as by every rig-driven pipeline (contract section 4); nothing

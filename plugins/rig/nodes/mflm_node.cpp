@@ -6,12 +6,14 @@
 //                           --> accel   (vector3, 11 kHz) tip accelerometer MMA7260Q, raw x, y, z voltages
 //                           --> ir_tip  (scalar, 2.5 kHz) Sharp GP2Y0A21YK output voltage, distance to the tip
 //                           --> camera  (image, 57-60 fps) tip-LED frames, t mid-exposure, t_avail + ~0.097 s
+//                           --> webcam  (image, 30 fps)    upward webcam: ceiling marker, t mid-exposure, t_avail + 0.05 s
 //
 // The truth dynamics are tipcast::rig::MflmRig (plugins/rig/include/tipcast/rig/): every
 // constant is a parameter here under the name of rig_constants(). The node wakes at each
 // output sample time, integrates the rig up to it and samples it. The camera (led_camera.hpp)
 // samples the tip at its blur instants across each exposure and publishes the frame at
-// the last one, to be delivered at its t_avail.
+// the last one, to be delivered at its t_avail. The webcam (webcam.hpp) does the same with
+// the platform position across its 33 ms exposure.
 //
 // Input: a step (`voltage` from `step_start` for `step_duration`), or `voltage_profile`
 // [t0, V0, t1, V1, ...] when given. `disturbances` is a YAML list of
@@ -43,6 +45,7 @@
 #include "tipcast/rig/led_camera.hpp"
 #include "tipcast/rig/ir_range.hpp"
 #include "tipcast/rig/mflm_rig.hpp"
+#include "tipcast/rig/webcam.hpp"
 
 namespace tipcast::rig {
 
@@ -63,6 +66,8 @@ class MflmNode final : public Node {
     accel_out_ = spec.output("accel", MessageType::vector3,
                              "tip accelerometer raw output voltages x (along the vibration), y, z (facing gravity), V");
     ir_out_ = spec.output("ir_tip", MessageType::scalar, "short-range IR sensor output voltage (distance to the tip), V");
+    webcam_out_ = spec.output("webcam", MessageType::image,
+                              "upward webcam frames (8-bit) of the ceiling marker, t mid-exposure, t_avail after the lag");
     spec.param(voltage_, "voltage", 2.68, "step input voltage (args.voltage)").unit("V").range(-24, 24);
     spec.param(step_start_, "step_start", 1.0, "time the step starts (args.step_start)").unit("s").min(0);
     spec.param(step_duration_, "step_duration", 10.0, "how long the step lasts (args.step_duration; negative: for ever)")
@@ -153,6 +158,35 @@ class MflmNode final : public Node {
     spec.param(camera_drop_probability_, "camera_drop_probability", cam.drop_probability, "probability a frame is lost")
         .range(0, 0.99);
     spec.param(camera_noise_, "camera_noise", cam.noise, "camera temporal noise (grey levels, sd)").range(0, 100);
+    const WebcamParams web;
+    spec.param(webcam_fps_, "webcam_fps", web.fps, "webcam frame rate (section 5.7.1)").unit("Hz").range(0.1, 1000);
+    spec.param(webcam_width_, "webcam_width", std::int64_t{web.width}, "webcam frame width").unit("px").range(8, 8192);
+    spec.param(webcam_height_, "webcam_height", std::int64_t{web.height}, "webcam frame height").unit("px").range(8, 8192);
+    spec.param(webcam_focal_, "webcam_focal", web.focal_px, "webcam focal length (554.3 px: 60 deg horizontal field of view at 640 px)")
+        .unit("px")
+        .range(1, 1e6);
+    spec.param(webcam_ceiling_height_, "webcam_ceiling_height", web.ceiling_height, "webcam lens to ceiling (section 3.2.3)")
+        .unit("m")
+        .range(0.01, 100);
+    spec.param(webcam_marker_size_, "webcam_marker_size", web.marker_size, "side of the black square ceiling marker")
+        .unit("m")
+        .range(1e-4, 10);
+    spec.param(webcam_marker_x_, "webcam_marker_x", web.marker_x, "ceiling marker along the path (0: above the start)")
+        .unit("m")
+        .range(-1e4, 1e4);
+    spec.param(webcam_marker_y_, "webcam_marker_y", web.marker_y, "ceiling marker across the path").unit("m").range(-1e4, 1e4);
+    spec.param(webcam_k1_, "webcam_k1", web.k1, "radial distortion k1 (-0.0933: 28 mm uncorrected error at 1.2 m off-axis, section 4.2.1)")
+        .range(-10, 10);
+    spec.param(webcam_exposure_, "webcam_exposure", web.exposure, "webcam exposure (motion blur, section 4.2.3)").unit("s").range(1e-6, 10);
+    spec.param(webcam_defocus_, "webcam_defocus", web.defocus, "fixed-focus lens blur (Gaussian sd)").unit("px").range(0, 20);
+    spec.param(webcam_lag_, "webcam_lag", web.lag, "mean mid-exposure to arrival lag").unit("s").range(0, 10);
+    spec.param(webcam_lag_spread_, "webcam_lag_spread", web.lag_spread, "webcam lag standard deviation").unit("s").range(0, 1);
+    spec.param(webcam_ceiling_level_, "webcam_ceiling_level", web.ceiling_level, "white ceiling at the image centre (grey levels)")
+        .range(0, 255);
+    spec.param(webcam_gradient_, "webcam_gradient", web.gradient, "illumination gradient, +- fraction top-left to bottom-right (Fig. 3.9)")
+        .range(0, 0.99);
+    spec.param(webcam_vignetting_, "webcam_vignetting", web.vignetting, "illumination fall-off at the corners (fraction)").range(0, 0.99);
+    spec.param(webcam_noise_, "webcam_noise", web.noise, "webcam temporal noise (grey levels, sd)").range(0, 100);
   }
 
   void configure(ConfigureContext&) override {
@@ -219,9 +253,33 @@ class MflmNode final : public Node {
     } catch (const std::invalid_argument& e) {
       throw ConfigError(e.what(), "camera_exposure");
     }
+    webcam_params_ = WebcamParams{};
+    webcam_params_.fps = webcam_fps_;
+    webcam_params_.width = static_cast<int>(webcam_width_.get());
+    webcam_params_.height = static_cast<int>(webcam_height_.get());
+    webcam_params_.focal_px = webcam_focal_;
+    webcam_params_.ceiling_height = webcam_ceiling_height_;
+    webcam_params_.marker_size = webcam_marker_size_;
+    webcam_params_.marker_x = webcam_marker_x_;
+    webcam_params_.marker_y = webcam_marker_y_;
+    webcam_params_.k1 = webcam_k1_;
+    webcam_params_.exposure = webcam_exposure_;
+    webcam_params_.defocus = webcam_defocus_;
+    webcam_params_.lag = webcam_lag_;
+    webcam_params_.lag_spread = webcam_lag_spread_;
+    webcam_params_.ceiling_level = webcam_ceiling_level_;
+    webcam_params_.gradient = webcam_gradient_;
+    webcam_params_.vignetting = webcam_vignetting_;
+    webcam_params_.noise = webcam_noise_;
+    try {
+      validate(webcam_params_);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(e.what(), "webcam_exposure");
+    }
     accel_.reset();
     ir_.reset();
     camera_.reset();
+    webcam_.reset();
     streams_ = {{voltage_out_, voltage_rate_}, {encoder_out_, encoder_rate_}, {truth_out_, truth_rate_},
                 {accel_out_, accel_rate_},     {ir_out_, ir_rate_}};
   }
@@ -234,6 +292,7 @@ class MflmNode final : public Node {
     if (!accel_) accel_.emplace(accel_params_, ctx.seed());
     if (!ir_) ir_.emplace(ir_params_, ctx.seed());
     if (!camera_) camera_.emplace(camera_params_, ctx.seed());
+    if (!webcam_) webcam_.emplace(webcam_params_, ctx.seed());
     const Time now = ctx.now();
     rig_->advance_to(now);
     const RigTruth s = rig_->sample(now);
@@ -248,6 +307,8 @@ class MflmNode final : public Node {
     }
     const Time camera_next = camera_step(ctx, now, s);
     if (camera_next <= ctx.end_time() && (next < 0 || camera_next < next)) next = camera_next;
+    const Time webcam_next = webcam_step(ctx, now, s);
+    if (webcam_next <= ctx.end_time() && (next < 0 || webcam_next < next)) next = webcam_next;
     if (next >= 0) ctx.wake_at(next);
   }
 
@@ -275,6 +336,21 @@ class MflmNode final : public Node {
       }
     }
     return f->blur_times[blur_w_.size()];
+  }
+
+  /// The same for the webcam, with the platform position at its blur instants.
+  Time webcam_step(Context& ctx, Time now, const RigTruth& s) {
+    const WebcamFrameTiming* f = &webcam_->next();
+    if (f->blur_times[webcam_x_.size()] == now) {
+      webcam_x_.push_back(s.base_d);
+      if (webcam_x_.size() == f->blur_times.size()) {
+        ctx.publish(webcam_out_, f->mid, Image{webcam_->render(webcam_x_)}, f->available);
+        webcam_x_.clear();
+        webcam_->advance();
+        f = &webcam_->next();
+      }
+    }
+    return f->blur_times[webcam_x_.size()];
   }
 
   void publish(Context& ctx, OutputPort port, Time t, const RigTruth& s) {
@@ -354,7 +430,14 @@ class MflmNode final : public Node {
     return out;
   }
 
-  OutputPort voltage_out_, encoder_out_, truth_out_, accel_out_, ir_out_, camera_out_;
+  OutputPort voltage_out_, encoder_out_, truth_out_, accel_out_, ir_out_, camera_out_, webcam_out_;
+  Param<double> webcam_fps_, webcam_focal_, webcam_ceiling_height_, webcam_marker_size_, webcam_marker_x_, webcam_marker_y_,
+      webcam_k1_, webcam_exposure_, webcam_defocus_, webcam_lag_, webcam_lag_spread_, webcam_ceiling_level_, webcam_gradient_,
+      webcam_vignetting_, webcam_noise_;
+  Param<std::int64_t> webcam_width_, webcam_height_;
+  WebcamParams webcam_params_;
+  std::optional<Webcam> webcam_;
+  std::vector<double> webcam_x_;
   Param<double> camera_fps_min_, camera_fps_max_, camera_x_rest_, camera_px_per_m_, camera_exposure_, camera_lag_mean_,
       camera_lag_spread_, camera_drop_probability_, camera_noise_;
   Param<std::int64_t> camera_width_, camera_height_;
@@ -386,7 +469,7 @@ class MflmNode final : public Node {
 };
 
 const KindDescriptor kKinds[] = {
-    kind<MflmNode>("rig.mflm", "simulated test rig: motor, platform and flexible beam truth, voltage, encoder, accelerometer, IR, tip-LED camera"),
+    kind<MflmNode>("rig.mflm", "simulated test rig: motor, platform and flexible beam truth, voltage, encoder, accelerometer, IR, tip-LED camera, webcam"),
     beam_bench_kind(),
     linear_track_kind(),
 };
