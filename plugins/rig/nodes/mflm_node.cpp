@@ -43,6 +43,7 @@
 #include "tipcast/plugin.hpp"
 #include "tipcast/rig/accelerometer.hpp"
 #include "tipcast/rig/led_camera.hpp"
+#include "sensor_node_params.hpp"
 #include "tipcast/rig/ir_range.hpp"
 #include "tipcast/rig/mflm_rig.hpp"
 #include "tipcast/rig/webcam.hpp"
@@ -103,61 +104,9 @@ class MflmNode final : public Node {
     spec.param(counts_per_rev_, "encoder_counts_per_rev", 2248.8, "encoder counts per wheel revolution").range(1, 1e7);
     spec.param(encoder_error_rate_, "encoder_error_rate", 2e-4, "probability that an edge is lost or counted twice")
         .range(0, 0.5);
-    const AccelerometerParams a;
-    auto vec = [](const auto& arr) { return std::vector<double>(arr.begin(), arr.end()); };
-    spec.param(accel_rate_, "accel_rate", a.rate, "accelerometer sample rate (section 3.1.3)").unit("Hz").range(1, 1e6);
-    spec.param(accel_offset_, "accel_offset", vec(a.offset), "accelerometer x, y, z output at 0 g (Table 4.2)")
-        .unit("V")
-        .range(-10, 10);
-    spec.param(accel_gain_, "accel_gain", vec(a.gain), "accelerometer x, y, z gain (Table 4.2)").unit("V/g").range(-10, 10);
-    spec.param(accel_cross_axis_, "accel_cross_axis", vec(a.cross_axis),
-               "cross-axis sensitivities c_xy, c_xz, c_yx, c_yz, c_zx, c_zy (Table 4.3; datasheet: up to 5 %)")
-        .range(-1, 1);
-    spec.param(accel_bandwidth_, "accel_bandwidth", vec(a.bandwidth),
-               "x, y, z bandwidth of the single-pole output filter (section 3.1.3)")
-        .unit("Hz")
-        .range(1e-3, 1e6);
-    spec.param(accel_noise_pp_, "accel_noise_pp", vec(a.noise_pp),
-               "x, y, z white noise: expected peak to peak at rest over accel_noise_window (section 4.1.1)")
-        .unit("m/s^2")
-        .range(0, 1e3);
-    spec.param(accel_noise_window_, "accel_noise_window", a.noise_window, "window over which accel_noise_pp is the expected range")
-        .unit("s")
-        .range(1e-3, 1e4);
-    spec.param(accel_bias_std_, "accel_bias_std", a.bias_std, "walking bias: stationary standard deviation (section 4.1.4)")
-        .unit("m/s^2")
-        .range(0, 100);
-    spec.param(accel_bias_tau_, "accel_bias_tau", a.bias_tau, "walking bias: correlation time (0: white)").unit("s").range(0, 1e6);
-    spec.param(accel_supply_, "accel_supply", a.supply, "supply voltage: the outputs clip to [0, supply]").unit("V").range(0.1, 10);
-    spec.param(accel_adc_range_, "accel_adc_range", a.adc_range, "acquisition input range +-accel_adc_range").unit("V").range(0.1, 100);
-    spec.param(accel_adc_bits_, "accel_adc_bits", std::int64_t{a.adc_bits}, "acquisition resolution").range(1, 32);
-    const IrRangeParams ir;
-    spec.param(ir_rate_, "ir_rate", ir.rate, "IR sensor sample rate (the thesis: 25 kHz)").unit("Hz").range(1, 25000);
-    spec.param(ir_curve_a_, "ir_curve_a", ir.curve_a, "IR curve V = a / (d + b): a").unit("V m").range(1e-6, 100);
-    spec.param(ir_curve_b_, "ir_curve_b", ir.curve_b, "IR curve V = a / (d + b): b").unit("m").range(-0.09, 10);
-    spec.param(ir_standoff_, "ir_standoff", ir.standoff, "IR sensor to tip distance at rest (sensor on the platform, ahead of the tip)")
-        .unit("m")
-        .range(0, 10);
-    spec.param(ir_d_min_, "ir_d_min", ir.d_min, "IR sensor range: shortest distance (clamped below)").unit("m").range(0, 10);
-    spec.param(ir_d_max_, "ir_d_max", ir.d_max, "IR sensor range: longest distance (clamped above)").unit("m").range(0, 10);
-    spec.param(ir_noise_, "ir_noise", ir.noise, "IR output noise standard deviation").unit("V").range(0, 10);
-    const LedCameraParams cam;
-    spec.param(camera_fps_min_, "camera_fps_min", cam.fps_min, "camera frame rate, lowest (section 5.7.1)").unit("Hz").range(0.1, 1000);
-    spec.param(camera_fps_max_, "camera_fps_max", cam.fps_max, "camera frame rate, highest").unit("Hz").range(0.1, 1000);
-    spec.param(camera_width_, "camera_width", std::int64_t{cam.width}, "camera frame width").unit("px").range(8, 8192);
-    spec.param(camera_height_, "camera_height", std::int64_t{cam.height}, "camera frame height").unit("px").range(8, 8192);
-    spec.param(camera_x_rest_, "camera_x_rest", cam.x_rest, "LED column at zero deflection").unit("px").range(-1e5, 1e5);
-    spec.param(camera_px_per_m_, "camera_px_per_m", cam.px_per_m, "image scale at the tip (26.02 px/cm, section 3.2.4)")
-        .unit("px/m")
-        .range(1, 1e7);
-    spec.param(camera_exposure_, "camera_exposure", cam.exposure, "exposure time (section 4.2.5)").unit("s").range(1e-6, 1);
-    spec.param(camera_lag_mean_, "camera_lag_mean", cam.lag_mean, "mean mid-exposure to arrival lag (sections 4.2.5, 6.3.3)")
-        .unit("s")
-        .range(0, 10);
-    spec.param(camera_lag_spread_, "camera_lag_spread", cam.lag_spread, "lag standard deviation").unit("s").range(0, 1);
-    spec.param(camera_drop_probability_, "camera_drop_probability", cam.drop_probability, "probability a frame is lost")
-        .range(0, 0.99);
-    spec.param(camera_noise_, "camera_noise", cam.noise, "camera temporal noise (grey levels, sd)").range(0, 100);
+    accel_decl_.declare(spec);
+    ir_decl_.declare(spec);
+    camera_decl_.declare(spec);
     const WebcamParams web;
     spec.param(webcam_fps_, "webcam_fps", web.fps, "webcam frame rate (section 5.7.1)").unit("Hz").range(0.1, 1000);
     spec.param(webcam_width_, "webcam_width", std::int64_t{web.width}, "webcam frame width").unit("px").range(8, 8192);
@@ -212,47 +161,9 @@ class MflmNode final : public Node {
     rig_.emplace(p, std::move(v), parse_disturbances());
     if (initial_w_ != 0.0) rig_->set_tip_deflection(initial_w_);
     rig_->hold_base(hold_base_);
-    auto three = [](const Param<std::vector<double>>& v, const char* name, std::array<double, 3>& out) {
-      if (v->size() != 3) throw ConfigError(std::string(name).append(" needs 3 values (x, y, z)"), name);
-      std::copy(v->begin(), v->end(), out.begin());
-    };
-    accel_params_ = AccelerometerParams{};
-    accel_params_.rate = accel_rate_;
-    three(accel_offset_, "accel_offset", accel_params_.offset);
-    three(accel_gain_, "accel_gain", accel_params_.gain);
-    three(accel_bandwidth_, "accel_bandwidth", accel_params_.bandwidth);
-    three(accel_noise_pp_, "accel_noise_pp", accel_params_.noise_pp);
-    if (accel_cross_axis_->size() != 6)
-      throw ConfigError("accel_cross_axis needs 6 values (c_xy, c_xz, c_yx, c_yz, c_zx, c_zy)", "accel_cross_axis");
-    std::copy(accel_cross_axis_->begin(), accel_cross_axis_->end(), accel_params_.cross_axis.begin());
-    accel_params_.noise_window = accel_noise_window_;
-    accel_params_.bias_std = accel_bias_std_;
-    accel_params_.bias_tau = accel_bias_tau_;
-    accel_params_.supply = accel_supply_;
-    accel_params_.adc_range = accel_adc_range_;
-    accel_params_.adc_bits = static_cast<int>(accel_adc_bits_.get());
-    accel_params_.gravity = p.gravity;
-    ir_params_ = IrRangeParams{ir_rate_, ir_curve_a_, ir_curve_b_, ir_standoff_, ir_d_min_, ir_d_max_, ir_noise_};
-    if (!(ir_params_.d_max > ir_params_.d_min)) throw ConfigError("ir_d_max must exceed ir_d_min", "ir_d_max");
-    if (!(ir_params_.d_min + ir_params_.curve_b > 0)) throw ConfigError("ir_d_min + ir_curve_b must be positive", "ir_curve_b");
-    camera_params_ = LedCameraParams{};
-    camera_params_.fps_min = camera_fps_min_;
-    camera_params_.fps_max = camera_fps_max_;
-    camera_params_.width = static_cast<int>(camera_width_.get());
-    camera_params_.height = static_cast<int>(camera_height_.get());
-    camera_params_.y_spot = camera_params_.height / 2.0;
-    camera_params_.x_rest = camera_x_rest_;
-    camera_params_.px_per_m = camera_px_per_m_;
-    camera_params_.exposure = camera_exposure_;
-    camera_params_.lag_mean = camera_lag_mean_;
-    camera_params_.lag_spread = camera_lag_spread_;
-    camera_params_.drop_probability = camera_drop_probability_;
-    camera_params_.noise = camera_noise_;
-    try {
-      validate(camera_params_);
-    } catch (const std::invalid_argument& e) {
-      throw ConfigError(e.what(), "camera_exposure");
-    }
+    accel_params_ = accel_decl_.build(p.gravity);
+    ir_params_ = ir_decl_.build();
+    camera_params_ = camera_decl_.build();
     webcam_params_ = WebcamParams{};
     webcam_params_.fps = webcam_fps_;
     webcam_params_.width = static_cast<int>(webcam_width_.get());
@@ -278,10 +189,10 @@ class MflmNode final : public Node {
     }
     accel_.reset();
     ir_.reset();
-    camera_.reset();
+    camera_ = CameraDriver{};
     webcam_.reset();
     streams_ = {{voltage_out_, voltage_rate_}, {encoder_out_, encoder_rate_}, {truth_out_, truth_rate_},
-                {accel_out_, accel_rate_},     {ir_out_, ir_rate_}};
+                {accel_out_, accel_decl_.rate},     {ir_out_, ir_decl_.rate}};
   }
 
   void process(Context& ctx) override {
@@ -291,7 +202,7 @@ class MflmNode final : public Node {
     }
     if (!accel_) accel_.emplace(accel_params_, ctx.seed());
     if (!ir_) ir_.emplace(ir_params_, ctx.seed());
-    if (!camera_) camera_.emplace(camera_params_, ctx.seed());
+    if (!camera_.started()) camera_.start(camera_params_, ctx.seed());
     if (!webcam_) webcam_.emplace(webcam_params_, ctx.seed());
     const Time now = ctx.now();
     rig_->advance_to(now);
@@ -305,7 +216,8 @@ class MflmNode final : public Node {
       const Time n = st.next();
       if (n <= ctx.end_time() && (next < 0 || n < next)) next = n;
     }
-    const Time camera_next = camera_step(ctx, now, s);
+    camera_.step(ctx, camera_out_, now, s.tip_w);
+    const Time camera_next = camera_.next();
     if (camera_next <= ctx.end_time() && (next < 0 || camera_next < next)) next = camera_next;
     const Time webcam_next = webcam_step(ctx, now, s);
     if (webcam_next <= ctx.end_time() && (next < 0 || webcam_next < next)) next = webcam_next;
@@ -319,24 +231,6 @@ class MflmNode final : public Node {
     std::uint64_t k = 0;
     Time next() const { return static_cast<Time>(std::llround(static_cast<double>(k) * 1e9 / rate)); }
   };
-
-  /// Samples the tip for the frame being exposed; at its last blur instant renders and
-  /// publishes it (t mid-exposure, delivered at t_avail). Returns the next camera instant.
-  Time camera_step(Context& ctx, Time now, const RigTruth& s) {
-    const CameraFrameTiming* f = &camera_->next();
-    if (f->blur_times[blur_w_.size()] == now) {
-      blur_w_.push_back(s.tip_w);
-      if (blur_w_.size() == f->blur_times.size()) {
-        if (!f->dropped) {
-          ctx.publish(camera_out_, f->mid, Image{camera_->render(blur_w_)}, f->available);
-        }
-        blur_w_.clear();
-        camera_->advance();
-        f = &camera_->next();
-      }
-    }
-    return f->blur_times[blur_w_.size()];
-  }
 
   /// The same for the webcam, with the platform position at its blur instants.
   Time webcam_step(Context& ctx, Time now, const RigTruth& s) {
@@ -438,19 +332,14 @@ class MflmNode final : public Node {
   WebcamParams webcam_params_;
   std::optional<Webcam> webcam_;
   std::vector<double> webcam_x_;
-  Param<double> camera_fps_min_, camera_fps_max_, camera_x_rest_, camera_px_per_m_, camera_exposure_, camera_lag_mean_,
-      camera_lag_spread_, camera_drop_probability_, camera_noise_;
-  Param<std::int64_t> camera_width_, camera_height_;
   LedCameraParams camera_params_;
-  std::optional<LedCamera> camera_;
-  std::vector<double> blur_w_;
+  CameraDriver camera_;
+  AccelParamDecl accel_decl_;
+  IrParamDecl ir_decl_;
+  CameraParamDecl camera_decl_;
   Param<double> voltage_, step_start_, step_duration_, initial_w_, truth_rate_, encoder_rate_, voltage_rate_, counts_per_rev_,
       encoder_error_rate_;
-  Param<double> accel_rate_, accel_noise_window_, accel_bias_std_, accel_bias_tau_, accel_supply_, accel_adc_range_;
-  Param<double> ir_rate_, ir_curve_a_, ir_curve_b_, ir_standoff_, ir_d_min_, ir_d_max_, ir_noise_;
-  Param<std::int64_t> accel_adc_bits_;
   Param<std::vector<double>> profile_, table_mass_, table_omega_;
-  Param<std::vector<double>> accel_offset_, accel_gain_, accel_cross_axis_, accel_bandwidth_, accel_noise_pp_;
   Param<std::string> profile_mode_;
   Param<YamlText> disturbances_;
   Param<std::int64_t> modes_;
