@@ -107,35 +107,7 @@ class MflmNode final : public Node {
     accel_decl_.declare(spec);
     ir_decl_.declare(spec);
     camera_decl_.declare(spec);
-    const WebcamParams web;
-    spec.param(webcam_fps_, "webcam_fps", web.fps, "webcam frame rate (section 5.7.1)").unit("Hz").range(0.1, 1000);
-    spec.param(webcam_width_, "webcam_width", std::int64_t{web.width}, "webcam frame width").unit("px").range(8, 8192);
-    spec.param(webcam_height_, "webcam_height", std::int64_t{web.height}, "webcam frame height").unit("px").range(8, 8192);
-    spec.param(webcam_focal_, "webcam_focal", web.focal_px, "webcam focal length (554.3 px: 60 deg horizontal field of view at 640 px)")
-        .unit("px")
-        .range(1, 1e6);
-    spec.param(webcam_ceiling_height_, "webcam_ceiling_height", web.ceiling_height, "webcam lens to ceiling (section 3.2.3)")
-        .unit("m")
-        .range(0.01, 100);
-    spec.param(webcam_marker_size_, "webcam_marker_size", web.marker_size, "side of the black square ceiling marker")
-        .unit("m")
-        .range(1e-4, 10);
-    spec.param(webcam_marker_x_, "webcam_marker_x", web.marker_x, "ceiling marker along the path (0: above the start)")
-        .unit("m")
-        .range(-1e4, 1e4);
-    spec.param(webcam_marker_y_, "webcam_marker_y", web.marker_y, "ceiling marker across the path").unit("m").range(-1e4, 1e4);
-    spec.param(webcam_k1_, "webcam_k1", web.k1, "radial distortion k1 (-0.0933: 28 mm uncorrected error at 1.2 m off-axis, section 4.2.1)")
-        .range(-10, 10);
-    spec.param(webcam_exposure_, "webcam_exposure", web.exposure, "webcam exposure (motion blur, section 4.2.3)").unit("s").range(1e-6, 10);
-    spec.param(webcam_defocus_, "webcam_defocus", web.defocus, "fixed-focus lens blur (Gaussian sd)").unit("px").range(0, 20);
-    spec.param(webcam_lag_, "webcam_lag", web.lag, "mean mid-exposure to arrival lag").unit("s").range(0, 10);
-    spec.param(webcam_lag_spread_, "webcam_lag_spread", web.lag_spread, "webcam lag standard deviation").unit("s").range(0, 1);
-    spec.param(webcam_ceiling_level_, "webcam_ceiling_level", web.ceiling_level, "white ceiling at the image centre (grey levels)")
-        .range(0, 255);
-    spec.param(webcam_gradient_, "webcam_gradient", web.gradient, "illumination gradient, +- fraction top-left to bottom-right (Fig. 3.9)")
-        .range(0, 0.99);
-    spec.param(webcam_vignetting_, "webcam_vignetting", web.vignetting, "illumination fall-off at the corners (fraction)").range(0, 0.99);
-    spec.param(webcam_noise_, "webcam_noise", web.noise, "webcam temporal noise (grey levels, sd)").range(0, 100);
+    webcam_decl_.declare(spec);
   }
 
   void configure(ConfigureContext&) override {
@@ -164,29 +136,7 @@ class MflmNode final : public Node {
     accel_params_ = accel_decl_.build(p.gravity);
     ir_params_ = ir_decl_.build();
     camera_params_ = camera_decl_.build();
-    webcam_params_ = WebcamParams{};
-    webcam_params_.fps = webcam_fps_;
-    webcam_params_.width = static_cast<int>(webcam_width_.get());
-    webcam_params_.height = static_cast<int>(webcam_height_.get());
-    webcam_params_.focal_px = webcam_focal_;
-    webcam_params_.ceiling_height = webcam_ceiling_height_;
-    webcam_params_.marker_size = webcam_marker_size_;
-    webcam_params_.marker_x = webcam_marker_x_;
-    webcam_params_.marker_y = webcam_marker_y_;
-    webcam_params_.k1 = webcam_k1_;
-    webcam_params_.exposure = webcam_exposure_;
-    webcam_params_.defocus = webcam_defocus_;
-    webcam_params_.lag = webcam_lag_;
-    webcam_params_.lag_spread = webcam_lag_spread_;
-    webcam_params_.ceiling_level = webcam_ceiling_level_;
-    webcam_params_.gradient = webcam_gradient_;
-    webcam_params_.vignetting = webcam_vignetting_;
-    webcam_params_.noise = webcam_noise_;
-    try {
-      validate(webcam_params_);
-    } catch (const std::invalid_argument& e) {
-      throw ConfigError(e.what(), "webcam_exposure");
-    }
+    webcam_params_ = webcam_decl_.build();
     accel_.reset();
     ir_.reset();
     camera_ = CameraDriver{};
@@ -325,10 +275,7 @@ class MflmNode final : public Node {
   }
 
   OutputPort voltage_out_, encoder_out_, truth_out_, accel_out_, ir_out_, camera_out_, webcam_out_;
-  Param<double> webcam_fps_, webcam_focal_, webcam_ceiling_height_, webcam_marker_size_, webcam_marker_x_, webcam_marker_y_,
-      webcam_k1_, webcam_exposure_, webcam_defocus_, webcam_lag_, webcam_lag_spread_, webcam_ceiling_level_, webcam_gradient_,
-      webcam_vignetting_, webcam_noise_;
-  Param<std::int64_t> webcam_width_, webcam_height_;
+  WebcamParamDecl webcam_decl_;
   WebcamParams webcam_params_;
   std::optional<Webcam> webcam_;
   std::vector<double> webcam_x_;

@@ -1,6 +1,6 @@
-// Parameter declarations of the rig's sensors, shared by the bench-rig nodes
-// (rig.beam_bench, rig.linear_track): the same names, defaults, units and ranges as
-// rig.mflm's, so a sensor is configured the same way on every rig. Each group declares
+// Parameter declarations of the rig's sensors, shared by rig.mflm and the bench-rig nodes
+// (rig.beam_bench, rig.linear_track): one definition of each sensor's names, defaults, units
+// and ranges, so a sensor is configured the same way on every rig. Each group declares
 // its parameters in setup() and builds the sensor's parameter struct in configure()
 // (throwing ConfigError for combinations that cannot work). CameraDriver runs a
 // LedCamera inside a source node: it samples the tip at the exposure's blur instants and
@@ -18,6 +18,7 @@
 #include "tipcast/rig/accelerometer.hpp"
 #include "tipcast/rig/ir_range.hpp"
 #include "tipcast/rig/led_camera.hpp"
+#include "tipcast/rig/webcam.hpp"
 
 namespace tipcast::rig {
 
@@ -144,6 +145,71 @@ struct CameraParamDecl {
       validate(p);
     } catch (const std::invalid_argument& e) {
       throw ConfigError(e.what(), "camera_exposure");
+    }
+    return p;
+  }
+};
+
+struct WebcamParamDecl {
+  Param<double> fps, focal, ceiling_height, marker_size, marker_x, marker_y, k1, exposure, defocus, lag, lag_spread,
+      ceiling_level, gradient, vignetting, noise;
+  Param<std::int64_t> width, height;
+
+  void declare(NodeSpec& spec) {
+    const WebcamParams web;
+    spec.param(fps, "webcam_fps", web.fps, "webcam frame rate (section 5.7.1)").unit("Hz").range(0.1, 1000);
+    spec.param(width, "webcam_width", std::int64_t{web.width}, "webcam frame width").unit("px").range(8, 8192);
+    spec.param(height, "webcam_height", std::int64_t{web.height}, "webcam frame height").unit("px").range(8, 8192);
+    spec.param(focal, "webcam_focal", web.focal_px, "webcam focal length (554.3 px: 60 deg horizontal field of view at 640 px)")
+        .unit("px")
+        .range(1, 1e6);
+    spec.param(ceiling_height, "webcam_ceiling_height", web.ceiling_height, "webcam lens to ceiling (section 3.2.3)")
+        .unit("m")
+        .range(0.01, 100);
+    spec.param(marker_size, "webcam_marker_size", web.marker_size, "side of the black square ceiling marker")
+        .unit("m")
+        .range(1e-4, 10);
+    spec.param(marker_x, "webcam_marker_x", web.marker_x, "ceiling marker along the path (0: above the start)")
+        .unit("m")
+        .range(-1e4, 1e4);
+    spec.param(marker_y, "webcam_marker_y", web.marker_y, "ceiling marker across the path").unit("m").range(-1e4, 1e4);
+    spec.param(k1, "webcam_k1", web.k1, "radial distortion k1 (-0.0933: 28 mm uncorrected error at 1.2 m off-axis, section 4.2.1)")
+        .range(-10, 10);
+    spec.param(exposure, "webcam_exposure", web.exposure, "webcam exposure (motion blur, section 4.2.3)").unit("s").range(1e-6, 10);
+    spec.param(defocus, "webcam_defocus", web.defocus, "fixed-focus lens blur (Gaussian sd)").unit("px").range(0, 20);
+    spec.param(lag, "webcam_lag", web.lag, "mean mid-exposure to arrival lag").unit("s").range(0, 10);
+    spec.param(lag_spread, "webcam_lag_spread", web.lag_spread, "webcam lag standard deviation").unit("s").range(0, 1);
+    spec.param(ceiling_level, "webcam_ceiling_level", web.ceiling_level, "white ceiling at the image centre (grey levels)")
+        .range(0, 255);
+    spec.param(gradient, "webcam_gradient", web.gradient, "illumination gradient, +- fraction top-left to bottom-right (Fig. 3.9)")
+        .range(0, 0.99);
+    spec.param(vignetting, "webcam_vignetting", web.vignetting, "illumination fall-off at the corners (fraction)").range(0, 0.99);
+    spec.param(noise, "webcam_noise", web.noise, "webcam temporal noise (grey levels, sd)").range(0, 100);
+  }
+
+  WebcamParams build() const {
+    WebcamParams p;
+    p.fps = fps;
+    p.width = static_cast<int>(width.get());
+    p.height = static_cast<int>(height.get());
+    p.focal_px = focal;
+    p.ceiling_height = ceiling_height;
+    p.marker_size = marker_size;
+    p.marker_x = marker_x;
+    p.marker_y = marker_y;
+    p.k1 = k1;
+    p.exposure = exposure;
+    p.defocus = defocus;
+    p.lag = lag;
+    p.lag_spread = lag_spread;
+    p.ceiling_level = ceiling_level;
+    p.gradient = gradient;
+    p.vignetting = vignetting;
+    p.noise = noise;
+    try {
+      validate(p);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(e.what(), "webcam_exposure");
     }
     return p;
   }
