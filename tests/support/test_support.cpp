@@ -128,6 +128,23 @@ std::string read_file(const std::filesystem::path& path) {
   return ss.str();
 }
 
+std::vector<FrameRow> read_frame_index(const std::filesystem::path& csv) {
+  std::istringstream in(read_file(csv));
+  std::string line;
+  std::getline(in, line);
+  if (line != "t,t_avail,file") throw std::runtime_error(csv.string() + ": header is '" + line + "', not t,t_avail,file");
+  std::vector<FrameRow> rows;
+  while (std::getline(in, line)) {
+    std::istringstream row(line);
+    std::string t, avail, file;
+    std::getline(row, t, ',');
+    std::getline(row, avail, ',');
+    std::getline(row, file, ',');
+    rows.push_back(FrameRow{std::stod(t), std::stod(avail), file});
+  }
+  return rows;
+}
+
 std::map<std::string, std::string> read_tree(const std::filesystem::path& dir) {
   std::map<std::string, std::string> files;
   for (const auto& entry : std::filesystem::recursive_directory_iterator(dir)) {

@@ -38,6 +38,14 @@ class TempDir {
 void write_file(const std::filesystem::path& path, const std::string& text);
 std::string read_file(const std::filesystem::path& path);
 
+/// One row of a recorded image topic's index (`t,t_avail,file`).
+struct FrameRow {
+  double t = 0.0, t_avail = 0.0;
+  std::string file;  ///< relative to the recording directory
+};
+/// Reads an image topic's index CSV; throws std::runtime_error on a wrong header.
+std::vector<FrameRow> read_frame_index(const std::filesystem::path& csv);
+
 /// Every regular file under `dir`, as relative path -> contents (for comparing recordings).
 std::map<std::string, std::string> read_tree(const std::filesystem::path& dir);
 

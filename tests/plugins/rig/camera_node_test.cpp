@@ -4,8 +4,6 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include <sstream>
-
 #include "test_support.hpp"
 
 using tipcast_test::run_tipcast;
@@ -16,26 +14,17 @@ TEST(RigCameraNode, RecordsFramesAtTheThesisRateWithLagAndTheSpotWhereTheTipIs) 
   const auto pipeline = (tipcast_test::source_dir() / "pipelines/rig_only.yaml").string();
   const auto r = run_tipcast({"run", pipeline, "--duration", "3", "--record", (dir / "rec").string(), "--quiet", "--no-server"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  std::istringstream csv(tipcast_test::read_file(dir / "rec/rig.camera.csv"));
-  std::string line;
-  std::getline(csv, line);
-  ASSERT_EQ(line, "t,t_avail,file");
+  const auto rows = tipcast_test::read_frame_index(dir / "rec/rig.camera.csv");
   int frames = 0;
   double lag_sum = 0.0, last_t = -1.0;
-  std::string first_file;
-  while (std::getline(csv, line)) {
-    std::istringstream row(line);
-    std::string t, avail, file;
-    std::getline(row, t, ',');
-    std::getline(row, avail, ',');
-    std::getline(row, file, ',');
-    const double ts = std::stod(t), ta = std::stod(avail);
-    EXPECT_GT(ts, last_t);
-    last_t = ts;
-    lag_sum += ta - ts;
-    if (first_file.empty()) first_file = file;
+  for (const auto& f : rows) {
+    EXPECT_GT(f.t, last_t);
+    last_t = f.t;
+    lag_sum += f.t_avail - f.t;
     ++frames;
   }
+  ASSERT_GT(frames, 0);
+  const std::string first_file = rows.front().file;
   // 3 s at 57-60 fps, a few frames lost; the last frames' arrival lies beyond the run.
   EXPECT_GE(frames, 160);
   EXPECT_LE(frames, 180);

@@ -187,28 +187,19 @@ TEST(RigWebcam, NodeRecordsThirtyFramesPerSecondWithTheMarkerAboveTheStart) {
   const auto r = tipcast_test::run_tipcast(
       {"run", pipeline, "--duration", "2", "--record", (dir / "rec").string(), "--quiet", "--no-server"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  std::istringstream csv(tipcast_test::read_file(dir / "rec/rig.webcam.csv"));
-  std::string line;
-  std::getline(csv, line);
-  ASSERT_EQ(line, "t,t_avail,file");
+  const auto rows = tipcast_test::read_frame_index(dir / "rec/rig.webcam.csv");
   int frames = 0;
   double lag_sum = 0.0, last_t = -1.0;
-  std::string first_file;
-  while (std::getline(csv, line)) {
-    std::istringstream row(line);
-    std::string t, avail, file;
-    std::getline(row, t, ',');
-    std::getline(row, avail, ',');
-    std::getline(row, file, ',');
-    const double ts = std::stod(t), ta = std::stod(avail);
+  for (const auto& f : rows) {
     if (last_t >= 0) {
-      EXPECT_NEAR(ts - last_t, 1.0 / 30.0, 1e-6);
+      EXPECT_NEAR(f.t - last_t, 1.0 / 30.0, 1e-6);
     }
-    last_t = ts;
-    lag_sum += ta - ts;
-    if (first_file.empty()) first_file = file;
+    last_t = f.t;
+    lag_sum += f.t_avail - f.t;
     ++frames;
   }
+  ASSERT_GT(frames, 0);
+  const std::string first_file = rows.front().file;
   EXPECT_GE(frames, 58);  // 2 s at 30 fps; the last frames arrive after the run
   EXPECT_LE(frames, 60);
   EXPECT_NEAR(lag_sum / frames, 0.05, 0.002);
