@@ -21,7 +21,7 @@ test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
 
 bench: build
-	$(BUILD)/bin/tipcast_bench --benchmark_min_time=0.5
+	@for b in $(BUILD)/bin/tipcast_bench*; do echo "== $$b"; $$b --benchmark_min_time=0.5 || exit 1; done
 
 clean:
 	rm -rf $(BUILD)
