@@ -1,0 +1,89 @@
+// odometry.encoder: platform displacement and velocity from the driving wheel's encoder
+// count (thesis section 3.3.1 eq. 3.12, Appendix D.10).
+//
+//   count (count) --> [odometry.encoder] --> position (scalar)  pi D counts / counts_per_rev since the first sample, m
+//                                        --> velocity (scalar)  D.10's rule, windowed; 0 after zero_after s still, m/s
+//
+// The computation (counter unwrapping, eq. 3.12, the velocity rule and why it departs from
+// D.10's code) is tipcast::odometry::EncoderOdometry, documented in tipcast/odometry/encoder.hpp.
+// Both outputs are published for every count sample with its `t` and `t_avail`. A sample not
+// later than the previous one, or outside a wrapping counter's range, is dropped and counted
+// (`dropped`), with an event the first time. Raw A/B channel samples go through
+// odometry.quadrature first; set counts_per_rev to match its decoding.
+#include <optional>
+#include <string>
+
+#include "kinds.hpp"
+#include "tipcast/node.hpp"
+#include "tipcast/odometry/encoder.hpp"
+
+namespace tipcast::odometry {
+
+namespace {
+
+class EncoderNode final : public Node {
+ public:
+  void setup(NodeSpec& spec) override {
+    count_in_ = spec.input("count", MessageType::count).describe("encoder counter value (rig/encoder, 1 kHz)");
+    position_out_ = spec.output("position", MessageType::scalar, "wheel displacement since the first sample (eq. 3.12), m");
+    velocity_out_ = spec.output("velocity", MessageType::scalar, "platform velocity (D.10), m/s");
+    const EncoderParams d;
+    spec.param(counts_per_rev_, "counts_per_rev", d.counts_per_rev, "counts per wheel revolution (section 3.3.3: 2248.8)").range(1e-6, 1e9);
+    spec.param(wheel_diameter_, "wheel_diameter", d.wheel_diameter, "driving wheel diameter (section 3.3.3: 65 mm)").unit("m").range(1e-6, 100);
+    spec.param(counter_bits_, "counter_bits", std::int64_t{d.counter_bits}, "width of a wrapping hardware counter (0: the count does not wrap)").range(0, 62);
+    spec.param(zero_after_, "zero_after", d.zero_after, "time without a count change after which the velocity is 0 (D.10: 1 s)").unit("s").range(1e-6, 1e6).runtime();
+    spec.param(window_, "velocity_window", d.window, "shortest span a velocity is measured over (0: between consecutive changes, as D.10)").unit("s").range(0, 1e3).runtime();
+    spec.param(reverse_, "reverse", d.reverse, "the count decreases when the platform moves forward");
+  }
+
+  void configure(ConfigureContext&) override {
+    EncoderParams p;
+    p.counts_per_rev = counts_per_rev_;
+    p.wheel_diameter = wheel_diameter_;
+    p.counter_bits = static_cast<int>(counter_bits_.get());
+    p.zero_after = zero_after_;
+    p.window = window_;
+    p.reverse = reverse_;
+    try {
+      odo_.emplace(p);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(e.what());
+    }
+  }
+
+  void on_parameter_changed(std::string_view) override { odo_->set_velocity_timing(zero_after_, window_); }
+
+  void process(Context& ctx) override {
+    const Message& m = ctx.input();
+    const auto r = odo_->add(time_to_seconds(m.t), m.as<Count>().count);
+    if (!r) {
+      ctx.count_drop();
+      if (!reported_) {
+        reported_ = true;
+        ctx.event(odo_->last_error() == EncoderError::out_of_order
+                      ? std::string("encoder: a count sample not later than the previous one (dropped and counted)")
+                      : std::string("encoder: a count outside the counter's range (dropped and counted)"));
+      }
+      return;
+    }
+    ctx.publish(position_out_, m.t, Scalar{r->position}, m.t_avail);
+    ctx.publish(velocity_out_, m.t, Scalar{r->velocity}, m.t_avail);
+  }
+
+ private:
+  InputPort count_in_;
+  OutputPort position_out_, velocity_out_;
+  Param<double> counts_per_rev_, wheel_diameter_, zero_after_, window_;
+  Param<std::int64_t> counter_bits_;
+  Param<bool> reverse_;
+  std::optional<EncoderOdometry> odo_;
+  bool reported_ = false;
+};
+
+}  // namespace
+
+KindDescriptor encoder_kind() {
+  return kind<EncoderNode>("odometry.encoder", "platform displacement (eq. 3.12) and velocity (D.10) from the wheel encoder's count");
+}
+
+}  // namespace tipcast::odometry

@@ -1,0 +1,11 @@
+// The node kinds of the vision plugin, one per file.
+#pragma once
+
+#include "tipcast/plugin.hpp"
+
+namespace tipcast::vision {
+
+KindDescriptor led_tracker_kind();
+KindDescriptor ceiling_marker_kind();
+
+}  // namespace tipcast::vision

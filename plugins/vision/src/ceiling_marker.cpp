@@ -1,0 +1,129 @@
+#include "tipcast/vision/ceiling_marker.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace tipcast::vision {
+
+void validate(const CeilingMarkerParams& p) {
+  auto fail = [](const char* what) { throw std::invalid_argument(std::string("ceiling marker: ").append(what)); };
+  if (!(p.marker_side_px >= 3)) fail("marker_side_px must be >= 3");
+  if (!(p.threshold_fraction > 0 && p.threshold_fraction < 1)) fail("threshold_fraction must be in (0, 1)");
+  if (p.background_kernel < p.marker_side_px + 2) fail("background_kernel must exceed the marker's side by 2 px");
+  if (!(p.shape_fraction > 0 && p.shape_fraction <= 1)) fail("shape_fraction must be in (0, 1]");
+  if (!(p.min_area_ratio > 0 && p.max_area_ratio > p.min_area_ratio)) fail("need 0 < min_area_ratio < max_area_ratio");
+  if (!(p.max_aspect >= 1)) fail("max_aspect must be >= 1");
+  if (!(p.min_fill > 0 && p.min_fill <= 1)) fail("min_fill must be in (0, 1]");
+  if (!(p.marker_area_px >= 1)) fail("marker_area_px must be >= 1");
+  if (!(p.weight_floor >= 0 && p.weight_floor < 1)) fail("weight_floor must be in [0, 1)");
+}
+
+CeilingMarkerFinder::CeilingMarkerFinder(const CeilingMarkerParams& p) : p_(p) {
+  validate(p_);
+  level_kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {p_.background_kernel, p_.background_kernel});
+  const int s = std::max(1, static_cast<int>(std::lround(p_.shape_fraction * p_.marker_side_px)));
+  shape_kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {s, s});
+}
+
+MarkerFix CeilingMarkerFinder::find(const cv::Mat& frame) {
+  MarkerFix fix;
+  if (frame.empty() || frame.type() != CV_8UC1 || frame.dims != 2) {
+    fix.status = MarkerStatus::bad_image;
+    return fix;
+  }
+  // 1. colour: darker than a fraction of the local ceiling level.
+  cv::morphologyEx(frame, level_, cv::MORPH_CLOSE, level_kernel_);
+  level_.convertTo(levelf_, CV_8U, p_.threshold_fraction);
+  cv::compare(frame, levelf_, mask_, cv::CMP_LT);
+  // 2. shape: keep what a good part of the marker's square fits in.
+  cv::morphologyEx(mask_, opened_, cv::MORPH_OPEN, shape_kernel_);
+  // 3. area (and squareness).
+  const int n = cv::connectedComponentsWithStats(opened_, labels_, stats_, centroids_, 8, CV_32S);
+  const double expected = p_.marker_area_px;
+  int best = -1;
+  double best_score = 0;
+  for (int i = 1; i < n; ++i) {
+    const double area = stats_.at<int>(i, cv::CC_STAT_AREA);
+    const double w = stats_.at<int>(i, cv::CC_STAT_WIDTH), h = stats_.at<int>(i, cv::CC_STAT_HEIGHT);
+    if (area < p_.min_area_ratio * expected || area > p_.max_area_ratio * expected) continue;
+    if (std::max(w, h) > p_.max_aspect * std::min(w, h)) continue;
+    if (area < p_.min_fill * w * h) continue;
+    ++fix.candidates;
+    const double score = std::abs(std::log(area / expected));
+    if (best < 0 || score < best_score) {
+      best = i;
+      best_score = score;
+    }
+  }
+  if (best < 0) return fix;
+  // 4. centre: darkness-weighted centroid around the component.
+  const int margin = 2;
+  const int c0 = std::max(0, stats_.at<int>(best, cv::CC_STAT_LEFT) - margin);
+  const int r0 = std::max(0, stats_.at<int>(best, cv::CC_STAT_TOP) - margin);
+  const int c1 = std::min(frame.cols - 1, stats_.at<int>(best, cv::CC_STAT_LEFT) + stats_.at<int>(best, cv::CC_STAT_WIDTH) - 1 + margin);
+  const int r1 = std::min(frame.rows - 1, stats_.at<int>(best, cv::CC_STAT_TOP) + stats_.at<int>(best, cv::CC_STAT_HEIGHT) - 1 + margin);
+  double sw = 0, sx = 0, sy = 0;
+  for (int r = r0; r <= r1; ++r) {
+    const std::uint8_t* img = frame.ptr<std::uint8_t>(r);
+    const std::uint8_t* lvl = level_.ptr<std::uint8_t>(r);
+    for (int c = c0; c <= c1; ++c) {
+      const double w = (1.0 - p_.weight_floor) * lvl[c] - img[c];
+      if (w > 0) {
+        sw += w;
+        sx += w * c;
+        sy += w * r;
+      }
+    }
+  }
+  if (!(sw > 0)) return fix;
+  fix.status = MarkerStatus::found;
+  fix.column = sx / sw;
+  fix.row = sy / sw;
+  fix.area = stats_.at<int>(best, cv::CC_STAT_AREA);
+  return fix;
+}
+
+void MarkerPositionModel::validate() const {
+  if (!std::isfinite(pixel_gain) || pixel_gain == 0) throw std::invalid_argument("pixel_gain must be finite and non-zero");
+  if (!(table_step > 0)) throw std::invalid_argument("table_step must be > 0");
+  for (double c : table_columns) {
+    if (!std::isfinite(c)) throw std::invalid_argument("table_columns must be finite");
+  }
+  if (table_columns.size() >= 2) {
+    const bool down = table_columns[1] < table_columns[0];
+    for (std::size_t k = 1; k < table_columns.size(); ++k) {
+      if (down ? !(table_columns[k] < table_columns[k - 1]) : !(table_columns[k] > table_columns[k - 1]))
+        throw std::invalid_argument("table_columns must be strictly monotonic (one column per position)");
+    }
+  }
+}
+
+double MarkerPositionModel::position(double column) const {
+  const auto& c = table_columns;
+  if (c.empty()) return position_from_gain(column);
+  const auto at = [&](std::size_t k) { return table_start + static_cast<double>(k) * table_step; };
+  if (c.size() == 1) return at(0) - pixel_gain * (column - c[0]);
+  const bool down = c[1] < c[0];
+  // Segment k spans [c[k], c[k+1]]; beyond the ends the end segments extrapolate.
+  std::size_t k = 0;
+  if (down) {
+    while (k + 2 < c.size() && column < c[k + 1]) ++k;
+  } else {
+    while (k + 2 < c.size() && column > c[k + 1]) ++k;
+  }
+  return at(k) + (column - c[k]) / (c[k + 1] - c[k]) * table_step;
+}
+
+double pixel_gain_from_columns(const std::vector<double>& columns, double step) {
+  if (columns.size() < 2) throw std::invalid_argument("pixel gain: need at least two columns");
+  // Eq. 3.10: displacement over the mean pixel count between adjacent images.
+  const double mean_step = (columns.back() - columns.front()) / static_cast<double>(columns.size() - 1);
+  if (mean_step == 0) throw std::invalid_argument("pixel gain: the marker did not move");
+  return std::abs(step / mean_step);
+}
+
+}  // namespace tipcast::vision

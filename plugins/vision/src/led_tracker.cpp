@@ -1,0 +1,176 @@
+#include "tipcast/vision/led_tracker.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace tipcast::vision {
+
+void validate(const LedTrackerParams& p) {
+  auto fail = [](const char* what) { throw std::invalid_argument(std::string("led tracker: ").append(what)); };
+  if (p.roi_width < 0 || p.roi_height < 0) fail("roi_width and roi_height must be >= 0");
+  if ((p.roi_width == 0) != (p.roi_height == 0)) fail("roi_width and roi_height must both be 0 or both positive");
+  if (p.background_kernel < 3) fail("background_kernel must be >= 3 px");
+  if (p.roi_height > 0 && p.roi_height < p.background_kernel) fail("roi_height must be >= background_kernel");
+  if (!(p.min_contrast > 0)) fail("min_contrast must be > 0");
+  if (p.min_area < 1 || p.max_area < p.min_area) fail("need 1 <= min_area <= max_area");
+  if (!(p.weight_floor >= 0)) fail("weight_floor must be >= 0");
+  if (p.centroid_margin < 0) fail("centroid_margin must be >= 0");
+  if (!(p.streak_anchor >= 0 && p.streak_anchor <= 1)) fail("streak_anchor must be in [0, 1]");
+  if (!(p.exposure > 0)) fail("exposure must be > 0");
+  if (!(p.max_prediction_gap > 0)) fail("max_prediction_gap must be > 0");
+}
+
+struct LedTracker::Found {
+  double column, row, area, threshold;
+  double var_x, var_y;  // weighted variances along the rows and the columns, px^2
+};
+
+LedTracker::LedTracker(const LedTrackerParams& p) : p_(p) {
+  validate(p_);
+  kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {p_.background_kernel, p_.background_kernel});
+}
+
+void LedTracker::reset() { past_.clear(); }
+
+cv::Rect LedTracker::predicted_window(cv::Size frame, double t) const {
+  if (p_.roi_width == 0 || past_.empty()) return {};
+  if (p_.roi_width >= frame.width && p_.roi_height >= frame.height) return {};
+  const Past& last = past_.back();
+  if (!(t - last.t <= p_.max_prediction_gap)) return {};
+  double x = last.column;
+  if (past_.size() == 2) {
+    const Past& prev = past_.front();
+    if (last.t > prev.t && last.t - prev.t <= p_.max_prediction_gap) x += (last.column - prev.column) / (last.t - prev.t) * (t - last.t);
+  }
+  const int w = std::min(p_.roi_width, frame.width), h = std::min(p_.roi_height, frame.height);
+  int x0 = static_cast<int>(std::lround(x - w / 2.0)), y0 = static_cast<int>(std::lround(last.row - h / 2.0));
+  x0 = std::clamp(x0, 0, frame.width - w);
+  y0 = std::clamp(y0, 0, frame.height - h);
+  return {x0, y0, w, h};
+}
+
+std::optional<LedTracker::Found> LedTracker::search(const cv::Mat& frame, cv::Rect region) {
+  const cv::Mat sub = frame(region);
+  cv::morphologyEx(sub, background_, cv::MORPH_OPEN, kernel_);
+  cv::subtract(sub, background_, diff_);
+  const double otsu = cv::threshold(diff_, mask_, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+  const double thr = std::max(otsu, p_.min_contrast);
+  if (thr != otsu) cv::threshold(diff_, mask_, thr, 255, cv::THRESH_BINARY);
+  const int n = cv::connectedComponentsWithStats(mask_, labels_, comp_stats_, centroids_, 8, CV_32S);
+  int best = -1, best_area = 0;
+  for (int i = 1; i < n; ++i) {
+    const int area = comp_stats_.at<int>(i, cv::CC_STAT_AREA);
+    if (area >= p_.min_area && area <= p_.max_area && area > best_area) {
+      best = i;
+      best_area = area;
+    }
+  }
+  if (best < 0) return std::nullopt;
+  const int bx = comp_stats_.at<int>(best, cv::CC_STAT_LEFT), by = comp_stats_.at<int>(best, cv::CC_STAT_TOP);
+  const int bw = comp_stats_.at<int>(best, cv::CC_STAT_WIDTH), bh = comp_stats_.at<int>(best, cv::CC_STAT_HEIGHT);
+  // A spot cut by the window's edge (not the frame's) may continue outside: search the frame.
+  const bool cut = (bx == 0 && region.x > 0) || (by == 0 && region.y > 0) ||
+                   (bx + bw == region.width && region.x + region.width < frame.cols) ||
+                   (by + bh == region.height && region.y + region.height < frame.rows);
+  if (cut) return std::nullopt;
+  const int m = p_.centroid_margin;
+  const int c0 = std::max(0, bx - m), c1 = std::min(region.width - 1, bx + bw - 1 + m);
+  const int r0 = std::max(0, by - m), r1 = std::min(region.height - 1, by + bh - 1 + m);
+  double peak = 0;
+  cv::minMaxLoc(diff_(cv::Rect(bx, by, bw, bh)), nullptr, &peak);
+  const double floor = std::max({p_.weight_floor, 0.5 * thr, 0.3 * peak});
+  double sw = 0, sx = 0, sy = 0, sxx = 0, syy = 0;
+  for (int r = r0; r <= r1; ++r) {
+    const std::uint8_t* row = diff_.ptr<std::uint8_t>(r);
+    for (int c = c0; c <= c1; ++c) {
+      const double w = row[c] - floor;
+      if (w > 0) {
+        const double dc = c - bx, dr = r - by;  // offsets keep the sums well conditioned
+        sw += w;
+        sx += w * dc;
+        sy += w * dr;
+        sxx += w * dc * dc;
+        syy += w * dr * dr;
+      }
+    }
+  }
+  if (!(sw > 0)) return std::nullopt;
+  Found f;
+  const double mx = sx / sw, my = sy / sw;
+  f.column = region.x + bx + mx;
+  f.row = region.y + by + my;
+  f.var_x = sxx / sw - mx * mx;
+  f.var_y = syy / sw - my * my;
+  f.area = best_area;
+  f.threshold = thr;
+  return f;
+}
+
+LedFix LedTracker::track(const cv::Mat& frame, double t) {
+  ++stats_.frames;
+  LedFix fix;
+  if (frame.empty() || frame.type() != CV_8UC1 || frame.dims != 2 || !std::isfinite(t)) {
+    ++stats_.bad_images;
+    fix.status = LedStatus::bad_image;
+    return fix;
+  }
+  std::optional<Found> f;
+  const cv::Rect window = predicted_window(frame.size(), t);
+  if (window.area() > 0) {
+    f = search(frame, window);
+    if (f) ++stats_.roi_hits;
+  }
+  if (!f) {
+    fix.full_search = true;
+    ++stats_.full_searches;
+    f = search(frame, {0, 0, frame.cols, frame.rows});
+  }
+  if (!f) {
+    ++stats_.misses;
+    past_.clear();
+    fix.status = LedStatus::no_spot;
+    return fix;
+  }
+  // Heading from the last two fixes (the centroid of this one would only repeat the prediction).
+  double velocity = 0;
+  bool have_velocity = false;
+  if (!past_.empty() && t > past_.back().t && t - past_.back().t <= p_.max_prediction_gap) {
+    velocity = (f->column - past_.back().column) / (t - past_.back().t);
+    have_velocity = true;
+  }
+  fix.status = LedStatus::found;
+  fix.area = f->area;
+  fix.threshold = f->threshold;
+  fix.row = f->row;
+  // A spot swept uniformly over L px: var_x = L^2 / 12 + var_spot, var_y = var_spot.
+  fix.streak_length = std::sqrt(std::max(0.0, 12.0 * (f->var_x - f->var_y)));
+  fix.heading = have_velocity ? (velocity > 0) - (velocity < 0) : 0;
+  fix.column = f->column + (p_.streak_anchor - 0.5) * fix.streak_length * fix.heading;
+  if (fix.heading != 0) fix.column_rate = fix.heading * fix.streak_length / p_.exposure;
+  ++stats_.found;
+  if (!past_.empty() && !(t > past_.back().t)) past_.clear();  // time went backwards: start again
+  past_.push_back({t, fix.column, fix.row});
+  while (past_.size() > 2) past_.pop_front();
+  return fix;
+}
+
+std::optional<double> RestColumnLearner::add(double column) {
+  if (rest_) return rest_;
+  run_.push_back(column);
+  while (static_cast<int>(run_.size()) > frames_) run_.pop_front();
+  if (static_cast<int>(run_.size()) < frames_) return std::nullopt;
+  double sum = 0;
+  for (double c : run_) sum += c;
+  const double mean = sum / run_.size();
+  for (double c : run_) {
+    if (std::abs(c - mean) > tolerance_) return std::nullopt;
+  }
+  rest_ = mean;
+  return rest_;
+}
+
+}  // namespace tipcast::vision

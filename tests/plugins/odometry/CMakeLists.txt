@@ -1,0 +1,12 @@
+# One test executable per *_test.cpp file; the node tests load the built plugins.
+file(GLOB odometry_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+foreach(source ${odometry_tests})
+  get_filename_component(name ${source} NAME_WE)
+  if(name STREQUAL "odometry_nodes_test")
+    tipcast_add_plugin_gtest(odometry_${name} ${source})
+    target_compile_definitions(odometry_${name} PRIVATE TIPCAST_TESTNODES_PLUGIN="$<TARGET_FILE:tipcast_testnodes>")
+  else()
+    tipcast_add_gtest(odometry_${name} ${source})
+  endif()
+  target_link_libraries(odometry_${name} PRIVATE tipcast_odometry_library)
+endforeach()
