@@ -118,6 +118,7 @@ class RunContext final : public Context {
   void event(std::string text) override;
   const std::string& node_name() const override;
   void count_drop(std::uint64_t n) override;
+  std::function<void()> waker() override;
 
   int node_ = -1;
   const Message* input_ = nullptr;
@@ -131,6 +132,14 @@ class RunContext final : public Context {
 }  // namespace
 
 namespace detail {
+
+/// What a waker (Context::waker) holds: the runtime, or null once it is gone, so a device
+/// thread outliving the run calls into nothing.
+struct AsyncWakeTarget {
+  std::mutex guard;
+  RuntimeImpl* rt = nullptr;
+};
+
 struct RuntimeImpl {
   Graph graph;
   RunOptions options;
@@ -150,6 +159,11 @@ struct RuntimeImpl {
   std::condition_variable wake_cv;
   std::vector<PendingChange> changes;
   std::vector<std::map<std::string, ParamValue>> param_snapshot;
+  // Wake-ups asked for by nodes' own threads (guarded by `mutex`), see Context::waker.
+  std::atomic<bool> has_async{false};
+  std::vector<int> async_nodes;
+  std::shared_ptr<AsyncWakeTarget> async_target = std::make_shared<AsyncWakeTarget>();
+  SteadyClock::time_point async_wall_start{};
 
   RunContext ctx{*this};
 
@@ -158,6 +172,40 @@ struct RuntimeImpl {
     for (std::size_t i = 0; i < graph.nodes.size(); ++i) states[i].inputs.resize(graph.nodes[i].inputs.size());
     topic_seq.assign(graph.topics.size(), 0);
     for (const auto& n : graph.nodes) param_snapshot.push_back(n.param_values);
+    async_target->rt = this;
+  }
+  ~RuntimeImpl() {
+    std::lock_guard lock(async_target->guard);
+    async_target->rt = nullptr;
+  }
+  RuntimeImpl(const RuntimeImpl&) = delete;
+  RuntimeImpl& operator=(const RuntimeImpl&) = delete;
+
+  /// Called by a node's thread through its waker.
+  void request_async_wake(int node) {
+    {
+      std::lock_guard lock(mutex);
+      if (std::find(async_nodes.begin(), async_nodes.end(), node) == async_nodes.end()) async_nodes.push_back(node);
+      has_async.store(true);
+    }
+    wake_cv.notify_all();
+  }
+
+  /// Schedules the wake-ups the nodes' threads asked for: at the wall-clock time in
+  /// realtime mode (never before now), at now in fast mode.
+  void take_async_wakes() {
+    std::vector<int> todo;
+    {
+      std::lock_guard lock(mutex);
+      todo.swap(async_nodes);
+      has_async.store(false);
+    }
+    Time at = now.load(std::memory_order_relaxed);
+    if (options.clock == ClockMode::realtime) {
+      const double wall_ns = std::chrono::duration<double, std::nano>(SteadyClock::now() - async_wall_start).count();
+      at = std::max(at, static_cast<Time>(wall_ns * options.realtime_speed));
+    }
+    for (const int node : todo) queue.push(Entry{at, order++, -1, node});
   }
 
   std::int32_t store(Message&& m) {
@@ -302,6 +350,7 @@ struct RuntimeImpl {
   RunResult run() {
     RunResult result;
     const auto wall_start = SteadyClock::now();
+    async_wall_start = wall_start;
     const Time end = options.duration;
     for (std::size_t i = 0; i < graph.nodes.size(); ++i) {
       if (graph.nodes[i].spec.is_source()) queue.push(Entry{0, order++, -1, static_cast<std::int32_t>(i)});
@@ -313,6 +362,7 @@ struct RuntimeImpl {
     bool keep_going = true;
     while (keep_going && !queue.empty()) {
       if (has_changes.load(std::memory_order_relaxed)) apply_changes();
+      if (has_async.load(std::memory_order_relaxed)) take_async_wakes();
       if (stop_requested.load(std::memory_order_relaxed)) {
         result.interrupted = true;
         break;
@@ -325,7 +375,7 @@ struct RuntimeImpl {
         auto wall = SteadyClock::now();
         if (wall < target) {
           std::unique_lock lock(mutex);
-          wake_cv.wait_until(lock, target, [&] { return stop_requested.load() || has_changes.load(); });
+          wake_cv.wait_until(lock, target, [&] { return stop_requested.load() || has_changes.load() || has_async.load(); });
           wall = SteadyClock::now();
           if (wall < target) continue;  // woken for a change or a stop: handle it first
         }
@@ -457,6 +507,13 @@ void RunContext::event(std::string text) {
 const std::string& RunContext::node_name() const { return rt_.graph.nodes[node_].name; }
 
 void RunContext::count_drop(std::uint64_t n) { rt_.states[node_].dropped.add(n); }
+
+std::function<void()> RunContext::waker() {
+  return [target = rt_.async_target, node = node_] {
+    std::lock_guard lock(target->guard);
+    if (target->rt) target->rt->request_async_wake(node);
+  };
+}
 
 }  // namespace
 

@@ -26,6 +26,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <set>
@@ -217,6 +218,15 @@ class Context {
   virtual const std::string& node_name() const = 0;
   /// Counts input the node discarded (bad values, out-of-order rows) in its `dropped`.
   virtual void count_drop(std::uint64_t n = 1) = 0;
+  /// For a node that runs a thread of its own (a device driver): a function that thread
+  /// may call at any time, without blocking, to have the node woken (a process() call
+  /// without input) as soon as possible; the node then publishes what its thread handed
+  /// over. In realtime mode the wake-up is due at the wall-clock time of the request (never
+  /// before now), in fast mode at the current simulated time. Calls after the run ended,
+  /// or after the Runtime is gone, do nothing. A run still ends when nothing is scheduled,
+  /// so a node waiting for its thread keeps a wake-up of its own pending (wake_at).
+  /// Empty when the runtime offers no such thing.
+  virtual std::function<void()> waker() { return {}; }
 };
 
 class Node {

@@ -17,7 +17,8 @@
 #include "tipcast/node.hpp"
 
 #define TIPCAST_ABI_MAJOR 1
-#define TIPCAST_ABI_MINOR 0
+// Minor 1 added Context::waker().
+#define TIPCAST_ABI_MINOR 1
 
 #if defined(__GNUC__)
 #define TIPCAST_EXPORT __attribute__((visibility("default")))
