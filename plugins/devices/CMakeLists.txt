@@ -1,0 +1,13 @@
+# The real devices (issue 8): the rig's Arduino motor/encoder link and a serial ADC over
+# Boost.Asio serial ports, cameras through OpenCV VideoCapture. The protocol code (frames,
+# decoding, clock mapping, the serial link) is a static library the tests link directly;
+# the `devices` plugin exposes node kinds devices.*.
+file(GLOB devices_library_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(tipcast_devices_library STATIC ${devices_library_sources})
+target_include_directories(tipcast_devices_library PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(tipcast_devices_library PUBLIC tipcast_core Boost::headers Threads::Threads
+  opencv_core opencv_imgproc opencv_videoio)
+set_target_properties(tipcast_devices_library PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+file(GLOB devices_node_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/nodes/*.cpp)
+tipcast_add_plugin(devices SOURCES ${devices_node_sources} LIBRARIES tipcast_devices_library)
