@@ -1,0 +1,80 @@
+// The node kinds of the signal plugin (one file each) and what they share: the choice of
+// scalar or vector3 streams and the checks every input sample passes.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "tipcast/plugin.hpp"
+
+namespace tipcast::signal {
+
+KindDescriptor accel_calibration_kind();
+KindDescriptor lowpass_kind();
+KindDescriptor moving_average_kind();
+KindDescriptor savitzky_golay_kind();
+KindDescriptor lowess_kind();
+KindDescriptor walking_bias_kind();
+KindDescriptor integrator_kind();
+KindDescriptor displacement_kind();
+KindDescriptor xcorr_delay_kind();
+
+/// A stream of one number (scalar) or three filtered independently (vector3). Filter
+/// nodes take `type: scalar | vector3` and type their `in` and `out` ports accordingly.
+struct Channels {
+  MessageType type = MessageType::scalar;
+  int count() const { return type == MessageType::vector3 ? 3 : 1; }
+
+  static std::vector<std::string> names() { return {"scalar", "vector3"}; }
+  static MessageType parse(const std::string& name) {
+    return name == "vector3" ? MessageType::vector3 : MessageType::scalar;
+  }
+  /// The message's numbers (one or three); false for another type.
+  bool read(const Message& m, std::array<double, 3>& v) const {
+    if (type == MessageType::vector3) {
+      const auto* p = std::get_if<Vector3>(&m.payload);
+      if (!p) return false;
+      v = {p->x, p->y, p->z};
+    } else {
+      const auto* p = std::get_if<Scalar>(&m.payload);
+      if (!p) return false;
+      v[0] = p->value;
+    }
+    return true;
+  }
+  Payload make(const std::array<double, 3>& v) const {
+    if (type == MessageType::vector3) return Vector3{v[0], v[1], v[2]};
+    return Scalar{v[0]};
+  }
+};
+
+/// Accepts a sample when its numbers are finite and its time is later than the last
+/// accepted one; otherwise counts a drop (NaN, inf, repeated or out-of-order times).
+class SampleGate {
+ public:
+  bool accept(Context& ctx, Time t, const std::array<double, 3>& v, int n) {
+    for (int i = 0; i < n; ++i) {
+      if (!std::isfinite(v[i])) return reject(ctx);
+    }
+    if (started_ && t <= last_) return reject(ctx);
+    started_ = true;
+    last_ = t;
+    return true;
+  }
+  bool accept(Context& ctx, Time t, double v) { return accept(ctx, t, {v, 0, 0}, 1); }
+  void reset() { started_ = false; }
+  bool started() const { return started_; }
+  Time last() const { return last_; }
+
+ private:
+  bool reject(Context& ctx) {
+    ctx.count_drop();
+    return false;
+  }
+  bool started_ = false;
+  Time last_ = 0;
+};
+
+}  // namespace tipcast::signal

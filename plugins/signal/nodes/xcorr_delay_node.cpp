@@ -1,0 +1,130 @@
+// signal.xcorr_delay: the camera's capture delay by cross-correlating the accelerometer-derived
+// displacement with the camera-derived deflection (thesis section 5.1.3, eq. 5.15-5.22;
+// tipcast/signal/delay_estimator.hpp), and the camera measurement re-timed by it.
+//
+//   reference (scalar) --+                          --> delay   (scalar, s)
+//                        +--> [signal.xcorr_delay]
+//   delayed   (scalar) --+                          --> aligned (scalar: the camera value, t = s - delay)
+//
+// reference: the accelerometer-derived displacement (signal.displacement/displacement), taken
+// at its t. delayed: the camera-derived deflection (vision.led_tracker/deflection), placed at
+// s = its t_avail (time_base: t_avail, default: the time the computer received it, which is
+// what the thesis's program knew) or at s = its t (time_base: t).
+//
+// What the delay means. The rig's camera stamps each frame's t at the true mid-exposure and
+// delivers it at t_avail = t + lag (lag ~ N(0.097 s, 3 ms)). With time_base t_avail the
+// estimate is the delay between arrival and capture, i.e. the mean of t_avail - t over the
+// window (plus whatever time shift the tracker's blur handling leaves): the thesis's capture
+// delay, and the quantity to compare with the rig's 0.097 s. With time_base t the stamps are
+// already at capture time and the estimate is what is left: about 0 on the rig, or the error
+// of a real camera's stamps.
+//
+// Each camera value is folded into the correlation (eq. 5.22 with P = 1) once the reference
+// reaches its s - min_delay; `delay` is published after each fold once min_samples are in (and
+// the normalised peak reaches min_correlation); nothing is published before (no made-up delay).
+// `aligned` is published for every camera value at once, at t = s - delay with the latest
+// estimate, or with `initial_delay` until the first estimate exists (a prior, 0.097 s: section
+// 4.2.5). Parameters: time_base, min_delay (0 s), max_delay (0.25 s), resolution (0.5 ms),
+// window (4 s: many periods of the beam's ~3 Hz vibration), k (0.5: eq. 5.21),
+// normalise (true), min_samples (30), min_correlation (0.5), detrend (0.3 s: drift removal,
+// see delay_estimator.hpp; estimates come detrend / 2 later), initial_delay (0.097 s).
+// Values that are not finite or not later than the previous one on their input are dropped
+// and counted; camera values the reference cannot cover are counted as dropped too.
+#include "kinds.hpp"
+#include "tipcast/signal/delay_estimator.hpp"
+
+namespace tipcast::signal {
+
+namespace {
+
+class XcorrDelayNode final : public Node {
+ public:
+  void setup(NodeSpec& spec) override {
+    reference_in_ = spec.input("reference", MessageType::scalar).describe("accelerometer-derived displacement, m");
+    delayed_in_ = spec.input("delayed", MessageType::scalar).describe("camera-derived deflection, m (t frame time, t_avail arrival)");
+    delay_out_ = spec.output("delay", MessageType::scalar, "estimated capture delay, s");
+    aligned_out_ = spec.output("aligned", MessageType::scalar, "camera value re-timed to s - delay");
+    const DelayEstimatorParams d;
+    spec.param(time_base_, "time_base", "t_avail", "camera value placed at its arrival (t_avail) or its stamp (t)")
+        .choices({"t_avail", "t"});
+    spec.param(min_delay_, "min_delay", d.min_delay, "smallest delay searched").unit("s").range(-10, 10);
+    spec.param(max_delay_, "max_delay", d.max_delay, "largest delay searched").unit("s").range(-10, 10);
+    spec.param(resolution_, "resolution", d.resolution, "lag grid step").unit("s").range(1e-6, 1);
+    spec.param(window_, "window", d.window, "correlation window (M: camera values within it)").unit("s").range(1e-3, 1e4);
+    spec.param(k_, "k", d.k, "recency weight of eq. 5.22 (0.5: eq. 5.21)").range(1e-6, 1);
+    spec.param(normalise_, "normalise", d.normalise, "maximise the correlation coefficient instead of the raw product");
+    spec.param(min_samples_, "min_samples", static_cast<std::int64_t>(d.min_samples), "camera values before a delay is given")
+        .range(3, 1e9);
+    spec.param(min_correlation_, "min_correlation", d.min_correlation, "normalised peak needed for an estimate").range(-1, 1);
+    spec.param(detrend_, "detrend", d.detrend, "centred-mean removal span applied to both signals (0: none)")
+        .unit("s")
+        .range(0, 100);
+    spec.param(initial_delay_, "initial_delay", 0.097, "delay used for `aligned` before the first estimate").unit("s").range(-10, 10);
+  }
+
+  void configure(ConfigureContext&) override {
+    DelayEstimatorParams p;
+    p.min_delay = min_delay_;
+    p.max_delay = max_delay_;
+    p.resolution = resolution_;
+    p.window = window_;
+    p.k = k_;
+    p.normalise = normalise_;
+    p.min_samples = static_cast<std::size_t>(min_samples_.get());
+    p.min_correlation = min_correlation_;
+    p.detrend = detrend_;
+    try {
+      estimator_.emplace(p);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(e.what(), "max_delay");
+    }
+    use_arrival_ = time_base_.get() == "t_avail";
+    delay_ = initial_delay_;
+  }
+
+  void process(Context& ctx) override {
+    const Message& m = ctx.input();
+    const double v = m.as<Scalar>().value;
+    std::size_t folded = 0;
+    if (ctx.is(reference_in_)) {
+      if (!reference_gate_.accept(ctx, m.t, v)) return;
+      estimator_->add_reference(time_to_seconds(m.t), v);
+      folded = estimator_->update();
+    } else {
+      const Time s = use_arrival_ ? m.t_avail : m.t;
+      if (!delayed_gate_.accept(ctx, s, v)) return;
+      folded = estimator_->add_measurement(time_to_seconds(s), v);
+      ctx.publish(aligned_out_, s - seconds_to_time(delay_), Scalar{v});
+    }
+    const std::uint64_t uncovered = estimator_->uncovered();
+    if (uncovered > uncovered_) ctx.count_drop(uncovered - uncovered_);
+    uncovered_ = uncovered;
+    if (folded == 0) return;
+    if (const auto e = estimator_->estimate()) {
+      delay_ = e->delay;
+      ctx.publish(delay_out_, ctx.now(), Scalar{delay_});
+    }
+  }
+
+ private:
+  InputPort reference_in_, delayed_in_;
+  OutputPort delay_out_, aligned_out_;
+  Param<std::string> time_base_;
+  Param<double> min_delay_, max_delay_, resolution_, window_, k_, min_correlation_, detrend_, initial_delay_;
+  Param<bool> normalise_;
+  Param<std::int64_t> min_samples_;
+  std::optional<DelayEstimator> estimator_;
+  SampleGate reference_gate_, delayed_gate_;
+  bool use_arrival_ = true;
+  double delay_ = 0.0;
+  std::uint64_t uncovered_ = 0;
+};
+
+}  // namespace
+
+KindDescriptor xcorr_delay_kind() {
+  return kind<XcorrDelayNode>("signal.xcorr_delay",
+                              "camera capture delay by cross-correlation with the accelerometer (eq. 5.15-5.22)");
+}
+
+}  // namespace tipcast::signal
