@@ -25,6 +25,8 @@ void validate(const CeilingMarkerParams& p) {
 CeilingMarkerFinder::CeilingMarkerFinder(const CeilingMarkerParams& p) : p_(p) {
   validate(p_);
   level_kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {p_.background_kernel, p_.background_kernel});
+  const int k = std::max(3, (p_.background_kernel + 3) / 4);
+  small_kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {k, k});
   const int s = std::max(1, static_cast<int>(std::lround(p_.shape_fraction * p_.marker_side_px)));
   shape_kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {s, s});
 }
@@ -35,14 +37,24 @@ MarkerFix CeilingMarkerFinder::find(const cv::Mat& frame) {
     fix.status = MarkerStatus::bad_image;
     return fix;
   }
-  // 1. colour: darker than a fraction of the local ceiling level.
-  cv::morphologyEx(frame, level_, cv::MORPH_CLOSE, level_kernel_);
+  // 1. colour: darker than a fraction of the local ceiling level. The level varies slowly, so
+  // it is estimated on the frame reduced 4 times (area averaging) and interpolated back.
+  constexpr int kReduce = 4;
+  if (frame.cols >= kReduce * level_kernel_.cols && frame.rows >= kReduce * level_kernel_.rows) {
+    cv::resize(frame, small_, {frame.cols / kReduce, frame.rows / kReduce}, 0, 0, cv::INTER_AREA);
+    cv::morphologyEx(small_, small_level_, cv::MORPH_CLOSE, small_kernel_);
+    cv::resize(small_level_, level_, frame.size(), 0, 0, cv::INTER_LINEAR);
+  } else {
+    cv::morphologyEx(frame, level_, cv::MORPH_CLOSE, level_kernel_);
+  }
   level_.convertTo(levelf_, CV_8U, p_.threshold_fraction);
   cv::compare(frame, levelf_, mask_, cv::CMP_LT);
   // 2. shape: keep what a good part of the marker's square fits in.
   cv::morphologyEx(mask_, opened_, cv::MORPH_OPEN, shape_kernel_);
-  // 3. area (and squareness).
-  const int n = cv::connectedComponentsWithStats(opened_, labels_, stats_, centroids_, 8, CV_32S);
+  // 3. area (and squareness); labelled only inside the box holding every surviving pixel.
+  const cv::Rect box = cv::boundingRect(opened_);
+  if (box.area() == 0) return fix;
+  const int n = cv::connectedComponentsWithStats(opened_(box), labels_, stats_, centroids_, 8, CV_32S);
   const double expected = p_.marker_area_px;
   int best = -1;
   double best_score = 0;
@@ -62,10 +74,10 @@ MarkerFix CeilingMarkerFinder::find(const cv::Mat& frame) {
   if (best < 0) return fix;
   // 4. centre: darkness-weighted centroid around the component.
   const int margin = 2;
-  const int c0 = std::max(0, stats_.at<int>(best, cv::CC_STAT_LEFT) - margin);
-  const int r0 = std::max(0, stats_.at<int>(best, cv::CC_STAT_TOP) - margin);
-  const int c1 = std::min(frame.cols - 1, stats_.at<int>(best, cv::CC_STAT_LEFT) + stats_.at<int>(best, cv::CC_STAT_WIDTH) - 1 + margin);
-  const int r1 = std::min(frame.rows - 1, stats_.at<int>(best, cv::CC_STAT_TOP) + stats_.at<int>(best, cv::CC_STAT_HEIGHT) - 1 + margin);
+  const int left = box.x + stats_.at<int>(best, cv::CC_STAT_LEFT), top = box.y + stats_.at<int>(best, cv::CC_STAT_TOP);
+  const int c0 = std::max(0, left - margin), r0 = std::max(0, top - margin);
+  const int c1 = std::min(frame.cols - 1, left + stats_.at<int>(best, cv::CC_STAT_WIDTH) - 1 + margin);
+  const int r1 = std::min(frame.rows - 1, top + stats_.at<int>(best, cv::CC_STAT_HEIGHT) - 1 + margin);
   double sw = 0, sx = 0, sy = 0;
   for (int r = r0; r <= r1; ++r) {
     const std::uint8_t* img = frame.ptr<std::uint8_t>(r);

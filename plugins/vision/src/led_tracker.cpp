@@ -22,6 +22,7 @@ void validate(const LedTrackerParams& p) {
   if (!(p.streak_anchor >= 0 && p.streak_anchor <= 1)) fail("streak_anchor must be in [0, 1]");
   if (!(p.exposure > 0)) fail("exposure must be > 0");
   if (!(p.max_prediction_gap > 0)) fail("max_prediction_gap must be > 0");
+  if (p.coarse_factor < 1 || p.coarse_factor > 16) fail("coarse_factor must be in [1, 16]");
 }
 
 struct LedTracker::Found {
@@ -32,6 +33,8 @@ struct LedTracker::Found {
 LedTracker::LedTracker(const LedTrackerParams& p) : p_(p) {
   validate(p_);
   kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {p_.background_kernel, p_.background_kernel});
+  const int ck = std::max(3, (p_.background_kernel + p_.coarse_factor - 1) / p_.coarse_factor);
+  coarse_kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {ck, ck});
 }
 
 void LedTracker::reset() { past_.clear(); }
@@ -53,24 +56,46 @@ cv::Rect LedTracker::predicted_window(cv::Size frame, double t) const {
   return {x0, y0, w, h};
 }
 
-std::optional<LedTracker::Found> LedTracker::search(const cv::Mat& frame, cv::Rect region) {
+std::optional<LedTracker::Found> LedTracker::search_frame(const cv::Mat& frame) {
+  const Scale full{&kernel_, p_.min_area, p_.max_area};
+  const int f = p_.coarse_factor;
+  const int w = std::max(p_.roi_width, 100), h = std::max({p_.roi_height, 20, p_.background_kernel});
+  if (f > 1 && frame.cols >= 4 * w && frame.rows >= 2 * h && frame.cols / f >= 3 * coarse_kernel_.cols &&
+      frame.rows / f >= coarse_kernel_.rows) {
+    cv::resize(frame, coarse_, {frame.cols / f, frame.rows / f}, 0, 0, cv::INTER_AREA);
+    const Scale coarse{&coarse_kernel_, 1, std::max(1, p_.max_area / (f * f))};
+    if (const auto c = search(coarse_, {0, 0, coarse_.cols, coarse_.rows}, coarse)) {
+      const double x = (c->column + 0.5) * f - 0.5, y = (c->row + 0.5) * f - 0.5;
+      int x0 = static_cast<int>(std::lround(x - w / 2.0)), y0 = static_cast<int>(std::lround(y - h / 2.0));
+      x0 = std::clamp(x0, 0, frame.cols - w);
+      y0 = std::clamp(y0, 0, frame.rows - h);
+      if (auto fine = search(frame, {x0, y0, w, h}, full)) return fine;
+    }
+  }
+  return search(frame, {0, 0, frame.cols, frame.rows}, full);
+}
+
+std::optional<LedTracker::Found> LedTracker::search(const cv::Mat& frame, cv::Rect region, const Scale& scale) {
   const cv::Mat sub = frame(region);
-  cv::morphologyEx(sub, background_, cv::MORPH_OPEN, kernel_);
+  cv::morphologyEx(sub, background_, cv::MORPH_OPEN, *scale.kernel);
   cv::subtract(sub, background_, diff_);
   const double otsu = cv::threshold(diff_, mask_, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
   const double thr = std::max(otsu, p_.min_contrast);
   if (thr != otsu) cv::threshold(diff_, mask_, thr, 255, cv::THRESH_BINARY);
-  const int n = cv::connectedComponentsWithStats(mask_, labels_, comp_stats_, centroids_, 8, CV_32S);
+  // Labelled only inside the box holding every foreground pixel (labelling is the costly step).
+  const cv::Rect box = cv::boundingRect(mask_);
+  if (box.area() == 0) return std::nullopt;
+  const int n = cv::connectedComponentsWithStats(mask_(box), labels_, comp_stats_, centroids_, 8, CV_32S);
   int best = -1, best_area = 0;
   for (int i = 1; i < n; ++i) {
     const int area = comp_stats_.at<int>(i, cv::CC_STAT_AREA);
-    if (area >= p_.min_area && area <= p_.max_area && area > best_area) {
+    if (area >= scale.min_area && area <= scale.max_area && area > best_area) {
       best = i;
       best_area = area;
     }
   }
   if (best < 0) return std::nullopt;
-  const int bx = comp_stats_.at<int>(best, cv::CC_STAT_LEFT), by = comp_stats_.at<int>(best, cv::CC_STAT_TOP);
+  const int bx = box.x + comp_stats_.at<int>(best, cv::CC_STAT_LEFT), by = box.y + comp_stats_.at<int>(best, cv::CC_STAT_TOP);
   const int bw = comp_stats_.at<int>(best, cv::CC_STAT_WIDTH), bh = comp_stats_.at<int>(best, cv::CC_STAT_HEIGHT);
   // A spot cut by the window's edge (not the frame's) may continue outside: search the frame.
   const bool cut = (bx == 0 && region.x > 0) || (by == 0 && region.y > 0) ||
@@ -121,13 +146,13 @@ LedFix LedTracker::track(const cv::Mat& frame, double t) {
   std::optional<Found> f;
   const cv::Rect window = predicted_window(frame.size(), t);
   if (window.area() > 0) {
-    f = search(frame, window);
+    f = search(frame, window, {&kernel_, p_.min_area, p_.max_area});
     if (f) ++stats_.roi_hits;
   }
   if (!f) {
     fix.full_search = true;
     ++stats_.full_searches;
-    f = search(frame, {0, 0, frame.cols, frame.rows});
+    f = search_frame(frame);
   }
   if (!f) {
     ++stats_.misses;

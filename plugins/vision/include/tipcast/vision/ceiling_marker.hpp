@@ -6,7 +6,9 @@
 //   1. colour     the ceiling's local brightness is estimated by a morphological closing with a
 //                 square of `background_kernel` px (it removes dark objects smaller than the
 //                 square, so only the lit ceiling is left, evening out the uneven illumination of
-//                 Fig. 3.9); a pixel is "black" when darker than threshold_fraction x that level
+//                 Fig. 3.9); done on the frame reduced 4 times and interpolated back, as the
+//                 level varies slowly. A pixel is "black" when darker than threshold_fraction x
+//                 that level
 //   2. shape      a morphological opening of the black mask with a square of shape_fraction x the
 //                 marker's side: only blobs a good part of the marker's square fits in survive
 //   3. area       8-connected components whose area is within [min_area_ratio, max_area_ratio] x
@@ -68,8 +70,8 @@ class CeilingMarkerFinder {
 
  private:
   CeilingMarkerParams p_;
-  cv::Mat level_kernel_, shape_kernel_;
-  cv::Mat level_, levelf_, mask_, opened_, labels_, stats_, centroids_;
+  cv::Mat level_kernel_, small_kernel_, shape_kernel_;
+  cv::Mat small_, small_level_, level_, levelf_, mask_, opened_, labels_, stats_, centroids_;
 };
 
 /// Column to platform position: eq. 3.11's pixel gain, or the taught table.

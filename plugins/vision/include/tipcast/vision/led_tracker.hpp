@@ -34,6 +34,13 @@
 // velocity of the last two (x + v dt). When the window holds no spot, or the spot touches the
 // window's edge (so part of it may lie outside), the whole frame is searched instead.
 //
+// Whole-frame search: steps 1-4 first run on the frame reduced `coarse_factor` times (pixel
+// area averaging, the opening's square reduced alike, any area accepted up to max_area /
+// factor^2), which finds where the spot is at a sixteenth of the cost; steps 1-6 then run at
+// full resolution in a window (roi_width x roi_height, at least 100 x 20) around it. Only when
+// that fails (nothing found, or a spot cut by the window's edge: a long streak) is the
+// full-resolution frame searched. The measurement always comes from full-resolution pixels.
+//
 // Deflection (D.4, contract section 6): w = (x_rest - column) / px_per_m.
 #pragma once
 
@@ -55,6 +62,7 @@ struct LedTrackerParams {
   double streak_anchor = 0.5;            ///< where the frame's time lies along the streak (0 trailing, 1 leading)
   double exposure = 0.016;               ///< s, for the rate from the streak length
   double max_prediction_gap = 0.1;       ///< s; an older fix is not used to predict the window
+  int coarse_factor = 4;                 ///< whole-frame search on a frame reduced this much first (1: off)
 };
 
 /// Throws std::invalid_argument naming the first parameter that cannot work.
@@ -97,10 +105,17 @@ class LedTracker {
  private:
   struct Found;
   /// Searches `region` of frame; nullopt when no spot (or it touches an inner edge).
-  std::optional<Found> search(const cv::Mat& frame, cv::Rect region);
+  struct Scale {
+    const cv::Mat* kernel;
+    int min_area, max_area;
+  };
+  std::optional<Found> search(const cv::Mat& frame, cv::Rect region, const Scale& scale);
+  /// The whole-frame search: coarse (a reduced frame, then a window at full resolution
+  /// around what it found), else the full-resolution frame.
+  std::optional<Found> search_frame(const cv::Mat& frame);
 
   LedTrackerParams p_;
-  cv::Mat kernel_;
+  cv::Mat kernel_, coarse_kernel_, coarse_;
   cv::Mat background_, diff_, mask_, labels_, comp_stats_, centroids_;  // reused buffers
   struct Past {
     double t, column, row;
