@@ -64,6 +64,9 @@ MarkerFix CeilingMarkerFinder::find(const cv::Mat& frame) {
     if (area < p_.min_area_ratio * expected || area > p_.max_area_ratio * expected) continue;
     if (std::max(w, h) > p_.max_aspect * std::min(w, h)) continue;
     if (area < p_.min_fill * w * h) continue;
+    // Touching the frame's edge: partly out of view, its centre would be wrong.
+    const int left = box.x + stats_.at<int>(i, cv::CC_STAT_LEFT), top = box.y + stats_.at<int>(i, cv::CC_STAT_TOP);
+    if (left == 0 || top == 0 || left + w == frame.cols || top + h == frame.rows) continue;
     ++fix.candidates;
     const double score = std::abs(std::log(area / expected));
     if (best < 0 || score < best_score) {

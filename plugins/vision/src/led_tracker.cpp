@@ -89,6 +89,12 @@ std::optional<LedTracker::Found> LedTracker::search(const cv::Mat& frame, cv::Re
   int best = -1, best_area = 0;
   for (int i = 1; i < n; ++i) {
     const int area = comp_stats_.at<int>(i, cv::CC_STAT_AREA);
+    // A spot touching the frame's edge is partly outside the image: its centroid would be wrong.
+    const int fx = region.x + box.x + comp_stats_.at<int>(i, cv::CC_STAT_LEFT);
+    const int fy = region.y + box.y + comp_stats_.at<int>(i, cv::CC_STAT_TOP);
+    if (fx == 0 || fy == 0 || fx + comp_stats_.at<int>(i, cv::CC_STAT_WIDTH) == frame.cols ||
+        fy + comp_stats_.at<int>(i, cv::CC_STAT_HEIGHT) == frame.rows)
+      continue;
     if (area >= scale.min_area && area <= scale.max_area && area > best_area) {
       best = i;
       best_area = area;

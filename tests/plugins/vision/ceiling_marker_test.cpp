@@ -174,3 +174,15 @@ TEST(CeilingMarker, BadFramesAreReportedNotMeasured) {
   EXPECT_EQ(finder.find(cv::Mat(4, 4, CV_8U, cv::Scalar(0))).status, MarkerStatus::no_marker);  // too small to hold it
   EXPECT_EQ(finder.find(cv::Mat(480, 640, CV_8U, cv::Scalar(0))).status, MarkerStatus::no_marker);  // all black
 }
+
+TEST(CeilingMarker, AMarkerCutByTheFramesEdgeIsAMiss) {
+  Webcam cam(WebcamParams{}, 12);
+  CeilingMarkerFinder finder;
+  // The marker's centre leaves the frame at about 1.39 m; from where it touches the edge on, no fix.
+  for (double x = 1.37; x < 1.5; x += 0.01) {
+    const double u = cam.marker_pixel(x).x;
+    const MarkerFix fix = finder.find(frame_at(cam, x));
+    if (u < 6) EXPECT_EQ(fix.status, MarkerStatus::no_marker) << x;
+    if (fix.status == MarkerStatus::found) EXPECT_NEAR(fix.column, u, 0.25) << x;
+  }
+}

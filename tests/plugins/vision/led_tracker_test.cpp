@@ -275,3 +275,13 @@ TEST(RestColumnLearner, AMissRestartsTheRun) {
   for (int i = 0; i < 9; ++i) EXPECT_FALSE(learner.add(215.0));
   EXPECT_TRUE(learner.add(215.0));
 }
+
+TEST(LedTracker, ASpotCutByTheFramesEdgeIsAMissNotABiasedFix) {
+  const Scene s;
+  LedTracker tracker;
+  EXPECT_EQ(tracker.track(spot_frame(s, 1.0, 1.0, 32, 1), 0).status, LedStatus::no_spot);
+  EXPECT_EQ(tracker.track(spot_frame(s, 428.5, 428.5, 32, 2), 0.02).status, LedStatus::no_spot);
+  const LedFix inside = tracker.track(spot_frame(s, 8.0, 8.0, 32, 3), 0.04);  // clear of the edge
+  ASSERT_EQ(inside.status, LedStatus::found);
+  EXPECT_NEAR(inside.column, 8.0, 0.05);
+}

@@ -14,7 +14,8 @@
 //   3. area       8-connected components whose area is within [min_area_ratio, max_area_ratio] x
 //                 marker_area_px (the still marker's area after steps 1-2 on the axis), nearly
 //                 square (bounding box aspect <= max_aspect) and compact (area / bounding box >=
-//                 min_fill); the one closest to the expected area wins. Motion blur shrinks the
+//                 min_fill) and not touching the frame's edge (partly out of view); the one closest
+//                 to the expected area wins. Motion blur shrinks the
 //                 black area (section 4.2.3); min_area_ratio 0.8 with max_aspect 1.25 is about
 //                 the thesis's strictness (lost from 0.4-0.5 m/s), the defaults keep a blurred
 //                 marker up to about 0.8 m/s

@@ -11,7 +11,9 @@
 //                  grey levels, so a frame without a spot gives no foreground at all
 //   4. components  8-connected components of the binary image; keep those whose area is within
 //                  [min_area, max_area] (D.4 keeps objects over 50 px; the rig's 2 px spot above
-//                  Otsu's level covers about 15 px, so the default is lower) and take the largest
+//                  Otsu's level covers about 15 px, so the default is lower) and not touching the
+//                  frame's edge (partly outside the image, its centroid would be wrong), and take
+//                  the largest
 //   5. centroid    intensity-weighted centroid of max(0, diff - floor) over the component's
 //                  bounding box widened by `centroid_margin` px, floor = the largest of
 //                  weight_floor, half the threshold and 30 % of the spot's peak: sub-pixel,
