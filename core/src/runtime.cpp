@@ -152,6 +152,10 @@ struct RuntimeImpl {
   std::vector<std::int32_t> free_slots;
   std::uint64_t order = 0;
   std::atomic<Time> now{0};
+  std::atomic<bool> running{false};
+  // Live lateness for other threads; the run loop's own sums stay local.
+  std::atomic<double> lateness_mean{0.0}, lateness_max{0.0};
+  std::atomic<std::uint64_t> lateness_count{0};
 
   std::atomic<bool> stop_requested{false};
   std::atomic<bool> has_changes{false};
@@ -349,6 +353,7 @@ struct RuntimeImpl {
 
   RunResult run() {
     RunResult result;
+    running.store(true);
     const auto wall_start = SteadyClock::now();
     async_wall_start = wall_start;
     const Time end = options.duration;
@@ -384,6 +389,9 @@ struct RuntimeImpl {
         lateness_sum += late;
         ++lateness_n;
         result.max_lateness_s = std::max(result.max_lateness_s, late);
+        lateness_mean.store(lateness_sum / static_cast<double>(lateness_n), std::memory_order_relaxed);
+        lateness_max.store(result.max_lateness_s, std::memory_order_relaxed);
+        lateness_count.store(lateness_n, std::memory_order_relaxed);
       }
       queue.pop();
       now.store(e.time, std::memory_order_relaxed);
@@ -430,6 +438,7 @@ struct RuntimeImpl {
     for (const auto& g : graph.nodes) {
       if (auto m = g.node->metrics()) result.metrics[g.name] = *m;
     }
+    running.store(false);
     return result;
   }
 
@@ -558,5 +567,15 @@ void Runtime::request_stop() {
 std::vector<NodeStats> Runtime::stats() const { return impl_->snapshot(); }
 
 Time Runtime::now() const { return impl_->now.load(std::memory_order_relaxed); }
+
+LatenessStats Runtime::lateness() const {
+  LatenessStats s;
+  s.mean_s = impl_->lateness_mean.load(std::memory_order_relaxed);
+  s.max_s = impl_->lateness_max.load(std::memory_order_relaxed);
+  s.n = impl_->lateness_count.load(std::memory_order_relaxed);
+  return s;
+}
+
+bool Runtime::running() const { return impl_->running.load(); }
 
 }  // namespace tipcast

@@ -8,7 +8,7 @@
 // wall-clock time and the lateness of late deliveries is measured.
 //
 // Thread safety: run() is called on one thread. set_parameter(), parameters(),
-// request_stop() and stats() may be called from any thread while it runs.
+// request_stop(), stats(), now(), lateness() and running() may be called from any thread while it runs.
 #pragma once
 
 #include <atomic>
@@ -62,6 +62,13 @@ struct RunResult {
   std::map<std::string, EvalMetrics> metrics;
 };
 
+/// Realtime lateness so far: how late deliveries were against the wall clock.
+struct LatenessStats {
+  double mean_s = 0.0;
+  double max_s = 0.0;
+  std::uint64_t n = 0;  ///< deliveries measured (zero in fast mode)
+};
+
 /// Sees every published message (and every event), on the run thread. Must not block.
 using TopicObserver = std::function<void(int topic_index, const Topic&, const Message&)>;
 
@@ -95,6 +102,12 @@ class Runtime {
 
   /// Simulated time reached so far.
   Time now() const;
+
+  /// Realtime lateness so far (thread-safe snapshot, e.g. for a live monitor).
+  LatenessStats lateness() const;
+
+  /// True from the start of run() until it returns (thread-safe).
+  bool running() const;
 
  private:
   std::unique_ptr<detail::RuntimeImpl> impl_;
