@@ -60,6 +60,8 @@ class LedTrackerNode final : public Node {
     spec.param(centroid_margin_, "centroid_margin", std::int64_t{d.centroid_margin}, "pixels around the spot included in the centroid").unit("px").range(0, 100);
     spec.param(streak_anchor_, "streak_anchor", d.streak_anchor, "where the frame's time lies along a blurred streak: 0 trailing end, 0.5 middle, 1 leading end").range(0, 1);
     spec.param(exposure_, "exposure", d.exposure, "camera exposure time, for the rate from the streak length").unit("s").range(1e-6, 1);
+    spec.param(join_gap_, "join_gap", std::int64_t{d.join_gap}, "foreground gaps along the rows closed before the components (dotted streaks)").unit("px").range(0, 1000);
+    spec.param(coarse_factor_, "coarse_factor", std::int64_t{d.coarse_factor}, "whole-frame search on a frame reduced this much first (1: off)").range(1, 16);
     spec.param(max_gap_, "max_prediction_gap", d.max_prediction_gap, "a fix older than this predicts no window and no heading").unit("s").range(1e-6, 1e3);
   }
 
@@ -76,6 +78,8 @@ class LedTrackerNode final : public Node {
     p.streak_anchor = streak_anchor_;
     p.exposure = exposure_;
     p.max_prediction_gap = max_gap_;
+    p.join_gap = static_cast<int>(join_gap_.get());
+    p.coarse_factor = static_cast<int>(coarse_factor_.get());
     try {
       tracker_.emplace(p);
     } catch (const std::invalid_argument& e) {
@@ -130,7 +134,7 @@ class LedTrackerNode final : public Node {
   OutputPort deflection_out_, column_out_, row_out_, rate_out_, found_out_;
   Param<double> px_per_m_, x_rest_, rest_tolerance_, min_contrast_, weight_floor_, streak_anchor_, exposure_, max_gap_;
   Param<bool> learn_rest_;
-  Param<std::int64_t> rest_frames_, roi_width_, roi_height_, background_kernel_, min_area_, max_area_, centroid_margin_;
+  Param<std::int64_t> join_gap_, coarse_factor_, rest_frames_, roi_width_, roi_height_, background_kernel_, min_area_, max_area_, centroid_margin_;
   std::optional<LedTracker> tracker_;
   std::optional<RestColumnLearner> learner_;
   bool reported_bad_ = false;

@@ -23,6 +23,7 @@ void validate(const LedTrackerParams& p) {
   if (!(p.exposure > 0)) fail("exposure must be > 0");
   if (!(p.max_prediction_gap > 0)) fail("max_prediction_gap must be > 0");
   if (p.coarse_factor < 1 || p.coarse_factor > 16) fail("coarse_factor must be in [1, 16]");
+  if (p.join_gap < 0 || p.join_gap > 1000) fail("join_gap must be in [0, 1000] px");
 }
 
 struct LedTracker::Found {
@@ -35,6 +36,8 @@ LedTracker::LedTracker(const LedTrackerParams& p) : p_(p) {
   kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {p_.background_kernel, p_.background_kernel});
   const int ck = std::max(3, (p_.background_kernel + p_.coarse_factor - 1) / p_.coarse_factor);
   coarse_kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {ck, ck});
+  join_ = cv::getStructuringElement(cv::MORPH_RECT, {std::max(1, p_.join_gap), 1});
+  coarse_join_ = cv::getStructuringElement(cv::MORPH_RECT, {std::max(1, (p_.join_gap + p_.coarse_factor - 1) / p_.coarse_factor), 1});
 }
 
 void LedTracker::reset() { past_.clear(); }
@@ -57,13 +60,13 @@ cv::Rect LedTracker::predicted_window(cv::Size frame, double t) const {
 }
 
 std::optional<LedTracker::Found> LedTracker::search_frame(const cv::Mat& frame) {
-  const Scale full{&kernel_, p_.min_area, p_.max_area};
+  const Scale full{&kernel_, &join_, p_.min_area, p_.max_area};
   const int f = p_.coarse_factor;
   const int w = std::max(p_.roi_width, 100), h = std::max({p_.roi_height, 20, p_.background_kernel});
   if (f > 1 && frame.cols >= 4 * w && frame.rows >= 2 * h && frame.cols / f >= 3 * coarse_kernel_.cols &&
       frame.rows / f >= coarse_kernel_.rows) {
     cv::resize(frame, coarse_, {frame.cols / f, frame.rows / f}, 0, 0, cv::INTER_AREA);
-    const Scale coarse{&coarse_kernel_, 1, std::max(1, p_.max_area / (f * f))};
+    const Scale coarse{&coarse_kernel_, &coarse_join_, 1, std::max(1, p_.max_area / (f * f))};
     if (const auto c = search(coarse_, {0, 0, coarse_.cols, coarse_.rows}, coarse)) {
       const double x = (c->column + 0.5) * f - 0.5, y = (c->row + 0.5) * f - 0.5;
       int x0 = static_cast<int>(std::lround(x - w / 2.0)), y0 = static_cast<int>(std::lround(y - h / 2.0));
@@ -82,6 +85,8 @@ std::optional<LedTracker::Found> LedTracker::search(const cv::Mat& frame, cv::Re
   const double otsu = cv::threshold(diff_, mask_, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
   const double thr = std::max(otsu, p_.min_contrast);
   if (thr != otsu) cv::threshold(diff_, mask_, thr, 255, cv::THRESH_BINARY);
+  // Join the dots of a streak sampled at separate instants (gaps along the rows).
+  if (scale.join->cols > 1) cv::morphologyEx(mask_, mask_, cv::MORPH_CLOSE, *scale.join);
   // Labelled only inside the box holding every foreground pixel (labelling is the costly step).
   const cv::Rect box = cv::boundingRect(mask_);
   if (box.area() == 0) return std::nullopt;
@@ -152,7 +157,7 @@ LedFix LedTracker::track(const cv::Mat& frame, double t) {
   std::optional<Found> f;
   const cv::Rect window = predicted_window(frame.size(), t);
   if (window.area() > 0) {
-    f = search(frame, window, {&kernel_, p_.min_area, p_.max_area});
+    f = search(frame, window, {&kernel_, &join_, p_.min_area, p_.max_area});
     if (f) ++stats_.roi_hits;
   }
   if (!f) {

@@ -285,3 +285,20 @@ TEST(LedTracker, ASpotCutByTheFramesEdgeIsAMissNotABiasedFix) {
   ASSERT_EQ(inside.status, LedStatus::found);
   EXPECT_NEAR(inside.column, 8.0, 0.05);
 }
+
+TEST(LedTracker, ADottedStreakFromTheRigsSampledExposureStaysOneSpot) {
+  // rig.mflm's camera draws a moving LED at 8 instants of the 16 ms exposure: at 1 m/s the
+  // dots lie 5 px apart and would split into separate components without the row closing.
+  tipcast::rig::LedCamera cam(tipcast::rig::LedCameraParams{}, 8);
+  LedTracker tracker;
+  for (int i = 0; i < 20; ++i) {
+    const auto& f = cam.next();
+    const double v = (i % 2 ? 1.0 : -1.0), w0 = 0.02 * std::sin(0.5 * i);
+    std::vector<double> ws;
+    for (auto t : f.blur_times) ws.push_back(w0 + v * tipcast::time_to_seconds(t - f.mid));
+    const LedFix fix = tracker.track(cam.render(ws), tipcast::time_to_seconds(f.mid));
+    cam.advance();
+    ASSERT_EQ(fix.status, LedStatus::found) << i;
+    EXPECT_NEAR(fix.column, cam.column(w0), 0.3) << i;  // 0.1 mm at the tip
+  }
+}

@@ -9,7 +9,10 @@
 //   2. subtract    diff = frame - background (saturating), a uniform dark background
 //   3. threshold   Otsu's threshold of diff (D.4 `graythresh`), but never below `min_contrast`
 //                  grey levels, so a frame without a spot gives no foreground at all
-//   4. components  8-connected components of the binary image; keep those whose area is within
+//   4. components  gaps along the rows of up to join_gap px are closed first (a binary closing
+//                  with a horizontal line: a fast LED exposed as separate dots, as a camera
+//                  sampling the exposure at instants draws it, stays one streak); then the
+//                  8-connected components of the binary image; keep those whose area is within
 //                  [min_area, max_area] (D.4 keeps objects over 50 px; the rig's 2 px spot above
 //                  Otsu's level covers about 15 px, so the default is lower) and not touching the
 //                  frame's edge (partly outside the image, its centroid would be wrong), and take
@@ -65,6 +68,7 @@ struct LedTrackerParams {
   double exposure = 0.016;               ///< s, for the rate from the streak length
   double max_prediction_gap = 0.1;       ///< s; an older fix is not used to predict the window
   int coarse_factor = 4;                 ///< whole-frame search on a frame reduced this much first (1: off)
+  int join_gap = 9;                      ///< px: foreground gaps along the rows up to this are closed
 };
 
 /// Throws std::invalid_argument naming the first parameter that cannot work.
@@ -109,6 +113,7 @@ class LedTracker {
   /// Searches `region` of frame; nullopt when no spot (or it touches an inner edge).
   struct Scale {
     const cv::Mat* kernel;
+    const cv::Mat* join;
     int min_area, max_area;
   };
   std::optional<Found> search(const cv::Mat& frame, cv::Rect region, const Scale& scale);
@@ -117,7 +122,7 @@ class LedTracker {
   std::optional<Found> search_frame(const cv::Mat& frame);
 
   LedTrackerParams p_;
-  cv::Mat kernel_, coarse_kernel_, coarse_;
+  cv::Mat kernel_, coarse_kernel_, join_, coarse_join_, coarse_;
   cv::Mat background_, diff_, mask_, labels_, comp_stats_, centroids_;  // reused buffers
   struct Past {
     double t, column, row;
