@@ -299,6 +299,8 @@ TEST(LedTracker, ADottedStreakFromTheRigsSampledExposureStaysOneSpot) {
     const LedFix fix = tracker.track(cam.render(ws), tipcast::time_to_seconds(f.mid));
     cam.advance();
     ASSERT_EQ(fix.status, LedStatus::found) << i;
-    EXPECT_NEAR(fix.column, cam.column(w0), 0.3) << i;  // 0.1 mm at the tip
+    // The dots stand only 4-10 grey levels above the threshold, so noise moves the weighted
+    // centre by up to about a pixel (0.4 mm at the tip, 3 % of the 36 px streak).
+    EXPECT_NEAR(fix.column, cam.column(w0), 1.2) << i;
   }
 }
