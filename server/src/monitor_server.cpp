@@ -1,0 +1,1051 @@
+// The monitoring server: Boost.Beast HTTP + WebSocket sessions around a Hub that takes
+// messages from the pipeline and fans them out. See monitor.hpp for the design.
+#include <pthread.h>
+
+#include <atomic>
+#include <csignal>
+#include <chrono>
+#include <deque>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <random>
+#include <set>
+#include <stdexcept>
+#include <thread>
+
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/post.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <boost/asio/strand.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+#include <spdlog/spdlog.h>
+
+#include "protocol.hpp"
+#include "tipcast/message_codec.hpp"
+#include "tipcast/server/monitor.hpp"
+#include "web_assets.hpp"
+
+namespace tipcast::server {
+
+namespace {
+
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+namespace net = boost::asio;
+using tcp = net::ip::tcp;
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+constexpr std::size_t kMaxControlQueue = 4096;  // replies a client has not read: beyond, close it
+constexpr std::size_t kHttpHeaderLimit = 8192;
+
+std::string_view sv(beast::string_view s) { return {s.data(), s.size()}; }
+beast::string_view bsv(std::string_view s) { return {s.data(), s.size()}; }
+
+std::string random_session_id() {
+  std::random_device rd;
+  std::mt19937_64 gen((static_cast<std::uint64_t>(rd()) << 32) ^ rd() ^
+                      static_cast<std::uint64_t>(Clock::now().time_since_epoch().count()));
+  return fmt::format("{:016x}", gen());
+}
+
+/// Constant-time comparison, so the token cannot be guessed byte by byte from timing.
+bool same_secret(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  unsigned char diff = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) diff |= static_cast<unsigned char>(a[i] ^ b[i]);
+  return diff == 0;
+}
+
+std::string url_decode(std::string_view s) {
+  std::string out;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s[i] == '%' && i + 2 < s.size() && std::isxdigit(static_cast<unsigned char>(s[i + 1])) &&
+        std::isxdigit(static_cast<unsigned char>(s[i + 2]))) {
+      out += static_cast<char>(std::stoi(std::string(s.substr(i + 1, 2)), nullptr, 16));
+      i += 2;
+    } else if (s[i] == '+') {
+      out += ' ';
+    } else {
+      out += s[i];
+    }
+  }
+  return out;
+}
+
+/// Splits a request target into its path and the value of one query parameter.
+std::string_view target_path(std::string_view target) { return target.substr(0, target.find('?')); }
+
+std::optional<std::string> query_value(std::string_view target, std::string_view key) {
+  const auto q = target.find('?');
+  if (q == std::string_view::npos) return std::nullopt;
+  std::string_view rest = target.substr(q + 1);
+  while (!rest.empty()) {
+    const auto amp = rest.find('&');
+    const std::string_view pair = rest.substr(0, amp);
+    const auto eq = pair.find('=');
+    if (pair.substr(0, eq) == key) return url_decode(eq == std::string_view::npos ? "" : pair.substr(eq + 1));
+    if (amp == std::string_view::npos) break;
+    rest = rest.substr(amp + 1);
+  }
+  return std::nullopt;
+}
+
+bool offers_subprotocol(std::string_view header) {
+  while (!header.empty()) {
+    const auto comma = header.find(',');
+    std::string_view item = header.substr(0, comma);
+    while (!item.empty() && (item.front() == ' ' || item.front() == '\t')) item.remove_prefix(1);
+    while (!item.empty() && (item.back() == ' ' || item.back() == '\t')) item.remove_suffix(1);
+    if (item == kSubprotocol) return true;
+    if (comma == std::string_view::npos) break;
+    header.remove_prefix(comma + 1);
+  }
+  return false;
+}
+
+tcp::endpoint parse_listen(const std::string& listen) {
+  const auto colon = listen.rfind(':');
+  if (colon == std::string::npos || colon + 1 >= listen.size()) {
+    throw std::runtime_error("listen address '" + listen + "' is not HOST:PORT");
+  }
+  std::string host = listen.substr(0, colon);
+  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
+  if (host == "localhost" || host.empty()) host = "127.0.0.1";
+  int port = -1;
+  try {
+    std::size_t used = 0;
+    port = std::stoi(listen.substr(colon + 1), &used);
+    if (used != listen.size() - colon - 1) port = -1;
+  } catch (const std::exception&) {
+    port = -1;
+  }
+  if (port < 0 || port > 65535) throw std::runtime_error("listen address '" + listen + "': bad port");
+  boost::system::error_code ec;
+  const auto addr = net::ip::make_address(host, ec);
+  if (ec) throw std::runtime_error("listen address '" + listen + "': '" + host + "' is not an IP address");
+  return tcp::endpoint(addr, static_cast<unsigned short>(port));
+}
+
+std::string endpoint_text(const tcp::endpoint& ep) {
+  const auto a = ep.address();
+  return (a.is_v6() ? "[" + a.to_string() + "]" : a.to_string()) + ":" + std::to_string(ep.port());
+}
+
+class WsSession;
+
+/// A message handed over by the pipeline.
+struct Handover {
+  int topic;
+  Message msg;
+};
+
+/// One client subscription as the fan-out sees it.
+struct SubscriberRef {
+  std::weak_ptr<WsSession> session;
+  std::uint32_t subscription;
+};
+
+/// The pipeline's side of the hand-over. The runtime's observer holds it, and it may
+/// outlive the server's threads and io_context, so it holds no Asio object: the server
+/// installs a function that schedules a drain and removes it on shutdown.
+struct HandoverLink {
+  explicit HandoverLink(std::size_t topics, std::size_t capacity)
+      : sub_counts(std::make_unique<std::atomic<int>[]>(topics)), capacity(capacity) {}
+
+  /// Called by the observer on the run thread: a short lock, never the network.
+  void offer(int topic, const Message& msg) {
+    if (detached.load(std::memory_order_relaxed)) return;
+    if (!seen_running.load(std::memory_order_relaxed)) seen_running.store(true);
+    if (topic != 0 && sub_counts[topic].load(std::memory_order_relaxed) == 0) return;
+    std::lock_guard lock(mutex);
+    if (!schedule_drain) return;
+    // Events (parameter changes, faults) are rare and matter: they have their own queue,
+    // so a flood of data cannot push them out.
+    auto& queue = topic == 0 ? events : incoming;
+    if (queue.size() >= capacity) {
+      queue.pop_front();
+      drops.fetch_add(1, std::memory_order_relaxed);
+    }
+    queue.push_back(Handover{topic, msg});
+    if (!drain_posted) {
+      drain_posted = true;
+      schedule_drain();
+    }
+  }
+
+  void detach() {
+    detached.store(true);
+    std::lock_guard lock(mutex);
+    schedule_drain = nullptr;
+    incoming.clear();
+    events.clear();
+  }
+
+  std::unique_ptr<std::atomic<int>[]> sub_counts;  ///< subscriptions per topic
+  const std::size_t capacity;
+  std::atomic<bool> detached{false}, seen_running{false};
+  std::atomic<std::uint64_t> drops{0};
+  std::mutex mutex;
+  std::deque<Handover> incoming, events;
+  bool drain_posted = false;
+  std::function<void()> schedule_drain;
+};
+
+/// Shared state of the server: the runtime, the channels, the subscriptions and the
+/// hand-over queue from the pipeline.
+class Hub : public std::enable_shared_from_this<Hub> {
+ public:
+  Hub(Runtime& runtime, ServerOptions options, net::io_context& ioc)
+      : runtime_(runtime),
+        options_(std::move(options)),
+        session_id_(random_session_id()),
+        channels_(protocol::make_channels(runtime.graph())),
+        strand_(net::make_strand(ioc)),
+        timer_(strand_),
+        topic_subs_(runtime.graph().topics.size()),
+        link_(std::make_shared<HandoverLink>(runtime.graph().topics.size(), options_.handover_size)) {
+    for (const auto& n : runtime.graph().nodes) last_params_.push_back(runtime.parameters(n.name));
+  }
+
+  /// Connects the hand-over to this hub's strand (after construction: needs shared_from_this).
+  std::shared_ptr<HandoverLink> link() {
+    std::weak_ptr<Hub> weak = shared_from_this();
+    std::lock_guard lock(link_->mutex);
+    link_->schedule_drain = [this, weak] {
+      net::post(strand_, [weak] {
+        if (auto self = weak.lock()) self->drain();
+      });
+    };
+    return link_;
+  }
+
+  Runtime& runtime() { return runtime_; }
+  const ServerOptions& options() const { return options_; }
+  const std::string& session_id() const { return session_id_; }
+  const std::vector<protocol::Channel>& channels() const { return channels_; }
+  const protocol::Channel* find_channel(std::uint64_t id) const {
+    for (const auto& c : channels_) {
+      if (c.id == id) return &c;
+    }
+    return nullptr;
+  }
+  bool run_ended() const { return link_->seen_running.load() && !runtime_.running(); }
+
+  void subscribe(int topic, const std::shared_ptr<WsSession>& s, std::uint32_t id) {
+    std::lock_guard lock(subs_mutex_);
+    topic_subs_[topic].push_back(SubscriberRef{s, id});
+    link_->sub_counts[topic].fetch_add(1);
+  }
+  void unsubscribe(int topic, const WsSession* s, std::uint32_t id) {
+    std::lock_guard lock(subs_mutex_);
+    auto& list = topic_subs_[topic];
+    for (auto it = list.begin(); it != list.end(); ++it) {
+      if (it->subscription == id && it->session.lock().get() == s) {
+        list.erase(it);
+        link_->sub_counts[topic].fetch_sub(1);
+        return;
+      }
+    }
+  }
+
+  bool add_session(const std::shared_ptr<WsSession>& s) {
+    std::lock_guard lock(sessions_mutex_);
+    std::erase_if(sessions_, [](const auto& w) { return w.expired(); });
+    if (sessions_.size() >= options_.max_clients) return false;
+    sessions_.push_back(s);
+    clients_total_.fetch_add(1);
+    return true;
+  }
+  void remove_session(const WsSession* s) {
+    std::lock_guard lock(sessions_mutex_);
+    std::erase_if(sessions_, [&](const std::weak_ptr<WsSession>& w) {
+      auto p = w.lock();
+      return !p || p.get() == s;
+    });
+  }
+  std::vector<std::shared_ptr<WsSession>> sessions() {
+    std::lock_guard lock(sessions_mutex_);
+    std::vector<std::shared_ptr<WsSession>> out;
+    for (auto& w : sessions_) {
+      if (auto p = w.lock()) out.push_back(std::move(p));
+    }
+    return out;
+  }
+  std::size_t session_count() {
+    std::lock_guard lock(sessions_mutex_);
+    return static_cast<std::size_t>(
+        std::count_if(sessions_.begin(), sessions_.end(), [](const auto& w) { return !w.expired(); }));
+  }
+
+  void start_timer();
+  void stop() {
+    stopping_.store(true);
+    link_->detach();
+    net::post(strand_, [self = shared_from_this()] { self->timer_.cancel(); });
+  }
+
+  ServerStats stats() {
+    ServerStats s;
+    s.clients = session_count();
+    s.clients_total = clients_total_.load();
+    s.clients_refused = clients_refused_.load();
+    s.messages_sent = messages_sent_.load();
+    s.client_drops = client_drops_.load();
+    s.handover_drops = link_->drops.load();
+    s.http_requests = http_requests_.load();
+    return s;
+  }
+
+  std::atomic<std::uint64_t> clients_total_{0}, clients_refused_{0}, messages_sent_{0}, client_drops_{0},
+      http_requests_{0};
+
+ private:
+  void drain();
+  void check_parameters();
+
+  Runtime& runtime_;
+  const ServerOptions options_;
+  const std::string session_id_;
+  const std::vector<protocol::Channel> channels_;
+  net::strand<net::io_context::executor_type> strand_;
+  net::steady_timer timer_;
+  std::atomic<bool> stopping_{false};
+
+  std::mutex subs_mutex_;
+  std::vector<std::vector<SubscriberRef>> topic_subs_;
+  std::shared_ptr<HandoverLink> link_;
+
+  std::mutex sessions_mutex_;
+  std::vector<std::weak_ptr<WsSession>> sessions_;
+
+  std::vector<std::map<std::string, ParamValue>> last_params_;  // on strand_
+};
+
+/// A queued data message: encoded once, shared by every subscriber.
+struct DataItem {
+  std::uint64_t t_ns;
+  std::shared_ptr<const std::string> payload;
+};
+
+struct SubQueue {
+  int topic = -1;
+  std::deque<DataItem> items;
+  std::uint64_t drops_unreported = 0;
+};
+
+/// One WebSocket client.
+class WsSession : public std::enable_shared_from_this<WsSession> {
+ public:
+  WsSession(tcp::socket&& socket, std::shared_ptr<Hub> hub, bool can_write, bool bad_token)
+      : ws_(std::move(socket)), hub_(std::move(hub)), can_write_(can_write), bad_token_(bad_token) {}
+
+  void start(http::request<http::string_body> req) {
+    websocket::stream_base::timeout t{};
+    t.handshake_timeout = std::chrono::seconds(10);
+    t.idle_timeout = std::chrono::milliseconds(static_cast<std::int64_t>(hub_->options().idle_timeout_s * 1000));
+    t.keep_alive_pings = true;
+    ws_.set_option(t);
+    ws_.read_message_max(hub_->options().max_message_bytes);
+    ws_.auto_fragment(false);
+    ws_.set_option(websocket::stream_base::decorator([](websocket::response_type& res) {
+      res.set(http::field::sec_websocket_protocol, kSubprotocol);
+      res.set(http::field::server, "tipcast");
+    }));
+    ws_.async_accept(req, beast::bind_front_handler(&WsSession::on_accept, shared_from_this()));
+  }
+
+  /// Any thread: queues a data message for subscription `id`, dropping the oldest when full.
+  void enqueue_data(std::uint32_t id, std::uint64_t t_ns, const std::shared_ptr<const std::string>& payload) {
+    std::lock_guard lock(q_mutex_);
+    auto it = queues_.find(id);
+    if (it == queues_.end()) return;
+    auto& q = it->second;
+    if (q.items.size() >= hub_->options().queue_size) {
+      q.items.pop_front();
+      ++q.drops_unreported;
+      hub_->client_drops_.fetch_add(1, std::memory_order_relaxed);
+    }
+    q.items.push_back(DataItem{t_ns, payload});
+    kick_locked();
+  }
+
+  /// Any thread: queues a JSON text message.
+  void send_json(const json& j) {
+    std::lock_guard lock(q_mutex_);
+    if (control_.size() >= kMaxControlQueue) {
+      overflowed_ = true;
+    } else {
+      control_.push_back(j.dump());
+    }
+    kick_locked();
+  }
+
+  /// Any thread: tells the client how many messages it lost since the last report.
+  void report_drops() {
+    std::string detail;
+    std::uint64_t total = 0;
+    {
+      std::lock_guard lock(q_mutex_);
+      for (auto& [id, q] : queues_) {
+        if (q.drops_unreported == 0) continue;
+        total += q.drops_unreported;
+        if (!detail.empty()) detail += ", ";
+        detail += fmt::format("/{}: {}", hub_->runtime().graph().topics[q.topic].name, q.drops_unreported);
+        q.drops_unreported = 0;
+      }
+    }
+    if (total == 0) return;
+    send_json(protocol::status(1, fmt::format("client too slow: dropped {} oldest messages ({}); queue size {} "
+                                              "per subscription",
+                                              total, detail, hub_->options().queue_size)));
+  }
+
+  bool parameter_subscribed(const std::string& name) {
+    std::lock_guard lock(q_mutex_);
+    return param_subs_.count(name) > 0;
+  }
+
+  /// Any thread: closes the connection at once (server shutdown).
+  void abort() {
+    net::post(ws_.get_executor(), [self = shared_from_this()] {
+      beast::error_code ec;
+      beast::get_lowest_layer(self->ws_).socket().shutdown(tcp::socket::shutdown_both, ec);
+      beast::get_lowest_layer(self->ws_).socket().close(ec);
+    });
+  }
+
+ private:
+  void kick_locked() {
+    if (kick_pending_) return;
+    kick_pending_ = true;
+    net::post(ws_.get_executor(), [self = shared_from_this()] {
+      {
+        std::lock_guard lock(self->q_mutex_);
+        self->kick_pending_ = false;
+      }
+      if (!self->writing_) self->do_write();
+    });
+  }
+
+  void on_accept(beast::error_code ec) {
+    if (ec) {
+      finish();
+      return;
+    }
+    accepted_ = true;
+    send_json(protocol::server_info(hub_->runtime().graph().config.name, hub_->session_id()));
+    send_json(protocol::advertise(hub_->channels()));
+    if (bad_token_) send_json(protocol::status(1, "token not accepted: this connection is read-only"));
+    do_read();
+  }
+
+  void do_read() { ws_.async_read(rbuf_, beast::bind_front_handler(&WsSession::on_read, shared_from_this())); }
+
+  void on_read(beast::error_code ec, std::size_t) {
+    if (ec) {
+      finish();
+      return;
+    }
+    if (!ws_.got_text()) {
+      send_json(protocol::status(2, "binary client messages are not supported (no clientPublish or services)"));
+    } else {
+      handle_text(beast::buffers_to_string(rbuf_.data()));
+    }
+    rbuf_.consume(rbuf_.size());
+    do_read();
+  }
+
+  void do_write() {
+    std::unique_lock lock(q_mutex_);
+    if (overflowed_) {
+      lock.unlock();
+      spdlog::warn("monitor: closing a client that does not read its replies");
+      abort();
+      return;
+    }
+    if (!control_.empty()) {
+      text_ = std::move(control_.front());
+      control_.pop_front();
+      lock.unlock();
+      writing_ = true;
+      ws_.text(true);
+      ws_.async_write(net::buffer(text_), beast::bind_front_handler(&WsSession::on_write, shared_from_this(), false));
+      return;
+    }
+    // Round robin over the subscriptions, so a fast topic cannot starve a slow one.
+    if (queues_.empty()) return;
+    auto it = queues_.upper_bound(last_sub_);
+    for (std::size_t n = 0; n <= queues_.size(); ++n, ++it) {
+      if (it == queues_.end()) it = queues_.begin();
+      if (!it->second.items.empty()) break;
+    }
+    if (it == queues_.end() || it->second.items.empty()) return;
+    last_sub_ = it->first;
+    item_ = std::move(it->second.items.front());
+    it->second.items.pop_front();
+    lock.unlock();
+    header_ = protocol::message_data_header(last_sub_, item_.t_ns);
+    const std::array<net::const_buffer, 2> buffers{net::buffer(header_), net::buffer(*item_.payload)};
+    writing_ = true;
+    ws_.binary(true);
+    ws_.async_write(buffers, beast::bind_front_handler(&WsSession::on_write, shared_from_this(), true));
+  }
+
+  void on_write(bool data, beast::error_code ec, std::size_t) {
+    writing_ = false;
+    item_.payload.reset();
+    if (ec) {
+      abort();
+      return;
+    }
+    if (data) hub_->messages_sent_.fetch_add(1, std::memory_order_relaxed);
+    do_write();
+  }
+
+  void finish() {
+    if (finished_) return;
+    finished_ = true;
+    for (const auto& [id, topic] : subscriptions_) hub_->unsubscribe(topic, this, id);
+    subscriptions_.clear();
+    {
+      std::lock_guard lock(q_mutex_);
+      queues_.clear();
+      control_.clear();
+    }
+    hub_->remove_session(this);
+  }
+
+  void error(const std::string& text) { send_json(protocol::status(2, text)); }
+
+  void handle_text(const std::string& text) {
+    json j = json::parse(text, nullptr, false);
+    if (j.is_discarded()) return error("malformed JSON: cannot parse the message");
+    if (!j.is_object() || !j.contains("op") || !j["op"].is_string()) {
+      return error("malformed message: expected a JSON object with a string 'op'");
+    }
+    const std::string op = j["op"];
+    if (op == "subscribe") return on_subscribe(j);
+    if (op == "unsubscribe") return on_unsubscribe(j);
+    if (op == "getParameters") return on_get_parameters(j);
+    if (op == "setParameters") return on_set_parameters(j);
+    if (op == "subscribeParameterUpdates") return on_parameter_updates(j, true);
+    if (op == "unsubscribeParameterUpdates") return on_parameter_updates(j, false);
+    if (op == "advertise" || op == "unadvertise" || op == "subscribeConnectionGraph" ||
+        op == "unsubscribeConnectionGraph" || op == "fetchAsset") {
+      return error("op '" + op + "' is not supported (capabilities: parameters, parametersSubscribe)");
+    }
+    error("unknown op '" + op + "'");
+  }
+
+  static std::optional<std::uint32_t> as_u32(const json& v) {
+    if (!v.is_number_unsigned() && !(v.is_number_integer() && v.get<std::int64_t>() >= 0)) return std::nullopt;
+    const auto n = v.get<std::uint64_t>();
+    if (n > 0xffffffffull) return std::nullopt;
+    return static_cast<std::uint32_t>(n);
+  }
+
+  void on_subscribe(const json& j) {
+    if (!j.contains("subscriptions") || !j["subscriptions"].is_array()) {
+      return error("subscribe: 'subscriptions' must be an array");
+    }
+    for (const json& s : j["subscriptions"]) {
+      if (!s.is_object() || !s.contains("id") || !s.contains("channelId")) {
+        error("subscribe: each subscription needs 'id' and 'channelId'");
+        continue;
+      }
+      const auto id = as_u32(s["id"]);
+      const auto channel = as_u32(s["channelId"]);
+      if (!id || !channel) {
+        error("subscribe: 'id' and 'channelId' must be unsigned 32-bit integers");
+        continue;
+      }
+      if (subscriptions_.count(*id)) {
+        error(fmt::format("subscribe: subscription id {} is already in use", *id));
+        continue;
+      }
+      const protocol::Channel* c = hub_->find_channel(*channel);
+      if (!c) {
+        error(fmt::format("subscribe: unknown channel {}", *channel));
+        continue;
+      }
+      {
+        std::lock_guard lock(q_mutex_);
+        queues_[*id].topic = c->topic;
+      }
+      subscriptions_[*id] = c->topic;
+      hub_->subscribe(c->topic, shared_from_this(), *id);
+    }
+  }
+
+  void on_unsubscribe(const json& j) {
+    if (!j.contains("subscriptionIds") || !j["subscriptionIds"].is_array()) {
+      return error("unsubscribe: 'subscriptionIds' must be an array");
+    }
+    for (const json& v : j["subscriptionIds"]) {
+      const auto id = as_u32(v);
+      auto it = id ? subscriptions_.find(*id) : subscriptions_.end();
+      if (it == subscriptions_.end()) {
+        error("unsubscribe: unknown subscription id " + v.dump());
+        continue;
+      }
+      hub_->unsubscribe(it->second, this, it->first);
+      {
+        std::lock_guard lock(q_mutex_);
+        queues_.erase(it->first);
+      }
+      subscriptions_.erase(it);
+    }
+  }
+
+  /// Reads `parameterNames` (absent: every parameter); false after reporting a bad field.
+  bool read_names(const json& j, const char* op, std::vector<std::string>& names) {
+    if (!j.contains("parameterNames")) return true;
+    const json& list = j["parameterNames"];
+    if (!list.is_array() || !std::all_of(list.begin(), list.end(), [](const json& e) { return e.is_string(); })) {
+      error(std::string(op) + ": 'parameterNames' must be an array of strings");
+      return false;
+    }
+    names = list.get<std::vector<std::string>>();
+    return true;
+  }
+
+  static std::optional<std::string> read_id(const json& j) {
+    if (j.contains("id") && j["id"].is_string()) return j["id"].get<std::string>();
+    return std::nullopt;
+  }
+
+  void on_get_parameters(const json& j) {
+    std::vector<std::string> names, unknown;
+    if (!read_names(j, "getParameters", names)) return;
+    json entries = protocol::parameter_entries(hub_->runtime(), names, &unknown);
+    for (const auto& u : unknown) error("getParameters: unknown parameter '" + u + "'");
+    send_json(protocol::parameter_values(std::move(entries), read_id(j)));
+  }
+
+  void on_set_parameters(const json& j) {
+    const auto id = read_id(j);
+    if (!j.contains("parameters") || !j["parameters"].is_array()) {
+      return error("setParameters: 'parameters' must be an array");
+    }
+    std::vector<std::string> names;
+    for (const json& p : j["parameters"]) {
+      if (p.is_object() && p.contains("name") && p["name"].is_string()) names.push_back(p["name"]);
+    }
+    if (!can_write_) {
+      error(hub_->options().token.empty()
+                ? "setParameters refused: writes are off (the server was started without a token)"
+                : "setParameters refused: this connection is read-only (connect with ?token=...)");
+      if (id) send_json(protocol::parameter_values(protocol::parameter_entries(hub_->runtime(), names, nullptr), id));
+      return;
+    }
+    if (hub_->run_ended()) {
+      error("setParameters refused: the run has ended");
+      return;
+    }
+    const Graph& g = hub_->runtime().graph();
+    json entries = json::array();
+    for (const json& p : j["parameters"]) {
+      if (!p.is_object() || !p.contains("name") || !p["name"].is_string()) {
+        error("setParameters: each parameter needs a string 'name'");
+        continue;
+      }
+      const std::string name = p["name"];
+      const auto ref = protocol::split_parameter_name(name);
+      const int node = ref ? g.find_node(ref->node) : -1;
+      const ParamSpec* spec = node >= 0 ? g.nodes[node].spec.find_param(ref->param) : nullptr;
+      if (!spec) {
+        error("setParameters: unknown parameter '" + name + "'");
+        continue;
+      }
+      if (!p.contains("value") || p["value"].is_null()) {
+        error("setParameters: parameter '" + name + "' cannot be unset");
+        continue;
+      }
+      const auto value = param_value_from_json(*spec, p["value"]);
+      if (!value) {
+        error(fmt::format("setParameters: parameter '{}' is {}, not {}", name, param_type_name(spec->type),
+                          p["value"].dump()));
+        continue;
+      }
+      if (auto why = hub_->runtime().set_parameter(ref->node, ref->param, *value)) {
+        error("setParameters: " + *why);
+        continue;
+      }
+      entries.push_back(protocol::parameter_entry(name, *spec, normalize_param_value(*spec, *value)));
+      spdlog::info("monitor: {} set to {} by a client", name, param_value_text(*value));
+    }
+    if (id) send_json(protocol::parameter_values(std::move(entries), id));
+  }
+
+  void on_parameter_updates(const json& j, bool subscribe) {
+    std::vector<std::string> names, unknown;
+    if (!read_names(j, subscribe ? "subscribeParameterUpdates" : "unsubscribeParameterUpdates", names)) return;
+    std::lock_guard lock(q_mutex_);
+    if (names.empty()) {
+      if (!subscribe) {
+        param_subs_.clear();
+        return;
+      }
+      for (const json& e : protocol::parameter_entries(hub_->runtime(), {}, nullptr)) param_subs_.insert(e["name"]);
+      return;
+    }
+    protocol::parameter_entries(hub_->runtime(), names, &unknown);
+    for (const auto& n : names) {
+      if (std::find(unknown.begin(), unknown.end(), n) != unknown.end()) continue;
+      if (subscribe) {
+        param_subs_.insert(n);
+      } else {
+        param_subs_.erase(n);
+      }
+    }
+    if (!unknown.empty()) {
+      control_.push_back(protocol::status(2, "parameter updates: unknown parameter '" + unknown.front() + "'").dump());
+      kick_locked();
+    }
+  }
+
+  websocket::stream<beast::tcp_stream> ws_;
+  std::shared_ptr<Hub> hub_;
+  const bool can_write_, bad_token_;
+  beast::flat_buffer rbuf_;
+
+  // On the session's strand.
+  bool writing_ = false, accepted_ = false, finished_ = false;
+  std::string text_;
+  DataItem item_;
+  std::array<std::uint8_t, 13> header_{};
+  std::uint32_t last_sub_ = 0;
+  std::map<std::uint32_t, int> subscriptions_;  // id -> topic
+
+  // Under q_mutex_: shared with the fan-out.
+  std::mutex q_mutex_;
+  bool kick_pending_ = false, overflowed_ = false;
+  std::deque<std::string> control_;
+  std::map<std::uint32_t, SubQueue> queues_;
+  std::set<std::string> param_subs_;
+};
+
+void Hub::drain() {
+  std::deque<Handover> batch, events;
+  {
+    std::lock_guard lock(link_->mutex);
+    batch.swap(link_->incoming);
+    events.swap(link_->events);
+    link_->drain_posted = false;
+  }
+  const bool saw_event = !events.empty();
+  {
+    std::lock_guard lock(subs_mutex_);
+    for (const auto* list : {&events, &batch}) {
+      for (const Handover& h : *list) {
+        const auto& subs = topic_subs_[h.topic];
+        if (subs.empty()) continue;
+        auto payload = std::make_shared<const std::string>(message_to_json(h.msg).dump());
+        const auto t = static_cast<std::uint64_t>(std::max<Time>(h.msg.t, 0));
+        for (const SubscriberRef& s : subs) {
+          if (auto p = s.session.lock()) p->enqueue_data(s.subscription, t, payload);
+        }
+      }
+    }
+  }
+  if (saw_event) check_parameters();
+}
+
+void Hub::check_parameters() {
+  const Graph& g = runtime_.graph();
+  std::vector<std::pair<std::string, json>> changed;
+  for (std::size_t i = 0; i < g.nodes.size(); ++i) {
+    auto now = runtime_.parameters(g.nodes[i].name);
+    for (const auto& [name, value] : now) {
+      auto it = last_params_[i].find(name);
+      if (it != last_params_[i].end() && it->second == value) continue;
+      const ParamSpec* spec = g.nodes[i].spec.find_param(name);
+      if (!spec) continue;
+      const std::string full = protocol::parameter_name(g.nodes[i].name, name);
+      changed.emplace_back(full, protocol::parameter_entry(full, *spec, value));
+    }
+    last_params_[i] = std::move(now);
+  }
+  if (changed.empty()) return;
+  for (const auto& s : sessions()) {
+    json entries = json::array();
+    for (const auto& [name, entry] : changed) {
+      if (s->parameter_subscribed(name)) entries.push_back(entry);
+    }
+    if (!entries.empty()) s->send_json(protocol::parameter_values(std::move(entries), std::nullopt));
+  }
+}
+
+void Hub::start_timer() {
+  timer_.expires_after(std::chrono::milliseconds(500));
+  timer_.async_wait([self = shared_from_this()](beast::error_code ec) {
+    if (ec || self->stopping_.load()) return;
+    for (const auto& s : self->sessions()) s->report_drops();
+    self->check_parameters();
+    self->start_timer();
+  });
+}
+
+/// One HTTP connection: serves the routes, or hands a WebSocket upgrade to a WsSession.
+class HttpSession : public std::enable_shared_from_this<HttpSession> {
+ public:
+  HttpSession(tcp::socket&& socket, std::shared_ptr<Hub> hub) : stream_(std::move(socket)), hub_(std::move(hub)) {}
+
+  void start() { do_read(); }
+
+  /// Any thread: closes the connection at once (server shutdown).
+  void abort() {
+    net::post(stream_.get_executor(), [self = shared_from_this()] {
+      beast::error_code ec;
+      self->stream_.socket().shutdown(tcp::socket::shutdown_both, ec);
+      self->stream_.socket().close(ec);
+    });
+  }
+
+ private:
+  void do_read() {
+    parser_.emplace();
+    parser_->header_limit(kHttpHeaderLimit);
+    parser_->body_limit(hub_->options().max_message_bytes);
+    stream_.expires_after(std::chrono::seconds(15));
+    http::async_read(stream_, buffer_, *parser_, beast::bind_front_handler(&HttpSession::on_read, shared_from_this()));
+  }
+
+  void on_read(beast::error_code ec, std::size_t) {
+    if (ec == http::error::end_of_stream || ec == beast::error::timeout || ec == net::error::operation_aborted) {
+      return close();
+    }
+    if (ec) {
+      const bool too_big = ec == http::error::header_limit || ec == http::error::body_limit ||
+                           ec == http::error::buffer_overflow;
+      return reply_and_close(too_big ? http::status::payload_too_large : http::status::bad_request,
+                             too_big ? "request too large\n" : "malformed request\n");
+    }
+    hub_->http_requests_.fetch_add(1, std::memory_order_relaxed);
+    request_ = parser_->release();
+    if (websocket::is_upgrade(request_)) return upgrade();
+    respond();
+  }
+
+  void upgrade() {
+    if (target_path(sv(request_.target())) != "/") {
+      hub_->clients_refused_.fetch_add(1);
+      return reply_and_close(http::status::not_found, "WebSocket endpoint is /\n");
+    }
+    if (!offers_subprotocol(sv(request_[http::field::sec_websocket_protocol]))) {
+      hub_->clients_refused_.fetch_add(1);
+      return reply_and_close(http::status::bad_request,
+                             std::string("WebSocket clients must ask for subprotocol ") + kSubprotocol + "\n");
+    }
+    if (hub_->session_count() >= hub_->options().max_clients) {
+      hub_->clients_refused_.fetch_add(1);
+      return reply_and_close(http::status::service_unavailable, "too many clients\n");
+    }
+    const auto token = query_value(sv(request_.target()), "token");
+    const std::string& expected = hub_->options().token;
+    const bool can_write = !expected.empty() && token && same_secret(*token, expected);
+    const bool bad_token = token && !token->empty() && !can_write;
+    stream_.expires_never();
+    auto ws = std::make_shared<WsSession>(stream_.release_socket(), hub_, can_write, bad_token);
+    if (!hub_->add_session(ws)) {
+      hub_->clients_refused_.fetch_add(1);
+      return;  // lost a race for the last slot: the socket closes with the session
+    }
+    ws->start(std::move(request_));
+  }
+
+  void respond() {
+    auto res = std::make_shared<http::response<http::string_body>>();
+    res->version(request_.version());
+    res->keep_alive(request_.keep_alive());
+    res->set(http::field::server, "tipcast");
+    res->set(http::field::cache_control, "no-store");
+    const std::string_view path = target_path(sv(request_.target()));
+    const bool head = request_.method() == http::verb::head;
+    if (request_.method() != http::verb::get && !head) {
+      res->result(http::status::method_not_allowed);
+      res->set(http::field::allow, "GET, HEAD");
+      res->set(http::field::content_type, "text/plain");
+      res->body() = "only GET and HEAD\n";
+    } else if (path == "/healthz") {
+      res->set(http::field::content_type, "text/plain");
+      res->body() = "ok\n";
+    } else if (path == "/api/graph") {
+      res->set(http::field::content_type, "application/json");
+      res->body() = protocol::graph_json(hub_->runtime(), hub_->stats(), hub_->session_id()).dump();
+    } else {
+      const WebAsset* asset = nullptr;
+      for (const WebAsset& a : web_assets()) {
+        if (a.path == path) asset = &a;
+      }
+      if (asset) {
+        res->set(http::field::content_type, bsv(asset->content_type));
+        res->body() = std::string(asset->body);
+      } else {
+        res->result(http::status::not_found);
+        res->set(http::field::content_type, "text/plain");
+        res->body() = "not found\n";
+      }
+    }
+    res->prepare_payload();
+    if (head) res->body().clear();
+    const bool keep = res->keep_alive();
+    http::async_write(stream_, *res, [self = shared_from_this(), res, keep](beast::error_code ec, std::size_t) {
+      if (ec || !keep) return self->close();
+      self->do_read();
+    });
+  }
+
+  void reply_and_close(http::status status, std::string text) {
+    auto res = std::make_shared<http::response<http::string_body>>(status, 11);
+    res->set(http::field::server, "tipcast");
+    res->set(http::field::content_type, "text/plain");
+    res->keep_alive(false);
+    res->body() = std::move(text);
+    res->prepare_payload();
+    http::async_write(stream_, *res, [self = shared_from_this(), res](beast::error_code, std::size_t) {
+      self->close();
+      self->drain_and_drop();
+    });
+  }
+
+  /// After refusing a request, reads and discards what the client still sends (for at most
+  /// 2 s and 1 MiB), so closing does not reset the connection before it read the answer.
+  void drain_and_drop() {
+    stream_.expires_after(std::chrono::seconds(2));
+    stream_.async_read_some(net::buffer(discard_), [self = shared_from_this()](beast::error_code ec, std::size_t n) {
+      self->discarded_ += n;
+      if (!ec && self->discarded_ < (1u << 20)) self->drain_and_drop();
+    });
+  }
+
+  void close() {
+    beast::error_code ec;
+    stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+  }
+
+  beast::tcp_stream stream_;
+  std::shared_ptr<Hub> hub_;
+  beast::flat_buffer buffer_{kHttpHeaderLimit};
+  std::optional<http::request_parser<http::string_body>> parser_;
+  http::request<http::string_body> request_;
+  std::array<char, 4096> discard_{};
+  std::size_t discarded_ = 0;
+};
+
+class MonitorServerImpl final : public MonitorServer {
+ public:
+  MonitorServerImpl(Runtime& runtime, const ServerOptions& options)
+      : acceptor_(ioc_), work_(net::make_work_guard(ioc_)) {
+    const tcp::endpoint ep = parse_listen(options.listen);
+    beast::error_code ec;
+    acceptor_.open(ep.protocol(), ec);
+    if (!ec) acceptor_.set_option(net::socket_base::reuse_address(true), ec);
+    if (!ec) acceptor_.bind(ep, ec);
+    if (!ec) acceptor_.listen(net::socket_base::max_listen_connections, ec);
+    if (ec) throw std::runtime_error("cannot listen on " + options.listen + ": " + ec.message());
+    address_ = endpoint_text(acceptor_.local_endpoint());
+    hub_ = std::make_shared<Hub>(runtime, options, ioc_);
+    runtime.add_observer([link = hub_->link()](int topic, const Topic&, const Message& msg) { link->offer(topic, msg); });
+    hub_->start_timer();
+    do_accept();
+    const int n = std::max(1, options.threads);
+    for (int i = 0; i < n; ++i) {
+      threads_.emplace_back([this] {
+        // Signals are the application's business (tipcast run takes SIGINT and SIGTERM on a
+        // thread of its own): never let one land on a network thread.
+        sigset_t set;
+        sigemptyset(&set);
+        for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2, SIGPIPE, SIGALRM, SIGCHLD}) sigaddset(&set, sig);
+        pthread_sigmask(SIG_BLOCK, &set, nullptr);
+        ioc_.run();
+      });
+    }
+  }
+
+  ~MonitorServerImpl() override {
+    hub_->stop();
+    net::post(acceptor_.get_executor(), [this] {
+      beast::error_code ec;
+      acceptor_.close(ec);
+    });
+    for (const auto& s : hub_->sessions()) s->abort();
+    {
+      std::lock_guard lock(http_mutex_);
+      for (const auto& w : http_sessions_) {
+        if (auto p = w.lock()) p->abort();
+      }
+    }
+    work_.reset();
+    for (auto& t : threads_) t.join();
+  }
+
+  std::string address() const override { return address_; }
+  ServerStats stats() const override { return hub_->stats(); }
+
+ private:
+  void do_accept() {
+    acceptor_.async_accept(net::make_strand(ioc_), [this](beast::error_code ec, tcp::socket socket) {
+      if (ec == net::error::operation_aborted || !acceptor_.is_open()) return;
+      if (!ec) {
+        socket.set_option(tcp::no_delay(true), ec);
+        auto session = std::make_shared<HttpSession>(std::move(socket), hub_);
+        {
+          std::lock_guard lock(http_mutex_);
+          std::erase_if(http_sessions_, [](const auto& w) { return w.expired(); });
+          http_sessions_.push_back(session);
+        }
+        session->start();
+      }
+      do_accept();
+    });
+  }
+
+  net::io_context ioc_;
+  tcp::acceptor acceptor_;
+  std::mutex http_mutex_;
+  std::vector<std::weak_ptr<HttpSession>> http_sessions_;
+  net::executor_work_guard<net::io_context::executor_type> work_;
+  std::shared_ptr<Hub> hub_;
+  std::string address_;
+  std::vector<std::thread> threads_;
+};
+
+}  // namespace
+
+void apply_server_block(const YAML::Node& block, ServerOptions& o) {
+  if (!block || block.IsNull()) return;
+  if (!block.IsMap()) throw std::runtime_error("server: expected a map");
+  auto get = [&](const char* key, auto& out) {
+    if (!block[key]) return;
+    try {
+      out = block[key].as<std::decay_t<decltype(out)>>();
+    } catch (const YAML::Exception&) {
+      throw std::runtime_error(std::string("server.") + key + ": bad value");
+    }
+  };
+  get("listen", o.listen);
+  get("max_clients", o.max_clients);
+  get("max_message_bytes", o.max_message_bytes);
+  get("idle_timeout", o.idle_timeout_s);
+  get("queue_size", o.queue_size);
+  get("threads", o.threads);
+  if (o.max_clients < 1) throw std::runtime_error("server.max_clients: must be at least 1");
+  if (o.max_message_bytes < 1024) throw std::runtime_error("server.max_message_bytes: must be at least 1024");
+  if (!(o.idle_timeout_s >= 1.0)) throw std::runtime_error("server.idle_timeout: must be at least 1 s");
+  if (o.queue_size < 1) throw std::runtime_error("server.queue_size: must be at least 1");
+  if (o.threads < 1 || o.threads > 16) throw std::runtime_error("server.threads: must be 1 to 16");
+}
+
+bool monitor_available() { return true; }
+
+std::unique_ptr<MonitorServer> start_monitor(Runtime& runtime, const ServerOptions& options) {
+  return std::make_unique<MonitorServerImpl>(runtime, options);
+}
+
+}  // namespace tipcast::server

@@ -1,0 +1,43 @@
+# The monitoring server's tests: C++ integration tests with a Beast client, the Node.js
+# test with the official @foxglove/ws-protocol client, and the browser test (Chromium
+# driven by playwright-core).
+tipcast_add_plugin_gtest(tipcast_server_test monitor_test.cpp)
+target_link_libraries(tipcast_server_test PRIVATE tipcast_server Boost::headers)
+
+# Node.js and browser tests. They need Node.js and server/web/node_modules (and Chromium
+# for the browser test), which scripts/install-deps.sh installs; when missing they are
+# still registered and fail saying so, so that a suite without them cannot pass quietly.
+set(tipcast_web_dir ${PROJECT_SOURCE_DIR}/server/web)
+find_program(TIPCAST_CHROMIUM_EXECUTABLE NAMES chromium chromium-browser)
+set(tipcast_node_env "TIPCAST_WEB_DIR=${tipcast_web_dir}")
+if(TIPCAST_NODE_EXECUTABLE AND EXISTS ${tipcast_web_dir}/node_modules/@foxglove/ws-protocol/package.json)
+  foreach(pipeline default monitor)
+    if(pipeline STREQUAL "default")
+      set(file ${PROJECT_SOURCE_DIR}/pipelines/default.yaml)
+    else()
+      set(file ${CMAKE_CURRENT_SOURCE_DIR}/pipelines/monitor.yaml)
+    endif()
+    add_test(NAME server_node_foxglove_client_${pipeline}
+      COMMAND ${TIPCAST_NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/node/foxglove_client_test.mjs
+              ${PROJECT_BINARY_DIR}/bin/tipcast ${file})
+    set_tests_properties(server_node_foxglove_client_${pipeline} PROPERTIES
+      ENVIRONMENT "${tipcast_node_env}" TIMEOUT 60 PASS_REGULAR_EXPRESSION "PASS")
+  endforeach()
+else()
+  add_test(NAME server_node_foxglove_client_default
+    COMMAND ${CMAKE_COMMAND} -E echo "Node.js or server/web/node_modules missing: run scripts/install-deps.sh")
+  set_tests_properties(server_node_foxglove_client_default PROPERTIES PASS_REGULAR_EXPRESSION "^PASS$")
+endif()
+if(TIPCAST_NODE_EXECUTABLE AND TIPCAST_CHROMIUM_EXECUTABLE AND TIPCAST_WEB_BUILT
+   AND EXISTS ${tipcast_web_dir}/node_modules/playwright-core/package.json)
+  add_test(NAME server_browser_dashboard
+    COMMAND ${TIPCAST_NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/dashboard_test.mjs
+            ${PROJECT_BINARY_DIR}/bin/tipcast ${CMAKE_CURRENT_SOURCE_DIR}/pipelines/monitor.yaml
+            ${TIPCAST_CHROMIUM_EXECUTABLE} ${PROJECT_BINARY_DIR}/server_dashboard.png)
+  set_tests_properties(server_browser_dashboard PROPERTIES
+    ENVIRONMENT "${tipcast_node_env}" TIMEOUT 150 PASS_REGULAR_EXPRESSION "PASS")
+else()
+  add_test(NAME server_browser_dashboard
+    COMMAND ${CMAKE_COMMAND} -E echo "Chromium, Node.js, the dashboard bundle or playwright-core missing: run scripts/install-deps.sh")
+  set_tests_properties(server_browser_dashboard PROPERTIES PASS_REGULAR_EXPRESSION "^PASS$")
+endif()

@@ -1,0 +1,596 @@
+// Integration tests of the monitoring server with a Boost.Beast client: HTTP routes, the
+// Foxglove WebSocket handshake, advertise/subscribe and the MessageData frame layout,
+// parameters with and without the token, every error path, limits, and a client that
+// never reads. Each test runs a small pipeline in-process on its own free port.
+#include <sys/socket.h>
+#include <sys/time.h>
+
+#include <chrono>
+#include <thread>
+
+#include <boost/asio/connect.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "harness.hpp"
+#include "tipcast/server/monitor.hpp"
+
+namespace {
+
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+namespace net = boost::asio;
+using tcp = net::ip::tcp;
+using nlohmann::json;
+using tipcast::server::ServerOptions;
+
+constexpr const char* kToken = "s3cret-token";
+
+// A constant 1.0 through a gain: the gain's output shows the gain parameter directly.
+constexpr const char* kPipeline = R"(
+name: monitor_test
+clock: realtime
+duration: 600
+nodes:
+  src: {kind: basic.signal, params: {shape: constant, amplitude: 1.0, offset: 0.0, rate: 200}}
+  gain: {kind: basic.gain, params: {gain: 1.0}, inputs: {in: src/out}}
+)";
+
+/// A pipeline running on its own thread with a server in front of it.
+class Served {
+ public:
+  explicit Served(ServerOptions options = make_options(), const std::string& yaml = kPipeline,
+                  tipcast::ClockMode clock = tipcast::ClockMode::realtime, double duration_s = 600,
+                  bool start_now = true) {
+    tipcast::RunOptions run;
+    run.clock = clock;
+    run.duration = tipcast::seconds_to_time(duration_s);
+    runtime_ = std::make_unique<tipcast::Runtime>(tipcast_test::build_pipeline(yaml), run);
+    server_ = tipcast::server::start_monitor(*runtime_, options);
+    const std::string addr = server_->address();
+    port_ = static_cast<unsigned short>(std::stoi(addr.substr(addr.rfind(':') + 1)));
+    if (start_now) start();
+  }
+  ~Served() { stop(); }
+
+  void start() {
+    thread_ = std::thread([this] { result_ = runtime_->run(); });
+  }
+
+  static ServerOptions make_options() {
+    ServerOptions o;
+    o.listen = "127.0.0.1:0";
+    o.token = kToken;
+    return o;
+  }
+
+  tipcast::RunResult stop() {
+    if (thread_.joinable()) {
+      runtime_->request_stop();
+      thread_.join();
+    }
+    return result_;
+  }
+  /// Waits for the run to end by itself (fast clock).
+  tipcast::RunResult join() {
+    if (thread_.joinable()) thread_.join();
+    return result_;
+  }
+  unsigned short port() const { return port_; }
+  tipcast::server::MonitorServer& server() { return *server_; }
+  tipcast::Runtime& runtime() { return *runtime_; }
+  void destroy_server() { server_.reset(); }
+
+ private:
+  std::unique_ptr<tipcast::Runtime> runtime_;
+  std::unique_ptr<tipcast::server::MonitorServer> server_;
+  unsigned short port_ = 0;
+  std::thread thread_;
+  tipcast::RunResult result_;
+};
+
+void set_timeout(tcp::socket& s, int seconds) {
+  timeval tv{seconds, 0};
+  setsockopt(s.native_handle(), SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  setsockopt(s.native_handle(), SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof tv);
+}
+
+/// A synchronous Foxglove client; every read gives up after 10 s.
+class Client {
+ public:
+  struct Frame {
+    bool binary = false;
+    std::string data;
+    json j() const { return json::parse(data); }
+  };
+
+  /// Connects and performs the handshake; `ec` and `response` say how it went.
+  Client(unsigned short port, const std::string& target = "/", bool subprotocol = true) : ws_(ioc_) {
+    tcp::resolver resolver(ioc_);
+    net::connect(ws_.next_layer(), resolver.resolve("127.0.0.1", std::to_string(port)));
+    set_timeout(ws_.next_layer(), 10);
+    if (subprotocol) {
+      ws_.set_option(websocket::stream_base::decorator([](websocket::request_type& req) {
+        req.set(http::field::sec_websocket_protocol, "foxglove.websocket.v1");
+      }));
+    }
+    ws_.handshake(response, "127.0.0.1", target, ec);
+  }
+
+  Frame read() {
+    beast::flat_buffer buf;
+    ws_.read(buf);
+    return Frame{ws_.got_binary(), beast::buffers_to_string(buf.data())};
+  }
+  json read_json() {
+    for (;;) {
+      Frame f = read();
+      if (!f.binary) return f.j();
+    }
+  }
+  /// Next text message with this op (data frames and other ops are skipped).
+  json read_op(const std::string& op) {
+    for (;;) {
+      json j = read_json();
+      if (j.value("op", "") == op) return j;
+    }
+  }
+  /// Next status message, skipping everything else.
+  json read_status() { return read_op("status"); }
+  Frame read_binary() {
+    for (;;) {
+      Frame f = read();
+      if (f.binary) return f;
+    }
+  }
+  void send(const json& j) {
+    ws_.text(true);
+    ws_.write(net::buffer(j.dump()));
+  }
+  void send_raw(const std::string& text, bool binary = false) {
+    ws_.binary(binary);
+    ws_.write(net::buffer(text));
+  }
+  /// Reads serverInfo and advertise; returns the channel id of a topic ("/gain/out").
+  std::uint32_t channel(const json& advertise, const std::string& topic) {
+    for (const json& c : advertise["channels"]) {
+      if (c["topic"] == topic) return c["id"];
+    }
+    ADD_FAILURE() << "no channel " << topic;
+    return 0;
+  }
+  json handshake_messages() {
+    server_info = read_op("serverInfo");
+    return read_op("advertise");
+  }
+
+  beast::error_code ec;
+  websocket::response_type response;
+  json server_info;
+
+  websocket::stream<tcp::socket>& ws() { return ws_; }
+
+ private:
+  net::io_context ioc_;
+  websocket::stream<tcp::socket> ws_;
+};
+
+/// One HTTP request over a fresh connection; raw text when `raw` is given.
+http::response<http::string_body> http_get(unsigned short port, const std::string& target,
+                                           http::verb verb = http::verb::get, const std::string& raw = {}) {
+  net::io_context ioc;
+  tcp::socket socket(ioc);
+  tcp::resolver resolver(ioc);
+  net::connect(socket, resolver.resolve("127.0.0.1", std::to_string(port)));
+  set_timeout(socket, 10);
+  if (raw.empty()) {
+    http::request<http::empty_body> req(verb, target, 11);
+    req.set(http::field::host, "127.0.0.1");
+    http::write(socket, req);
+  } else {
+    net::write(socket, net::buffer(raw));
+  }
+  beast::flat_buffer buf;
+  http::response<http::string_body> res;
+  http::read(socket, buf, res);
+  return res;
+}
+
+/// The HTTP status a WebSocket upgrade request gets (Beast's client does not keep the
+/// response of a refused handshake, so the request is written by hand).
+http::status upgrade_status(unsigned short port, const std::string& target, bool subprotocol) {
+  std::string req = "GET " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: Upgrade\r\nUpgrade: websocket\r\n"
+                    "Sec-WebSocket-Version: 13\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n";
+  if (subprotocol) req += "Sec-WebSocket-Protocol: other, foxglove.websocket.v1\r\n";
+  req += "\r\n";
+  return http_get(port, "", http::verb::get, req).result();
+}
+
+TEST(MonitorHttp, HealthzGraphDashboardAndNotFound) {
+  Served s;
+  auto health = http_get(s.port(), "/healthz");
+  EXPECT_EQ(health.result(), http::status::ok);
+  EXPECT_EQ(health.body(), "ok\n");
+
+  auto graph = http_get(s.port(), "/api/graph");
+  ASSERT_EQ(graph.result(), http::status::ok);
+  EXPECT_EQ(graph[http::field::content_type], "application/json");
+  const json g = json::parse(graph.body());
+  EXPECT_EQ(g["pipeline"], "monitor_test");
+  ASSERT_EQ(g["nodes"].size(), 2u);
+  const json& gain = g["nodes"][1];
+  EXPECT_EQ(gain["name"], "gain");
+  EXPECT_EQ(gain["kind"], "basic.gain");
+  EXPECT_EQ(gain["inputs"][0]["topic"], "/src/out");
+  EXPECT_EQ(gain["outputs"][0]["topic"], "/gain/out");
+  bool found = false;
+  for (const json& p : gain["params"]) {
+    if (p["name"] == "gain") {
+      found = true;
+      EXPECT_EQ(p["path"], "/gain/gain");
+      EXPECT_EQ(p["type"], "double");
+      EXPECT_EQ(p["value"], 1.0);
+      EXPECT_EQ(p["runtime"], true);
+    }
+  }
+  EXPECT_TRUE(found);
+  EXPECT_TRUE(gain["counters"].contains("in"));
+  EXPECT_TRUE(g["lateness"].contains("max_s"));
+  EXPECT_TRUE(g["server"].contains("clients"));
+
+  auto page = http_get(s.port(), "/");
+  EXPECT_EQ(page.result(), http::status::ok);
+  EXPECT_NE(page[http::field::content_type].find("text/html"), beast::string_view::npos);
+  EXPECT_NE(page.body().find("<html"), std::string::npos);
+
+  EXPECT_EQ(http_get(s.port(), "/nope").result(), http::status::not_found);
+  EXPECT_EQ(http_get(s.port(), "/healthz", http::verb::post).result(), http::status::method_not_allowed);
+}
+
+TEST(MonitorHttp, MalformedAndOversizedRequestsAreRefused) {
+  Served s;
+  EXPECT_EQ(http_get(s.port(), "", http::verb::get, "NOT HTTP AT ALL\r\n\r\n").result(), http::status::bad_request);
+  const std::string huge = "GET / HTTP/1.1\r\nHost: x\r\nX-Big: " + std::string(20000, 'a') + "\r\n\r\n";
+  EXPECT_EQ(http_get(s.port(), "", http::verb::get, huge).result(), http::status::payload_too_large);
+  const std::string body = "POST /healthz HTTP/1.1\r\nHost: x\r\nContent-Length: 1000000\r\n\r\n";
+  EXPECT_EQ(http_get(s.port(), "", http::verb::get, body).result(), http::status::payload_too_large);
+  // The server is unharmed.
+  EXPECT_EQ(http_get(s.port(), "/healthz").body(), "ok\n");
+}
+
+TEST(MonitorWebSocket, HandshakeNeedsTheSubprotocolAndEchoesIt) {
+  Served s;
+  Client without(s.port(), "/", false);
+  EXPECT_TRUE(without.ec);
+  EXPECT_EQ(upgrade_status(s.port(), "/", false), http::status::bad_request);
+  EXPECT_EQ(upgrade_status(s.port(), "/elsewhere", true), http::status::not_found);
+  Client wrong_path(s.port(), "/elsewhere");
+  EXPECT_TRUE(wrong_path.ec);
+
+  Client c(s.port());
+  ASSERT_FALSE(c.ec) << c.ec.message();
+  EXPECT_EQ(c.response[http::field::sec_websocket_protocol], "foxglove.websocket.v1");
+  const json adv = c.handshake_messages();
+  const json& info = c.server_info;
+  EXPECT_EQ(info["op"], "serverInfo");
+  const auto caps = info["capabilities"].get<std::vector<std::string>>();
+  EXPECT_NE(std::find(caps.begin(), caps.end(), "parameters"), caps.end());
+  EXPECT_NE(std::find(caps.begin(), caps.end(), "parametersSubscribe"), caps.end());
+  EXPECT_FALSE(info["sessionId"].get<std::string>().empty());
+  EXPECT_GE(s.server().stats().clients_refused, 2u);
+
+  // A fresh session id per server.
+  Served other;
+  Client c2(other.port());
+  c2.handshake_messages();
+  EXPECT_NE(c2.server_info["sessionId"], info["sessionId"]);
+}
+
+TEST(MonitorWebSocket, AdvertisesEveryTopicWithJsonSchema) {
+  Served s;
+  Client c(s.port());
+  const json adv = c.handshake_messages();
+  std::map<std::string, json> by_topic;
+  for (const json& ch : adv["channels"]) by_topic[ch["topic"]] = ch;
+  ASSERT_EQ(by_topic.size(), 3u);  // runtime/events, src/out, gain/out
+  for (const char* t : {"/runtime/events", "/src/out", "/gain/out"}) {
+    ASSERT_TRUE(by_topic.count(t)) << t;
+    EXPECT_EQ(by_topic[t]["encoding"], "json");
+    EXPECT_EQ(by_topic[t]["schemaEncoding"], "jsonschema");
+    const json schema = json::parse(by_topic[t]["schema"].get<std::string>());
+    EXPECT_EQ(schema["type"], "object");
+    EXPECT_TRUE(schema["properties"].contains("t"));
+  }
+  EXPECT_EQ(by_topic["/gain/out"]["schemaName"], "tipcast.scalar");
+  EXPECT_TRUE(json::parse(by_topic["/gain/out"]["schema"].get<std::string>())["properties"].contains("value"));
+}
+
+TEST(MonitorWebSocket, SubscribeStreamsBinaryMessageDataAndUnsubscribeStops) {
+  Served s;
+  Client c(s.port());
+  const std::uint32_t ch = c.channel(c.handshake_messages(), "/gain/out");
+  c.send({{"op", "subscribe"}, {"subscriptions", {{{"id", 7}, {"channelId", ch}}}}});
+  std::uint64_t last_seq = 0;
+  for (int i = 0; i < 5; ++i) {
+    const auto f = c.read_binary();
+    ASSERT_GT(f.data.size(), 13u);
+    const auto* b = reinterpret_cast<const unsigned char*>(f.data.data());
+    EXPECT_EQ(b[0], 0x01);
+    std::uint32_t sub = 0;
+    for (int k = 0; k < 4; ++k) sub |= static_cast<std::uint32_t>(b[1 + k]) << (8 * k);
+    std::uint64_t ts = 0;
+    for (int k = 0; k < 8; ++k) ts |= static_cast<std::uint64_t>(b[5 + k]) << (8 * k);
+    EXPECT_EQ(sub, 7u);
+    const json payload = json::parse(f.data.substr(13));
+    EXPECT_EQ(payload["value"], 1.0);
+    EXPECT_EQ(static_cast<double>(ts), std::round(payload["t"].get<double>() * 1e9));
+    if (i > 0) {
+      EXPECT_GT(payload["seq"].get<std::uint64_t>(), last_seq);
+    }
+    last_seq = payload["seq"];
+  }
+  c.send({{"op", "unsubscribe"}, {"subscriptionIds", {7}}});
+  // After the unsubscribe, an unknown op's status arrives and no data follows it: the
+  // server handles a client's messages in order, and data queued before it was dropped.
+  c.send({{"op", "ping?"}});
+  for (;;) {
+    const auto f = c.read();
+    if (!f.binary && f.j()["op"] == "status") break;
+  }
+  c.send({{"op", "getParameters"}, {"parameterNames", {"/gain/gain"}}, {"id", "after"}});
+  for (;;) {
+    const auto f = c.read();
+    ASSERT_FALSE(f.binary) << "data after unsubscribe";
+    if (f.j()["op"] == "parameterValues") break;
+  }
+}
+
+TEST(MonitorWebSocket, EveryErrorGetsAStatus) {
+  Served s;
+  Client c(s.port());
+  const std::uint32_t ch = c.channel(c.handshake_messages(), "/gain/out");
+  auto expect_error = [&](const json& msg, const std::string& words) {
+    c.send(msg);
+    const json st = c.read_status();
+    EXPECT_EQ(st["level"], 2) << st.dump();
+    EXPECT_NE(st["message"].get<std::string>().find(words), std::string::npos) << st.dump();
+  };
+  expect_error({{"op", "subscribe"}, {"subscriptions", {{{"id", 1}, {"channelId", 999}}}}}, "unknown channel 999");
+  c.send({{"op", "subscribe"}, {"subscriptions", {{{"id", 1}, {"channelId", ch}}}}});
+  expect_error({{"op", "subscribe"}, {"subscriptions", {{{"id", 1}, {"channelId", ch}}}}}, "already in use");
+  expect_error({{"op", "subscribe"}, {"subscriptions", "nope"}}, "must be an array");
+  expect_error({{"op", "unsubscribe"}, {"subscriptionIds", {42}}}, "unknown subscription id 42");
+  expect_error({{"op", "frobnicate"}}, "unknown op 'frobnicate'");
+  expect_error({{"op", "advertise"}, {"channels", json::array()}}, "not supported");
+  expect_error({{"no_op", 1}}, "string 'op'");
+  c.send_raw("{this is not json");
+  EXPECT_NE(c.read_status()["message"].get<std::string>().find("malformed JSON"), std::string::npos);
+  c.send_raw(std::string("\x01\x00\x00\x00\x00", 5), true);
+  EXPECT_NE(c.read_status()["message"].get<std::string>().find("binary"), std::string::npos);
+  expect_error({{"op", "getParameters"}, {"parameterNames", {"/gain/nothing"}}}, "unknown parameter '/gain/nothing'");
+  // Still connected and served after all that.
+  c.send({{"op", "getParameters"}, {"parameterNames", {"/gain/gain"}}, {"id", "x"}});
+  json reply;
+  do {
+    reply = c.read_op("parameterValues");
+  } while (!reply.contains("id"));
+  EXPECT_EQ(reply["id"], "x");
+  EXPECT_EQ(reply["parameters"][0]["value"], 1.0);
+}
+
+TEST(MonitorWebSocket, OversizedMessageClosesOnlyThatClient) {
+  ServerOptions o = Served::make_options();
+  o.max_message_bytes = 4096;
+  Served s(o);
+  Client big(s.port());
+  big.handshake_messages();
+  big.send_raw(R"({"op":"getParameters","id":")" + std::string(10000, 'x') + "\"}");
+  beast::error_code ec;
+  beast::flat_buffer buf;
+  for (int i = 0; i < 100 && !ec; ++i) big.ws().read(buf, ec);
+  // The server ends the connection (Beast sends close code 1009 and tears the socket
+  // down, which the client may see as either) rather than the read timing out.
+  ASSERT_TRUE(ec);
+  EXPECT_NE(ec, net::error::would_block);
+  EXPECT_NE(ec, net::error::try_again);
+  if (ec == websocket::error::closed) {
+    EXPECT_EQ(big.ws().reason().code, websocket::close_code::too_big);
+  }
+  Client fine(s.port());
+  ASSERT_FALSE(fine.ec);
+  fine.handshake_messages();
+}
+
+TEST(MonitorWebSocket, MaxClientsRefusesTheNextWith503) {
+  ServerOptions o = Served::make_options();
+  o.max_clients = 2;
+  Served s(o);
+  Client a(s.port()), b(s.port());
+  a.handshake_messages();
+  b.handshake_messages();
+  Client c(s.port());
+  EXPECT_TRUE(c.ec);
+  EXPECT_EQ(upgrade_status(s.port(), "/", true), http::status::service_unavailable);
+  EXPECT_EQ(s.server().stats().clients, 2u);
+}
+
+TEST(MonitorParameters, GetParametersListsEveryNodeParameterWithFloat64) {
+  Served s;
+  Client c(s.port());
+  c.handshake_messages();
+  c.send({{"op", "getParameters"}, {"parameterNames", json::array()}, {"id", "all"}});
+  const json pv = c.read_op("parameterValues");
+  EXPECT_EQ(pv["id"], "all");
+  std::map<std::string, json> by_name;
+  for (const json& p : pv["parameters"]) by_name[p["name"]] = p;
+  ASSERT_TRUE(by_name.count("/gain/gain"));
+  EXPECT_EQ(by_name["/gain/gain"]["value"], 1.0);
+  EXPECT_EQ(by_name["/gain/gain"]["type"], "float64");
+  ASSERT_TRUE(by_name.count("/src/shape"));
+  EXPECT_EQ(by_name["/src/shape"]["value"], "constant");
+  EXPECT_FALSE(by_name["/src/shape"].contains("type"));
+  EXPECT_TRUE(by_name.count("/src/rate"));
+}
+
+TEST(MonitorParameters, WritesWithoutTheTokenAreRefused) {
+  Served s;
+  for (const std::string target : {"/", "/?token=wrong"}) {
+    Client c(s.port(), target);
+    c.handshake_messages();
+    if (target != "/") {
+      EXPECT_EQ(c.read_status()["level"], 1);
+    }
+    c.send({{"op", "setParameters"}, {"parameters", {{{"name", "/gain/gain"}, {"value", 3.0}}}}, {"id", "w"}});
+    const json st = c.read_status();
+    EXPECT_EQ(st["level"], 2);
+    EXPECT_NE(st["message"].get<std::string>().find("read-only"), std::string::npos);
+    const json pv = c.read_op("parameterValues");
+    EXPECT_EQ(pv["parameters"][0]["value"], 1.0);
+  }
+  EXPECT_EQ(std::get<double>(s.runtime().parameters("gain").at("gain")), 1.0);
+}
+
+TEST(MonitorParameters, NoConfiguredTokenMeansWritesAreOff) {
+  ServerOptions o = Served::make_options();
+  o.token.clear();
+  Served s(o);
+  Client c(s.port(), "/?token=");
+  c.handshake_messages();
+  c.send({{"op", "setParameters"}, {"parameters", {{{"name", "/gain/gain"}, {"value", 3.0}}}}});
+  const json st = c.read_status();
+  EXPECT_EQ(st["level"], 2);
+  EXPECT_NE(st["message"].get<std::string>().find("writes are off"), std::string::npos);
+}
+
+TEST(MonitorParameters, WithTheTokenASetReachesThePipelineAndIsPushed) {
+  Served s;
+  Client watcher(s.port());  // read-only, but may watch
+  const json adv = watcher.handshake_messages();
+  watcher.send({{"op", "subscribeParameterUpdates"}, {"parameterNames", {"/gain/gain"}}});
+  watcher.send({{"op", "subscribe"},
+                {"subscriptions",
+                 {{{"id", 1}, {"channelId", watcher.channel(adv, "/gain/out")}},
+                  {{"id", 2}, {"channelId", watcher.channel(adv, "/runtime/events")}}}}});
+  // Round trip so the subscriptions are in place before the change.
+  watcher.send({{"op", "getParameters"}, {"parameterNames", {"/gain/gain"}}, {"id", "sync"}});
+  watcher.read_op("parameterValues");
+
+  Client writer(s.port(), std::string("/?token=") + kToken);
+  writer.handshake_messages();
+  writer.send({{"op", "setParameters"}, {"parameters", {{{"name", "/gain/gain"}, {"value", 2.5}}}}, {"id", "set1"}});
+  const json reply = writer.read_op("parameterValues");
+  EXPECT_EQ(reply["id"], "set1");
+  EXPECT_EQ(reply["parameters"][0]["value"], 2.5);
+  EXPECT_EQ(reply["parameters"][0]["type"], "float64");
+
+  bool pushed = false, event = false, data = false;
+  for (int n = 0; n < 3000 && !(pushed && event && data); ++n) {
+    const auto f = watcher.read();
+    if (f.binary) {
+      const json p = json::parse(f.data.substr(13));
+      if (f.data[1] == 1 && p["value"] == 2.5) data = true;
+      if (f.data[1] == 2 && p["text"].get<std::string>().find("param gain.gain = 2.5") != std::string::npos) {
+        event = true;
+      }
+    } else {
+      const json j = f.j();
+      if (j["op"] == "parameterValues" && !j.contains("id") && j["parameters"][0]["name"] == "/gain/gain" &&
+          j["parameters"][0]["value"] == 2.5) {
+        pushed = true;
+      }
+    }
+  }
+  EXPECT_TRUE(pushed) << "parameterValues push to the parameter subscriber";
+  EXPECT_TRUE(event) << "the change on /runtime/events";
+  EXPECT_TRUE(data) << "the gain's output at the new gain";
+  EXPECT_EQ(std::get<double>(s.runtime().parameters("gain").at("gain")), 2.5);
+}
+
+TEST(MonitorParameters, RefusedWritesSayWhy) {
+  Served s;
+  Client c(s.port(), std::string("/?token=") + kToken);
+  c.handshake_messages();
+  auto expect_refused = [&](const json& param, const std::string& words) {
+    c.send({{"op", "setParameters"}, {"parameters", {param}}});
+    const json st = c.read_status();
+    EXPECT_EQ(st["level"], 2) << st.dump();
+    EXPECT_NE(st["message"].get<std::string>().find(words), std::string::npos) << st.dump();
+  };
+  expect_refused({{"name", "/src/rate"}, {"value", 10.0}}, "cannot change while running");
+  expect_refused({{"name", "/src/frequency"}, {"value", -1.0}}, "src.frequency");
+  expect_refused({{"name", "/gain/gain"}, {"value", "loud"}}, "is double");
+  expect_refused({{"name", "/gain/nothing"}, {"value", 1.0}}, "unknown parameter");
+  expect_refused({{"name", "gain.gain"}, {"value", 1.0}}, "unknown parameter");
+  expect_refused({{"name", "/gain/gain"}}, "cannot be unset");
+  EXPECT_EQ(std::get<double>(s.runtime().parameters("gain").at("gain")), 1.0);
+}
+
+// A client that subscribes to a fast topic and never reads: the pipeline still runs to its
+// end without losing a message between its nodes, and the server drops (and counts) the
+// client's oldest messages instead.
+TEST(MonitorBackpressure, AClientThatNeverReadsCannotHoldUpThePipeline) {
+  constexpr const char* kFast = R"(
+name: flood
+nodes:
+  src: {kind: basic.signal, params: {shape: sine, rate: 100000}}
+  gain: {kind: basic.gain, inputs: {in: src/out}}
+)";
+  ServerOptions o = Served::make_options();
+  o.queue_size = 64;
+  // Fast clock, 20 s simulated = 2 million messages per topic: far more than sockets buffer.
+  Served s(o, kFast, tipcast::ClockMode::fast, 20.0, false);
+  Client sleeper(s.port());
+  const std::uint32_t ch = sleeper.channel(sleeper.handshake_messages(), "/gain/out");
+  sleeper.send({{"op", "subscribe"}, {"subscriptions", {{{"id", 3}, {"channelId", ch}}}}});
+  sleeper.send({{"op", "getParameters"}, {"parameterNames", {"/gain/gain"}}, {"id", "sync"}});
+  sleeper.read_op("parameterValues");  // the subscription is in place
+  s.start();                           // and the client reads nothing more until the run ends
+  const tipcast::RunResult r = s.join();
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.sim_end, tipcast::seconds_to_time(20.0));
+  for (const auto& n : r.nodes) EXPECT_EQ(n.dropped, 0u) << n.name;
+  const auto stats = s.server().stats();
+  EXPECT_GT(stats.client_drops, 0u);
+  // Reading at last, the client finds a warning that counts what it lost.
+  const json st = sleeper.read_status();
+  EXPECT_EQ(st["level"], 1);
+  EXPECT_NE(st["message"].get<std::string>().find("dropped"), std::string::npos);
+}
+
+TEST(MonitorServerOptions, ServerBlockAndBadAddresses) {
+  ServerOptions o;
+  tipcast::server::apply_server_block(YAML::Load("{listen: '127.0.0.1:9000', max_clients: 3, queue_size: 10, "
+                                                 "idle_timeout: 5, max_message_bytes: 2048}"),
+                                      o);
+  EXPECT_EQ(o.listen, "127.0.0.1:9000");
+  EXPECT_EQ(o.max_clients, 3u);
+  EXPECT_EQ(o.queue_size, 10u);
+  EXPECT_EQ(o.idle_timeout_s, 5.0);
+  EXPECT_EQ(o.max_message_bytes, 2048u);
+  EXPECT_THROW(tipcast::server::apply_server_block(YAML::Load("{max_clients: 0}"), o), std::runtime_error);
+  EXPECT_THROW(tipcast::server::apply_server_block(YAML::Load("{queue_size: lots}"), o), std::runtime_error);
+
+  tipcast::Runtime rt(tipcast_test::build_pipeline(kPipeline), tipcast::RunOptions{});
+  for (const char* bad : {"nowhere", "127.0.0.1:99999", "example.com:80", "127.0.0.1:x"}) {
+    ServerOptions b;
+    b.listen = bad;
+    EXPECT_THROW(tipcast::server::start_monitor(rt, b), std::runtime_error) << bad;
+  }
+  // A port in use is refused with the address in the message.
+  Served s;
+  ServerOptions taken;
+  taken.listen = "127.0.0.1:" + std::to_string(s.port());
+  try {
+    tipcast::server::start_monitor(rt, taken);
+    ADD_FAILURE() << "bound a port in use";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(taken.listen), std::string::npos);
+  }
+}
+
+}  // namespace
