@@ -13,7 +13,7 @@ tipcast_add_plugin(vision SOURCES ${vision_node_sources} LIBRARIES tipcast_visio
 # tools/teach_marker_table: the taught table of section 3.2.5 on the simulated webcam.
 if(TARGET tipcast_rig_library)
   add_executable(tipcast_teach_marker_table tools/teach_marker_table.cpp)
-  target_link_libraries(tipcast_teach_marker_table PRIVATE tipcast_vision_library tipcast_rig_library)
+  target_link_libraries(tipcast_teach_marker_table PRIVATE tipcast_vision_library tipcast_rig_library CLI11::CLI11)
   set_target_properties(tipcast_teach_marker_table PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin
     BUILD_RPATH "${PROJECT_BINARY_DIR}/lib")
 endif()

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <numbers>
 
 #include "harness.hpp"
@@ -135,4 +137,23 @@ nodes:
   EXPECT_LT(v.rmse_m, 0.1 * v.rms_truth_m) << v.rmse_m;
   // Stopped: the velocity returns to 0 within a second of the last count.
   EXPECT_DOUBLE_EQ(tipcast_test::scalar_values(obs.topic("enc/velocity")).back(), 0.0);
+}
+
+TEST(ThesisPipelines, EncoderTestsScoresDisplacementAndVelocity) {
+  const auto file = tipcast_test::source_dir() / "pipelines/thesis/encoder_tests.yaml";
+  std::ifstream in(file);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  Diagnostics diags;
+  PipelineConfig config = parse_pipeline(text, file.string(), {}, diags);
+  ASSERT_TRUE(diags.empty()) << diags.str();
+  Graph graph = build_graph(std::move(config), registry());
+  RunOptions options;
+  options.duration = seconds_to_time(graph.config.duration_s);
+  const auto obs = tipcast_test::run_graph(std::move(graph), std::move(options));
+  ASSERT_TRUE(obs.result.ok) << obs.result.error;
+  const EvalMetrics& p = obs.result.metrics.at("eval_position");
+  const EvalMetrics& v = obs.result.metrics.at("eval_velocity");
+  EXPECT_GT(p.rms_truth_m, 0.2);  // about 100 mm/s for 4 s
+  EXPECT_LT(p.max_abs_m, 0.001);
+  EXPECT_LT(v.rmse_m, 0.1 * v.rms_truth_m);
 }

@@ -6,6 +6,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 
 #include "harness.hpp"
 #include "kinds.hpp"
@@ -204,4 +206,41 @@ nodes:
   EXPECT_GT(pos.size(), frames.size() * 9 / 10);
   const EvalMetrics& m = obs.result.metrics.at("score");
   EXPECT_LT(m.max_abs_m, 0.01) << m.max_abs_m;
+}
+
+namespace {
+tipcast_test::Observed run_thesis_pipeline(const std::string& name, double seconds) {
+  const auto file = tipcast_test::source_dir() / "pipelines/thesis" / name;
+  std::ifstream in(file);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  Diagnostics diags;
+  PipelineConfig config = parse_pipeline(text, file.string(), {}, diags);
+  if (!diags.empty()) throw ConfigurationFailed(diags);
+  Graph graph = build_graph(std::move(config), rig_registry());
+  RunOptions options;
+  options.duration = seconds_to_time(seconds);
+  return tipcast_test::run_graph(std::move(graph), std::move(options));
+}
+}  // namespace
+
+TEST(ThesisPipelines, CameraTrackingScoresTheTrackerAndTheLag) {
+  const auto obs = run_thesis_pipeline("camera_tracking.yaml", 3);
+  ASSERT_TRUE(obs.result.ok) << obs.result.error;
+  const EvalMetrics& led = obs.result.metrics.at("eval_led");
+  const EvalMetrics& held = obs.result.metrics.at("eval_held");
+  EXPECT_GT(led.n, 150);
+  EXPECT_LT(led.rmse_m, 0.0002);
+  // Taking each measurement as true on arrival costs far more than the tracker's error.
+  EXPECT_GT(held.rmse_m, 50 * led.rmse_m);
+}
+
+TEST(ThesisPipelines, WebcamLocalizationsTaughtTableBeatsThePixelGain) {
+  const auto obs = run_thesis_pipeline("webcam_localization.yaml", 8);
+  ASSERT_TRUE(obs.result.ok) << obs.result.error;
+  const EvalMetrics& gain = obs.result.metrics.at("eval_gain");
+  const EvalMetrics& table = obs.result.metrics.at("eval_table");
+  ASSERT_GT(table.n, 150);
+  EXPECT_GT(gain.max_abs_m, 0.025);  // the lens distortion off-axis (section 4.2.1)
+  EXPECT_LT(table.max_abs_m, 0.003);
+  EXPECT_LE(obs.result.metrics.at("eval_strict").n, table.n);
 }
