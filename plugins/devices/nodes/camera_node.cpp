@@ -34,6 +34,7 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -55,6 +56,7 @@ using SteadyClock = std::chrono::steady_clock;
 struct Frame {
   double capture_s = 0.0;  ///< steady-clock seconds, mid-exposure
   double arrival_s = 0.0;  ///< when it was handed over
+  std::optional<double> pts_s;  ///< a file's presentation time after its first frame
   cv::Mat gray;
 };
 
@@ -219,6 +221,7 @@ class CaptureThread {
         delivered = true;
         backoff_s_ = s_.backoff_min_s;
         double capture_s = steady_seconds(arrival) - s_.latency - exposure / 2;
+        std::optional<double> pts_s;
         if (file && s_.timestamps != "arrival") {
           if (first_pts < 0) first_pts = pos_s;
           const double pts = pts_base + pos_s - first_pts;
@@ -226,11 +229,12 @@ class CaptureThread {
           const auto release = started + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(pts));
           if (s_.paced && !sleep_until(release)) return;
           capture_s = steady_seconds(started) + pts;
+          pts_s = pts;
         } else if (!file && s_.timestamps != "arrival" && backend_ == "V4L2") {
           const double arrival_s = steady_seconds(arrival);
           if (pos_s > arrival_s - 1.0 && pos_s <= arrival_s + 1e-3) capture_s = pos_s - exposure / 2;
         }
-        frames_.push(Frame{capture_s, steady_seconds(SteadyClock::now()), std::move(gray)});
+        frames_.push(Frame{capture_s, steady_seconds(SteadyClock::now()), pts_s, std::move(gray)});
       }
       if (!sleep_backoff()) return;
     }
@@ -284,7 +288,13 @@ class CameraNode final : public Node {
     }
     gate_.publish(ctx, frames_, [&](const Frame& f) { return clock_.to_run_seconds(f.arrival_s); },
                   [&](const Frame& f) {
-                    const Time t = std::clamp(clock_.to_run_seconds(f.capture_s), Time{0}, ctx.now());
+                    Time t = clock_.to_run_seconds(f.capture_s);
+                    if (f.pts_s) {
+                      // A file's frames keep their exact spacing: one anchor, then the presentation times.
+                      if (!anchor_) anchor_ = t - seconds_to_time(*f.pts_s);
+                      t = *anchor_ + seconds_to_time(*f.pts_s);
+                    }
+                    t = std::clamp(t, Time{0}, ctx.now());
                     ctx.publish(image_out_, t, Image{f.gray});
                   });
     const std::uint64_t dropped = frames_.dropped() + capture_->bad_frames();
@@ -338,6 +348,7 @@ class CameraNode final : public Node {
   RunClock clock_;
   EventDeduper dedup_;
   Time next_heartbeat_ = 0;
+  std::optional<Time> anchor_;
   std::uint64_t counted_ = 0;
 };
 

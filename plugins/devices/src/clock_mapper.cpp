@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace tipcast::devices {
 
@@ -36,27 +37,53 @@ void ClockMapper::add(double device_s, double host_s) {
   }
 }
 
+namespace {
+struct Line {
+  double offset, drift;
+};
+/// Least squares over the points with `use` set.
+template <class Points>
+Line fit(const Points& pts, const std::vector<bool>& use, double d_ref) {
+  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    if (!use[i]) continue;
+    const double x = pts[i].d - d_ref;
+    n += 1;
+    sx += x;
+    sy += pts[i].y;
+    sxx += x * x;
+    sxy += x * pts[i].y;
+  }
+  const double den = n * sxx - sx * sx;
+  const double drift = den > 0 ? (n * sxy - sx * sy) / den : 0.0;
+  return Line{n > 0 ? (sy - drift * sx) / n : 0.0, drift};
+}
+}  // namespace
+
 void ClockMapper::refit() {
-  const double n = static_cast<double>(window_.size());
   d_ref_ = window_.back().d;
+  have_fit_ = true;
   if (window_.size() < 2) {
     offset_ = window_.back().y;
     drift_ = 0.0;
-    have_fit_ = true;
     return;
   }
-  double sx = 0, sy = 0, sxx = 0, sxy = 0;
-  for (const Point& q : window_) {
-    const double x = q.d - d_ref_;
-    sx += x;
-    sy += q.y;
-    sxx += x * x;
-    sxy += x * q.y;
+  // A block in which no frame came through quickly (the host was busy for all of it) lies
+  // above the envelope; delays are never negative, so such outliers are always above.
+  // Fit, keep the blocks on or below the median residual, fit again (twice).
+  std::vector<bool> use(window_.size(), true);
+  Line line = fit(window_, use, d_ref_);
+  for (int pass = 0; pass < 2 && window_.size() >= 4; ++pass) {
+    std::vector<double> r(window_.size());
+    for (std::size_t i = 0; i < window_.size(); ++i) r[i] = window_[i].y - (line.offset + line.drift * (window_[i].d - d_ref_));
+    std::vector<double> sorted = r;
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+    const double median = sorted[sorted.size() / 2];
+    for (std::size_t i = 0; i < window_.size(); ++i) use[i] = r[i] <= median;
+    line = fit(window_, use, d_ref_);
   }
-  const double den = n * sxx - sx * sx;
-  drift_ = den > 0 ? (n * sxy - sx * sy) / den : 0.0;
-  offset_ = (sy - drift_ * sx) / n;
-  have_fit_ = true;
+  offset_ = line.offset;
+  drift_ = line.drift;
 }
 
 double ClockMapper::to_host(double device_s) const {

@@ -73,7 +73,7 @@ void expect_lines_match(const std::vector<PrintedLine>& printed, const Seen& see
   for (std::size_t i = 1; i < encoder.size(); ++i) EXPECT_GE(encoder[i].t, encoder[i - 1].t);
 }
 
-TEST(ArduinoProtocol, DigitsVoltagesAndLines) {
+TEST(DevicesArduinoProtocol, DigitsVoltagesAndLines) {
   EXPECT_EQ(tipcast::devices::arduino_pwm(0), 3);
   EXPECT_EQ(tipcast::devices::arduino_pwm(9), 255);
   EXPECT_DOUBLE_EQ(tipcast::devices::arduino_digit_voltage(9, kSupply), 6.03);
@@ -94,7 +94,7 @@ TEST(ArduinoProtocol, DigitsVoltagesAndLines) {
   EXPECT_FALSE(tipcast::devices::parse_encoder_line("1,0,1"));
 }
 
-TEST(ArduinoProtocol, QuadratureDecodingForwardBackAndSkips) {
+TEST(DevicesArduinoProtocol, QuadratureDecodingForwardBackAndSkips) {
   using tipcast::devices::Decoding;
   using tipcast::devices::QuadratureDecoder;
   for (const auto decoding : {Decoding::x2, Decoding::x4}) {
@@ -115,9 +115,9 @@ TEST(ArduinoProtocol, QuadratureDecodingForwardBackAndSkips) {
   }
 }
 
-class ArduinoMotor : public ::testing::TestWithParam<std::string> {};
+class DevicesArduinoMotor : public ::testing::TestWithParam<std::string> {};
 
-TEST_P(ArduinoMotor, ForwardReverseAndDirectionChangesDecodeExactly) {
+TEST_P(DevicesArduinoMotor, ForwardReverseAndDirectionChangesDecodeExactly) {
   tipcast_test::TempDir dir;
   const auto link = dir / "ttyACM0";
   // Five bursts of 300 lines: forward 3.35 V (digit 5), reverse 2.01 V (3), reverse
@@ -166,9 +166,9 @@ TEST_P(ArduinoMotor, ForwardReverseAndDirectionChangesDecodeExactly) {
   EXPECT_EQ(run.result.nodes.at(0).dropped, 0u);
 }
 
-INSTANTIATE_TEST_SUITE_P(Decodings, ArduinoMotor, ::testing::Values("x2", "x4"));
+INSTANTIATE_TEST_SUITE_P(Decodings, DevicesArduinoMotor, ::testing::Values("x2", "x4"));
 
-TEST(ArduinoMotorFaults, MissingDeviceGarbageAndPulledCable) {
+TEST(DevicesArduinoMotorFaults, MissingDeviceGarbageAndPulledCable) {
   tipcast_test::TempDir dir;
   const auto link = dir / "ttyACM0";
   // Bursts of 200 lines at digit 4 (one state every 6 lines); three garbage lines; the
@@ -184,6 +184,16 @@ TEST(ArduinoMotorFaults, MissingDeviceGarbageAndPulledCable) {
                            // The node starts before the board exists: it must report and retry.
                            if (!devices_test::wait_for([&] { return seen.any_event_contains("cannot open"); }, cancel)) return;
                            board.start();
+                           // The cable is pulled once every line printed so far has reached the node.
+                           if (!devices_test::wait_for([&] { return board.waiting_to_unplug(); }, cancel)) return;
+                           devices_test::wait_for(
+                               [&] {
+                                 std::size_t good = 0;
+                                 for (const auto& l : board.lines()) good += l.garbage ? 0 : 1;
+                                 return seen.count("motor/encoder") == good;
+                               },
+                               cancel);
+                           board.release_unplug();
                            all_lines_arrived(board, seen, cancel);
                          });
   ASSERT_TRUE(run.result.ok) << run.result.error;
@@ -205,7 +215,7 @@ TEST(ArduinoMotorFaults, MissingDeviceGarbageAndPulledCable) {
   expect_lines_match(printed, run.seen);
 }
 
-TEST(ArduinoMotorFaults, NotASerialPortIsSaidAndRetried) {
+TEST(DevicesArduinoMotorFaults, NotASerialPortIsSaidAndRetried) {
   LiveRun run;
   devices_test::run_live(pipeline("/dev/null", "x2", 0.0, 10, 5), run,
                          [&](Runtime&, const Seen& seen, const std::atomic<bool>& cancel) {
@@ -224,7 +234,7 @@ TEST(ArduinoMotorFaults, NotASerialPortIsSaidAndRetried) {
   EXPECT_TRUE(run.seen.topic("motor/encoder").empty());
 }
 
-TEST(ArduinoMotorFaults, RefusesTheFastClock) {
+TEST(DevicesArduinoMotorFaults, RefusesTheFastClock) {
   auto graph = devices_test::build(pipeline("/dev/null", "x2", 0.0, 10, 100));
   tipcast::RunOptions options;
   options.clock = tipcast::ClockMode::fast;

@@ -50,7 +50,7 @@ double centroid_column(const cv::Mat& image) {
 
 bool tracker_available() { return devices_test::registry().find("vision.led_tracker") != nullptr; }
 
-TEST(Camera, VideoFileFramesTimesAndTheSpotEndToEnd) {
+TEST(DevicesCamera, VideoFileFramesTimesAndTheSpotEndToEnd) {
   tipcast_test::TempDir dir;
   const std::string video = (dir / "led.avi").string();
   ASSERT_TRUE(write_video(video)) << "this OpenCV cannot write MJPEG AVI through FFmpeg";
@@ -101,7 +101,7 @@ TEST(Camera, VideoFileFramesTimesAndTheSpotEndToEnd) {
   EXPECT_NEAR(deflection[10].as<tipcast::Scalar>().value, (215.0 - spot_column(10)) / 2602.0, 0.2 / 2602.0);
 }
 
-TEST(Camera, MissingCameraIsReportedAndRetried) {
+TEST(DevicesCamera, MissingCameraIsReportedAndRetried) {
   LiveRun run;
   devices_test::run_live(
       "name: camera_missing\nclock: realtime\nduration: 1.5\nnodes:\n"

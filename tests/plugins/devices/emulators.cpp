@@ -2,7 +2,6 @@
 
 #include <fcntl.h>
 #include <poll.h>
-#include <sys/ioctl.h>
 #include <pty.h>
 #include <termios.h>
 #include <unistd.h>
@@ -79,14 +78,6 @@ std::string PtyDevice::read_some(int timeout_ms) {
   char buf[256];
   const ssize_t n = ::read(master_, buf, sizeof buf);
   return n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string{};
-}
-
-void PtyDevice::drain(double timeout_s) {
-  const double until = steady_s() + timeout_s;
-  int waiting = 0;
-  while (slave_ >= 0 && ioctl(slave_, FIONREAD, &waiting) == 0 && waiting > 0 && steady_s() < until) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
 }
 
 // ---------------------------------------------------------------------------------------
@@ -223,9 +214,9 @@ void EmulatedArduino::burst(int digit) {
     gap = unplug_gap_s_;
   }
   if (done == unplug_after) {
-    // The cable is pulled once the last line has reached the host (bytes in flight would be
-    // lost with it, which would make the expected counts depend on timing).
-    pty_.drain(5.0);
+    waiting_unplug_ = true;
+    while (!release_unplug_ && !stop_) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    waiting_unplug_ = false;
     pty_.unplug();
     sleep_until_s(steady_s() + gap);
     {

@@ -33,8 +33,6 @@ class PtyDevice {
   bool write_all(const void* data, std::size_t size);
   /// Reads what is available within `timeout_ms`; empty on timeout.
   std::string read_some(int timeout_ms);
-  /// Waits (up to `timeout_s`) until the reader has taken everything written.
-  void drain(double timeout_s);
 
  private:
   std::filesystem::path link_;
@@ -62,8 +60,12 @@ class EmulatedArduino {
   void stop();
   /// Replaces line number `index` (0-based, over the whole run) by `text`.
   void garbage_at(std::size_t index, std::string text);
-  /// After burst number `burst` (1-based) ends: unplug, wait `gap_s`, plug again.
+  /// After burst number `burst` (1-based) ends: wait for release_unplug() (so the test can
+  /// first see every line reach the node: bytes in flight would be lost with the cable),
+  /// unplug, wait `gap_s`, plug again.
   void unplug_after(int burst, double gap_s);
+  bool waiting_to_unplug() const { return waiting_unplug_.load(); }
+  void release_unplug() { release_unplug_ = true; }
 
   std::string commands() const;
   std::vector<PrintedLine> lines() const;
@@ -86,6 +88,7 @@ class EmulatedArduino {
   std::thread thread_;
   std::atomic<bool> stop_{false};
   std::atomic<int> bursts_{0};
+  std::atomic<bool> waiting_unplug_{false}, release_unplug_{false};
   mutable std::mutex mutex_;
   std::string commands_;
   std::vector<PrintedLine> lines_;

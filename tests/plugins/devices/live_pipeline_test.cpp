@@ -10,7 +10,7 @@ using tipcast_test::run_tipcast;
 
 std::string live_pipeline() { return (tipcast_test::source_dir() / "pipelines/live/mflm.yaml").string(); }
 
-TEST(LivePipeline, ValidatesWithoutTheHardware) {
+TEST(DevicesLivePipeline, ValidatesWithoutTheHardware) {
   const auto r = run_tipcast({"validate", live_pipeline()});
   EXPECT_EQ(r.exit_code, 0) << r.err << r.out;
   const auto g = run_tipcast({"graph", live_pipeline()});
@@ -21,19 +21,19 @@ TEST(LivePipeline, ValidatesWithoutTheHardware) {
   EXPECT_EQ(g.out.find("eval"), std::string::npos) << "no truth on the real rig, so no eval node";
 }
 
-TEST(LivePipeline, DevicePathsAreArguments) {
+TEST(DevicesLivePipeline, DevicePathsAreArguments) {
   const auto r = run_tipcast({"validate", live_pipeline(), "--set", "args.arduino=/dev/serial/by-id/usb-Arduino_Uno",
                               "--set", "args.adc=/dev/ttyUSB3", "--set", "args.camera=2"});
   EXPECT_EQ(r.exit_code, 0) << r.err;
 }
 
-TEST(LivePipeline, RefusesTheFastClock) {
+TEST(DevicesLivePipeline, RefusesTheFastClock) {
   const auto r = run_tipcast({"run", live_pipeline(), "--fast", "--duration", "30", "--no-server", "--quiet"});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("needs the realtime clock"), std::string::npos) << r.err;
 }
 
-TEST(LivePipeline, RunsWithoutDevicesAndSaysWhichAreMissing) {
+TEST(DevicesLivePipeline, RunsWithoutDevicesAndSaysWhichAreMissing) {
   tipcast_test::TempDir dir;
   const auto r = run_tipcast({"run", live_pipeline(), "--duration", "1", "--no-server", "--quiet", "--set",
                               "args.arduino=" + (dir / "no_arduino").string(), "--set", "args.adc=" + (dir / "no_adc").string(),

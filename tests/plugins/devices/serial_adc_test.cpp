@@ -22,12 +22,12 @@ using devices_test::EmulatedAdc;
 using devices_test::LiveRun;
 using devices_test::Seen;
 
-TEST(AdcFrame, CrcIsCcittFalse) {
+TEST(DevicesAdcFrame, CrcIsCcittFalse) {
   const std::string check = "123456789";
   EXPECT_EQ(crc16_ccitt(std::span(reinterpret_cast<const std::uint8_t*>(check.data()), check.size())), 0x29B1);
 }
 
-TEST(AdcFrame, BinaryLayoutIsTheDocumentedOne) {
+TEST(DevicesAdcFrame, BinaryLayoutIsTheDocumentedOne) {
   const AdcFrame f{0x1234, 0xA1B2C3D4, {0x0102, 0x0FFF, 0x0800}};
   const auto b = encode_adc_frame(f);
   const std::uint8_t head[] = {0xA5, 0x5A, 0x34, 0x12, 0xD4, 0xC3, 0xB2, 0xA1, 0x02, 0x01, 0xFF, 0x0F, 0x00, 0x08};
@@ -37,7 +37,7 @@ TEST(AdcFrame, BinaryLayoutIsTheDocumentedOne) {
   EXPECT_EQ(b[15], crc >> 8);
 }
 
-TEST(AdcFrame, TextFormRoundTripsAndChecksChecksums) {
+TEST(DevicesAdcFrame, TextFormRoundTripsAndChecksChecksums) {
   const AdcFrame f{65535, 4294967295u, {0, 4095, 65535}};
   const std::string line = format_adc_text(f);
   EXPECT_EQ(line.substr(0, line.find('*')), "65535,4294967295,0,4095,65535");
@@ -56,7 +56,7 @@ TEST(AdcFrame, TextFormRoundTripsAndChecksChecksums) {
   EXPECT_FALSE(parse_adc_text("a,2,3,4,5"));
 }
 
-TEST(AdcFrame, ParserRecoversFromGarbageTornAndDamagedFrames) {
+TEST(DevicesAdcFrame, ParserRecoversFromGarbageTornAndDamagedFrames) {
   std::vector<std::uint8_t> stream;
   const auto append = [&](const AdcFrame& f, bool damage = false) {
     auto b = encode_adc_frame(f);
@@ -84,7 +84,7 @@ TEST(AdcFrame, ParserRecoversFromGarbageTornAndDamagedFrames) {
   EXPECT_EQ(parser.counts().garbage, 4u + 15u);
 }
 
-TEST(AdcFrame, SequenceGapsWrapsAndRestarts) {
+TEST(DevicesAdcFrame, SequenceGapsWrapsAndRestarts) {
   SequenceTracker s;
   EXPECT_EQ(s.feed(65533).kind, SequenceTracker::Kind::first);
   EXPECT_EQ(s.feed(65534).kind, SequenceTracker::Kind::next);
@@ -99,7 +99,7 @@ TEST(AdcFrame, SequenceGapsWrapsAndRestarts) {
   EXPECT_NEAR(u.feed(704u), 1000e-6, 1e-12);  // across the 2^32 wrap
 }
 
-TEST(ClockMapper, FitsOffsetAndDriftUnderRandomDelays) {
+TEST(DevicesClockMapper, FitsOffsetAndDriftUnderRandomDelays) {
   // 30 s of an 11 kHz device running 800 ppm fast, delivered in 1 ms USB packets with
   // exponential extra delays (mean 0.4 ms) and a few long stalls.
   ClockMapper m;
@@ -126,7 +126,33 @@ TEST(ClockMapper, FitsOffsetAndDriftUnderRandomDelays) {
   EXPECT_LT(worst_late, 0.3e-3);
 }
 
-TEST(ClockMapper, NeverMapsAfterTheArrivalSeenInTheCurrentBlock) {
+TEST(DevicesClockMapper, BlocksHeldUpEntirelyDoNotBendTheFit) {
+  // 20 s at 11 kHz, 0.3 % slow; a third of the 0.25 s blocks (chosen by a seeded draw)
+  // have every frame held up by 10-60 ms, as when the host is busy throughout.
+  ClockMapper m;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  const double drift = -3000e-6;
+  bool held = false;
+  double hold = 0.0;
+  long long block = -1;
+  for (int k = 0; k < 220000; ++k) {
+    const double host_sample = 100.0 + k / 11000.0;
+    const double device = (host_sample - 100.0) * (1 + drift);
+    const auto b = static_cast<long long>(std::floor(device / 0.25));
+    if (b != block) {
+      block = b;
+      held = u(rng) < 1.0 / 3.0;
+      hold = 0.01 + 0.05 * u(rng);
+    }
+    m.add(device, host_sample + 100e-6 + (held ? hold : 0.0));
+  }
+  EXPECT_NEAR(m.drift(), 1.0 / (1 + drift) - 1, 20e-6);
+  const double last_device = (219999 / 11000.0) * (1 + drift);
+  EXPECT_NEAR(m.to_host(last_device), 100.0 + 219999 / 11000.0 + 100e-6, 0.2e-3);
+}
+
+TEST(DevicesClockMapper, NeverMapsAfterTheArrivalSeenInTheCurrentBlock) {
   ClockMapper m(ClockMapper::Options{0.25, 8});
   for (int k = 0; k < 2000; ++k) m.add(k * 1e-3, 100.0 + k * 1e-3 + 0.005);
   m.add(2.0005, 100.0 + 2.0005 + 0.001);  // a faster delivery than any before
@@ -142,9 +168,9 @@ std::string adc_pipeline(const std::string& device, const std::string& format, d
          ", adc_bits: 12, vref: 3.3, clock_block: 0.1, reconnect_min: 0.05, reconnect_max: 0.2, status_period: 0.5}\n";
 }
 
-class SerialAdc : public ::testing::TestWithParam<std::string> {};
+class DevicesSerialAdc : public ::testing::TestWithParam<std::string> {};
 
-TEST_P(SerialAdc, DecodesCountsLossesAndCrcErrorsAndMapsTheClock) {
+TEST_P(DevicesSerialAdc, DecodesCountsLossesAndCrcErrorsAndMapsTheClock) {
   tipcast_test::TempDir dir;
   const auto link = dir / "ttyACM1";
   EmulatedAdc::Script script;
@@ -208,9 +234,9 @@ TEST_P(SerialAdc, DecodesCountsLossesAndCrcErrorsAndMapsTheClock) {
   EXPECT_LT(least_lag, 0.05);
 }
 
-INSTANTIATE_TEST_SUITE_P(Forms, SerialAdc, ::testing::Values("binary", "text"));
+INSTANTIATE_TEST_SUITE_P(Forms, DevicesSerialAdc, ::testing::Values("binary", "text"));
 
-TEST(SerialAdcFaults, MissingDeviceIsReportedAndRetried) {
+TEST(DevicesSerialAdcFaults, MissingDeviceIsReportedAndRetried) {
   LiveRun run;
   devices_test::run_live(adc_pipeline("/nonexistent/ttyACM9", "binary", 5), run,
                          [&](tipcast::Runtime&, const Seen& seen, const std::atomic<bool>& cancel) {
@@ -222,7 +248,7 @@ TEST(SerialAdcFaults, MissingDeviceIsReportedAndRetried) {
   EXPECT_TRUE(run.seen.topic("adc/accel").empty());
 }
 
-TEST(SerialAdcFaults, OpenErrorsSayWhatToDo) {
+TEST(DevicesSerialAdcFaults, OpenErrorsSayWhatToDo) {
   EXPECT_NE(describe_open_error("/dev/ttyACM0", EACCES, "Permission denied").find("dialout"), std::string::npos);
   EXPECT_NE(describe_open_error("/dev/ttyACM0", EBUSY, "Device or resource busy").find("another program"), std::string::npos);
   EXPECT_NE(describe_open_error("/dev/null", ENOTTY, "Inappropriate ioctl").find("not a serial port"), std::string::npos);

@@ -9,7 +9,9 @@
 // Estimate: the device time is cut into blocks of `block_s`; each block keeps its pair of
 // least h - d (the frame that came through fastest); a least-squares line through the
 // minima of the last `blocks` complete blocks gives c and r (a running linear fit of the
-// lower envelope). Until two blocks are complete the drift is taken as 0 and the offset
+// lower envelope), refitted twice to the blocks on or below the median residual, so that
+// blocks in which every frame was held up (a busy host, a USB stall) do not bend the line:
+// such blocks always lie above it. Until two blocks are complete the drift is 0 and the offset
 // is the least h - d seen. The line is never allowed above a pair seen in the current
 // block (a sample cannot be mapped after it arrived).
 #pragma once
