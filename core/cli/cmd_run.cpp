@@ -149,18 +149,29 @@ int run_command(const RunArgs& args) {
   std::unique_ptr<server::MonitorServer> monitor;
   if (!args.no_server) {
     server::ServerOptions so;
-    if (server_block && server_block.IsMap() && server_block["listen"]) so.listen = server_block["listen"].as<std::string>();
+    try {
+      server::apply_server_block(server_block, so);  // listen and the server's limits
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%s:0:0: error: %s\n", args.file.c_str(), e.what());
+      return kExitBadConfig;
+    }
     if (!args.listen.empty()) so.listen = args.listen;
     so.token = args.token;
     if (so.token.empty()) {
       if (const char* env = std::getenv("TIPCAST_TOKEN")) so.token = env;
     }
+    // An address the user asked for (--listen, the pipeline's server.listen) must be served;
+    // the built-in default may be taken (another run): then the run goes on without a server.
+    const bool asked = !args.listen.empty() || (server_block && server_block.IsMap() && server_block["listen"]);
     if (server::monitor_available()) {
       try {
         monitor = server::start_monitor(runtime, so);
       } catch (const std::exception& e) {
-        std::fprintf(stderr, "tipcast: error: monitoring server: %s\n", e.what());
-        return kExitRunFailed;
+        if (asked) {
+          std::fprintf(stderr, "tipcast: error: monitoring server: %s\n", e.what());
+          return kExitRunFailed;
+        }
+        spdlog::warn("monitoring server not started: {} (use --listen HOST:PORT)", e.what());
       }
       if (monitor) spdlog::info("monitoring on http://{}/", monitor->address());
     } else {
