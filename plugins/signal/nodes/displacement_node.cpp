@@ -23,7 +23,8 @@
 //
 // Parameters: axis (x | y | z, default x: along the vibration), mean_window (s, default 2),
 // leak (s, time constant of both integrators' leak, 0 = none, as D.7), publish_every (publish
-// one sample in N, default 1: every accelerometer sample). Samples that are not finite or not
+// one sample in N, default 1: every accelerometer sample), subtract (m/s^2 taken off the axis
+// before integrating, default 0; e.g. 9.81 to integrate the z axis's error from 1 g). Samples that are not finite or not
 // later than the previous one are dropped and counted.
 #include <deque>
 
@@ -46,6 +47,8 @@ class DisplacementNode final : public Node {
     spec.param(mean_window_, "mean_window", 2.0, "trailing window whose mean is removed (0: none)").unit("s").min(0);
     spec.param(leak_, "leak", 0.0, "leak time constant of both integrations (0: none)").unit("s").min(0);
     spec.param(publish_every_, "publish_every", 1, "publish one sample in N").range(1, 1e6);
+    spec.param(subtract_, "subtract", 0.0, "known constant acceleration taken off the axis first (e.g. 9.81 on z)")
+        .unit("m/s^2");
   }
 
   void configure(ConfigureContext&) override {
@@ -65,7 +68,7 @@ class DisplacementNode final : public Node {
       return;
     }
     const auto& a = m.as<Vector3>();
-    const double ax = axis_index_ == 0 ? a.x : axis_index_ == 1 ? a.y : a.z;
+    const double ax = (axis_index_ == 0 ? a.x : axis_index_ == 1 ? a.y : a.z) - subtract_;
     if (!gate_.accept(ctx, m.t, ax)) return;
     const double t = time_to_seconds(m.t);
     // The relative velocity w' integrates v_p' - a_x (trapezoidal for a_x; v_p enters by its
@@ -108,7 +111,7 @@ class DisplacementNode final : public Node {
   InputPort accel_in_, velocity_in_;
   OutputPort displacement_out_, rate_out_;
   Param<std::string> axis_;
-  Param<double> mean_window_, leak_;
+  Param<double> mean_window_, leak_, subtract_;
   Param<std::int64_t> publish_every_;
   int axis_index_ = 0;
   Integrator position_;

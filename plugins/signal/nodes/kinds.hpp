@@ -20,6 +20,7 @@ KindDescriptor walking_bias_kind();
 KindDescriptor integrator_kind();
 KindDescriptor displacement_kind();
 KindDescriptor xcorr_delay_kind();
+KindDescriptor axis_kind();
 
 /// A stream of one number (scalar) or three filtered independently (vector3). Filter
 /// nodes take `type: scalar | vector3` and type their `in` and `out` ports accordingly.

@@ -8,7 +8,7 @@ const tipcast::KindDescriptor kKinds[] = {
     tipcast::signal::moving_average_kind(),    tipcast::signal::savitzky_golay_kind(),
     tipcast::signal::lowess_kind(),            tipcast::signal::walking_bias_kind(),
     tipcast::signal::integrator_kind(),        tipcast::signal::displacement_kind(),
-    tipcast::signal::xcorr_delay_kind(),
+    tipcast::signal::xcorr_delay_kind(),       tipcast::signal::axis_kind(),
 };
 }  // namespace
 

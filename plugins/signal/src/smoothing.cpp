@@ -11,7 +11,9 @@ namespace tipcast::signal {
 namespace {
 
 double eval_position(std::size_t window, EvalPoint point) {
-  return point == EvalPoint::causal ? static_cast<double>(window - 1) : static_cast<double>(window - 1) / 2.0;
+  // Centred: the sample (window - 1) / 2 (rounded down) back from the newest, the one whose
+  // time stamps the output (eval_delay); the exact middle for an odd window.
+  return point == EvalPoint::causal ? static_cast<double>(window - 1) : static_cast<double>(window - 1 - (window - 1) / 2);
 }
 
 /// Weighted least-squares line through (i, y_i) with weights w, evaluated at x0.
