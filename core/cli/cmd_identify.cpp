@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "tipcast/models/motor_identification.hpp"
+#include "tipcast/signal/accel_calibration.hpp"
 
 namespace tipcast::cli {
 
@@ -122,6 +123,111 @@ int identify_motor_command(const std::string& file, bool json) {
                  result.constants.size());
     for (const auto& c : result.constants) {
       if (!c.ok()) std::fprintf(stderr, " %s", c.symbol.c_str());
+    }
+    std::fprintf(stderr, "\n");
+    return kExitRunFailed;
+  }
+  return kExitOk;
+}
+
+}  // namespace tipcast::cli
+
+// tipcast identify accel FILE.csv [--json]: the accelerometer's offsets and gains (thesis
+// eq. 3.7-3.8, Table 4.2) from static captures with each axis facing towards and against
+// gravity, and the captures' mean accelerations with them (Table 4.3).
+namespace tipcast::cli {
+
+std::string identify_accel_help() {
+  return R"(CSV columns: face,x,y,z
+(a header row naming them, any order; extra columns such as t are ignored; one row per sample)
+  face    the capture's orientation: x_towards, x_against, y_towards, y_against, z_towards,
+          z_against (towards: that axis faces the direction of gravity, down, and reads +g)
+  x,y,z   the three output voltages, V
+Blank lines and lines starting with '#' are skipped.
+
+Per axis i (eq. 3.7-3.8): max = mean V_i of the i_towards rows, min = mean V_i of the
+i_against rows, offset = (max + min) / 2, gain = max - offset (V per g). The second table
+gives each capture's mean acceleration by eq. 3.1 with the identified values (Table 4.3).
+Exit status: 0 all three axes identified, 1 some could not be (their captures missing or
+reversed; the others are still printed), 2 unreadable or malformed file.
+Use the result as signal.accel_calibration's offset_x.. and gain_x.. parameters.)";
+}
+
+int identify_accel_command(const std::string& file, bool json) {
+  std::vector<signal::CaptureSample> samples;
+  try {
+    samples = signal::read_calibration_csv(file);
+  } catch (const signal::CalibrationDataError& e) {
+    std::fprintf(stderr, "tipcast: error: %s\n", e.what());
+    return kExitBadConfig;
+  }
+  if (samples.empty()) {
+    std::fprintf(stderr, "tipcast: error: %s: no data rows, nothing to identify\n", file.c_str());
+    return kExitRunFailed;
+  }
+  const signal::AccelIdentification r = signal::identify_accel(samples);
+  const char* axes[] = {"x", "y", "z"};
+  if (json) {
+    nlohmann::json out = {{"file", file}, {"rows", samples.size()}, {"complete", r.complete()}};
+    nlohmann::json ax = nlohmann::json::object();
+    for (int i = 0; i < 3; ++i) {
+      const auto& a = r.axes[i];
+      ax[axes[i]] = {{"ok", a.ok},
+                     {"max_v", a.samples_towards ? nlohmann::json(a.max_v) : nlohmann::json()},
+                     {"min_v", a.samples_against ? nlohmann::json(a.min_v) : nlohmann::json()},
+                     {"offset_v", a.ok ? nlohmann::json(a.offset) : nlohmann::json()},
+                     {"gain_v_per_g", a.ok ? nlohmann::json(a.gain) : nlohmann::json()},
+                     {"samples_towards", a.samples_towards},
+                     {"samples_against", a.samples_against},
+                     {"error", a.ok ? nlohmann::json() : nlohmann::json(a.error)}};
+    }
+    out["axes"] = ax;
+    nlohmann::json checks = nlohmann::json::array();
+    for (const auto& c : r.checks) {
+      checks.push_back({{"face", signal::face_name(c.face)},
+                        {"samples", c.samples},
+                        {"x", c.accel[0]},
+                        {"y", c.accel[1]},
+                        {"z", c.accel[2]}});
+    }
+    out["checks"] = checks;
+    std::printf("%s\n", out.dump(2).c_str());
+  } else {
+    auto cell = [](bool have, double v, const char* format) { return have ? fixed(v, format) : std::string("-"); };
+    std::printf("Accelerometer calibration from %s (%zu rows)\n\n", file.c_str(), samples.size());
+    std::printf("Maximum and minimum stationary voltage (Table 4.2; eq. 3.7, 3.8)\n");
+    std::printf("%-28s %-10s %-10s %-10s\n", "axis", "X (V)", "Y (V)", "Z (V)");
+    std::string row[4];
+    const char* names[] = {"Maximum (Max)", "Minimum (Min)", "Constant offset (Offset)", "Acceleration gain (gain)"};
+    for (int k = 0; k < 4; ++k) {
+      std::printf("%-28s", names[k]);
+      for (int i = 0; i < 3; ++i) {
+        const auto& a = r.axes[i];
+        const double v[] = {a.max_v, a.min_v, a.offset, a.gain};
+        const bool have[] = {a.samples_towards > 0, a.samples_against > 0, a.ok, a.ok};
+        std::printf(" %-10s", cell(have[k], v[k], "%.5g").c_str());
+      }
+      std::printf("\n");
+    }
+    std::printf("\nCalculated accelerations (Table 4.3; eq. 3.1 with the values above)\n");
+    std::printf("%-30s %-12s %-12s %-12s %s\n", "capture", "x (m/s^2)", "y (m/s^2)", "z (m/s^2)", "samples");
+    for (const auto& c : r.checks) {
+      const std::string what = std::string(1, static_cast<char>('X' + c.face.axis))
+                                   .append(c.face.towards ? "-axis face towards gravity" : "-axis face opposing gravity");
+      std::printf("%-30s %-12s %-12s %-12s %zu\n", what.c_str(), fixed(c.accel[0], "%.4g").c_str(),
+                  fixed(c.accel[1], "%.4g").c_str(), fixed(c.accel[2], "%.4g").c_str(), c.samples);
+    }
+    if (!r.complete()) {
+      std::printf("\nnot determined:\n");
+      for (int i = 0; i < 3; ++i) {
+        if (!r.axes[i].ok) std::printf("  %s: %s\n", axes[i], r.axes[i].error.c_str());
+      }
+    }
+  }
+  if (!r.complete()) {
+    std::fprintf(stderr, "tipcast: error: not every axis could be calibrated:");
+    for (int i = 0; i < 3; ++i) {
+      if (!r.axes[i].ok) std::fprintf(stderr, " %s", axes[i]);
     }
     std::fprintf(stderr, "\n");
     return kExitRunFailed;

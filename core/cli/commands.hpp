@@ -49,6 +49,10 @@ int sweep_command(const SweepArgs& args);
 int identify_motor_command(const std::string& file, bool json);
 /// The CSV format and exit status, shown after `tipcast identify motor --help`.
 std::string identify_motor_help();
+/// tipcast identify accel FILE.csv [--json]: accelerometer offsets and gains (Table 4.2).
+int identify_accel_command(const std::string& file, bool json);
+/// The capture format and exit status, shown after `tipcast identify accel --help`.
+std::string identify_accel_help();
 
 /// Parses `--set` texts; prints an error and returns nothing for a malformed one.
 std::optional<std::vector<Override>> parse_sets(const std::vector<std::string>& sets);

@@ -87,6 +87,11 @@ int main(int argc, char** argv) {
   identify_motor_cmd->add_option("FILE", identify_file, "test data (CSV, columns below)")->required();
   identify_motor_cmd->add_flag("--json", identify_json, "machine-readable output");
   identify_motor_cmd->footer(identify_motor_help());
+  auto* identify_accel_cmd = identify_cmd->add_subcommand(
+      "accel", "accelerometer offsets and gains (thesis Tables 4.2, 4.3) from static captures");
+  identify_accel_cmd->add_option("FILE", identify_file, "captures (CSV, columns below)")->required();
+  identify_accel_cmd->add_flag("--json", identify_json, "machine-readable output");
+  identify_accel_cmd->footer(identify_accel_help());
 
   // Without this CLI11 answers a mistyped command with "A subcommand is required".
   if (argc > 1 && argv[1][0] != '-') {
@@ -126,6 +131,7 @@ int main(int argc, char** argv) {
     if (*graph_cmd) return graph_command(graph_file, graph_sets, graph_dot);
     if (*sweep_cmd) return sweep_command(sweep);
     if (*identify_motor_cmd) return identify_motor_command(identify_file, identify_json);
+    if (*identify_accel_cmd) return identify_accel_command(identify_file, identify_json);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return kExitRunFailed;
