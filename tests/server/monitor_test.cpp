@@ -419,6 +419,32 @@ TEST(MonitorWebSocket, MaxClientsRefusesTheNextWith503) {
   EXPECT_EQ(s.server().stats().clients, 2u);
 }
 
+// Browsers do not ping, so the server does: a client that answers nothing (it never reads,
+// so never pongs) is closed once the idle timeout passes; one that reads stays.
+TEST(MonitorWebSocket, IdleClientsAreClosedAndReadingClientsKept) {
+  ServerOptions o = Served::make_options();
+  o.idle_timeout_s = 1.0;
+  Served s(o);
+  Client silent(s.port());
+  silent.handshake_messages();
+  Client alive(s.port());
+  alive.handshake_messages();
+  EXPECT_EQ(s.server().stats().clients, 2u);
+  // `alive` keeps reading (and so answers the pings) until `silent` has been dropped.
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(15);
+  while (s.server().stats().clients > 1 && std::chrono::steady_clock::now() < give_up) {
+    alive.send({{"op", "getParameters"}, {"parameterNames", {"/gain/gain"}}, {"id", "keep"}});
+    alive.read_op("parameterValues");
+  }
+  EXPECT_EQ(s.server().stats().clients, 1u);
+  beast::error_code ec;
+  beast::flat_buffer buf;
+  for (int i = 0; i < 100 && !ec; ++i) silent.ws().read(buf, ec);
+  EXPECT_TRUE(ec);
+  alive.send({{"op", "getParameters"}, {"parameterNames", {"/gain/gain"}}, {"id", "still"}});
+  EXPECT_EQ(alive.read_op("parameterValues")["id"], "still");
+}
+
 TEST(MonitorParameters, GetParametersListsEveryNodeParameterWithFloat64) {
   Served s;
   Client c(s.port());
