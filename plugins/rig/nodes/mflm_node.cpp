@@ -5,6 +5,7 @@
 //                           --> truth   (truth, 2 kHz)    tip w (lag positive) and rates, platform d, v, a
 //                           --> accel   (vector3, 11 kHz) tip accelerometer MMA7260Q, raw x, y, z voltages
 //                           --> ir_tip  (scalar, 2.5 kHz) Sharp GP2Y0A21YK output voltage, distance to the tip
+//                           --> ir_platform (scalar, 60 Hz) Sharp GP2Y0A710K0F on the platform, distance to a wall ahead
 //                           --> camera  (image, 57-60 fps) tip-LED frames, t mid-exposure, t_avail + ~0.097 s
 //                           --> webcam  (image, 30 fps)    upward webcam: ceiling marker, t mid-exposure, t_avail + 0.05 s
 //
@@ -20,6 +21,9 @@
 //   {kind: halt, t: 8, duration: 4}             platform held still (section 6.2.4)
 //   {kind: push, t: 5, impulse: 0.2, duration: 0.02}   force pulse, N s forward
 //   {kind: payload, t: 12, payload: 0.03}       tip payload changes, kg
+//   {kind: jerks, t: 6, duration: 1, impulse: 0.05, count: 4}   a train of `count` 10 ms
+//       pushes of alternating sign (+, -, +, ...) spread evenly over `duration`: the
+//       "unknown jerking" of the platform section 6.5.2 blames for errors at low voltage
 // Encoder: floor(wheel angle * counts_per_rev / 2 pi) plus an error walk: each edge the
 // encoder passes is, with probability `encoder_error_rate`, lost or counted twice (half
 // each), from a generator seeded by the node's seed; so same seed, same counts.
@@ -27,7 +31,7 @@
 // generators, derived from the node's seed and a per-sensor tag: the encoder's errors do
 // not depend on them. Their samples are taken at their own instants on the ns grid
 // (k * 1e9 / rate rounded, like every stream here); the truth there is the rig's linear
-// interpolation between its 50 us steps (MflmRig::sample), and the accelerometer's
+// interpolation between its 100 us steps (MflmRig::sample), and the accelerometer's
 // filter and bias advance once per sample with dt = 1 / accel_rate exactly.
 #include <algorithm>
 #include <array>
@@ -67,6 +71,8 @@ class MflmNode final : public Node {
     accel_out_ = spec.output("accel", MessageType::vector3,
                              "tip accelerometer raw output voltages x (along the vibration), y, z (facing gravity), V");
     ir_out_ = spec.output("ir_tip", MessageType::scalar, "short-range IR sensor output voltage (distance to the tip), V");
+    ir_platform_out_ = spec.output("ir_platform", MessageType::scalar,
+                                   "long-range IR sensor output voltage (platform to the wall ahead, 1-5.5 m), V");
     webcam_out_ = spec.output("webcam", MessageType::image,
                               "upward webcam frames (8-bit) of the ceiling marker, t mid-exposure, t_avail after the lag");
     spec.param(voltage_, "voltage", 2.68, "step input voltage (args.voltage)").unit("V").range(-24, 24);
@@ -79,7 +85,7 @@ class MflmNode final : public Node {
     spec.param(profile_mode_, "profile_interpolation", "hold", "hold each profile value, or linear between points")
         .choices({"hold", "linear"});
     spec.param(disturbances_, "disturbances", std::string("[]"),
-               "scripted disturbances: list of {kind: halt|push|payload, t, duration, impulse, payload}");
+               "scripted disturbances: list of {kind: halt|push|jerks|payload, t, duration, impulse, payload, count}");
     constants_.reserve(rig_constants().size());
     const RigParams defaults;
     for (const auto& c : rig_constants()) {
@@ -106,6 +112,16 @@ class MflmNode final : public Node {
         .range(0, 0.5);
     accel_decl_.declare(spec);
     ir_decl_.declare(spec);
+    const IrRangeParams far = long_range_ir_defaults();
+    spec.param(ir_platform_rate_, "ir_platform_rate", far.rate, "long-range IR sample rate (16.5 ms measuring period)")
+        .unit("Hz")
+        .range(1, 1000);
+    spec.param(ir_platform_wall_, "ir_platform_wall", 4.0, "distance from the long-range IR sensor to the wall ahead at the start")
+        .unit("m")
+        .range(0, 100);
+    spec.param(ir_platform_noise_, "ir_platform_noise", far.noise, "long-range IR output noise standard deviation")
+        .unit("V")
+        .range(0, 10);
     camera_decl_.declare(spec);
     webcam_decl_.declare(spec);
   }
@@ -135,14 +151,18 @@ class MflmNode final : public Node {
     rig_->hold_base(hold_base_);
     accel_params_ = accel_decl_.build(p.gravity);
     ir_params_ = ir_decl_.build();
+    ir_platform_params_ = long_range_ir_defaults();
+    ir_platform_params_.rate = ir_platform_rate_;
+    ir_platform_params_.noise = ir_platform_noise_;
     camera_params_ = camera_decl_.build();
     webcam_params_ = webcam_decl_.build();
     accel_.reset();
     ir_.reset();
+    ir_platform_.reset();
     camera_ = CameraDriver{};
     webcam_.reset();
     streams_ = {{voltage_out_, voltage_rate_}, {encoder_out_, encoder_rate_}, {truth_out_, truth_rate_},
-                {accel_out_, accel_decl_.rate},     {ir_out_, ir_decl_.rate}};
+                {accel_out_, accel_decl_.rate},     {ir_out_, ir_decl_.rate}, {ir_platform_out_, ir_platform_rate_}};
   }
 
   void process(Context& ctx) override {
@@ -152,6 +172,7 @@ class MflmNode final : public Node {
     }
     if (!accel_) accel_.emplace(accel_params_, ctx.seed());
     if (!ir_) ir_.emplace(ir_params_, ctx.seed());
+    if (!ir_platform_) ir_platform_.emplace(ir_platform_params_, ctx.seed(), 4);
     if (!camera_.started()) camera_.start(camera_params_, ctx.seed());
     if (!webcam_) webcam_.emplace(webcam_params_, ctx.seed());
     const Time now = ctx.now();
@@ -188,7 +209,7 @@ class MflmNode final : public Node {
     if (f->blur_times[webcam_x_.size()] == now) {
       webcam_x_.push_back(s.base_d);
       if (webcam_x_.size() == f->blur_times.size()) {
-        ctx.publish(webcam_out_, f->mid, Image{webcam_->render(webcam_x_)}, f->available);
+        if (!f->dropped) ctx.publish(webcam_out_, f->mid, Image{webcam_->render(webcam_x_)}, f->available);
         webcam_x_.clear();
         webcam_->advance();
         f = &webcam_->next();
@@ -207,6 +228,8 @@ class MflmNode final : public Node {
       ctx.publish(port, t, Vector3{v[0], v[1], v[2]});
     } else if (port.index == ir_out_.index) {
       ctx.publish(port, t, Scalar{ir_->sample(s)});
+    } else if (port.index == ir_platform_out_.index) {
+      ctx.publish(port, t, Scalar{ir_platform_->sample_distance(ir_platform_wall_ - s.base_d)});
     } else {
       ctx.publish(port, t, Truth{s.tip_w, s.tip_w_dot, s.tip_w_ddot, s.base_d, s.base_v, s.base_a});
     }
@@ -259,12 +282,28 @@ class MflmNode final : public Node {
         d.kind = Disturbance::Kind::push;
         d.value = num("impulse", 0, true);
         d.duration = num("duration", 0.02, false);
+      } else if (kind == "jerks") {
+        const double span = num("duration", 0, true), impulse = num("impulse", 0, true), count = num("count", 4, false);
+        if (!(span > 0)) throw ConfigError("disturbance duration must be > 0", "disturbances");
+        if (!(count >= 1 && count <= 1000 && count == std::floor(count)))
+          throw ConfigError("jerks count must be a whole number from 1 to 1000", "disturbances");
+        const int n = static_cast<int>(count);
+        const double pulse = std::min(0.01, span / n);
+        for (int i = 0; i < n; ++i) {
+          Disturbance push;
+          push.kind = Disturbance::Kind::push;
+          push.t = d.t + span * i / n;
+          push.duration = pulse;
+          push.value = (i % 2 == 0) ? impulse : -impulse;
+          out.push_back(push);
+        }
+        continue;
       } else if (kind == "payload") {
         d.kind = Disturbance::Kind::payload;
         d.value = num("payload", 0, true);
         if (d.value < 0 || d.value > 10) throw ConfigError("disturbance payload must be 0 to 10 kg", "disturbances");
       } else {
-        throw ConfigError(std::string("unknown disturbance kind '").append(kind).append("' (halt, push, payload)"),
+        throw ConfigError(std::string("unknown disturbance kind '").append(kind).append("' (halt, push, jerks, payload)"),
                           "disturbances");
       }
       if (d.kind != Disturbance::Kind::payload && !(d.duration > 0))
@@ -274,7 +313,10 @@ class MflmNode final : public Node {
     return out;
   }
 
-  OutputPort voltage_out_, encoder_out_, truth_out_, accel_out_, ir_out_, camera_out_, webcam_out_;
+  OutputPort voltage_out_, encoder_out_, truth_out_, accel_out_, ir_out_, ir_platform_out_, camera_out_, webcam_out_;
+  Param<double> ir_platform_rate_, ir_platform_wall_, ir_platform_noise_;
+  IrRangeParams ir_platform_params_;
+  std::optional<IrRangeSensor> ir_platform_;
   WebcamParamDecl webcam_decl_;
   WebcamParams webcam_params_;
   std::optional<Webcam> webcam_;

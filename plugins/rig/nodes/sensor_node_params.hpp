@@ -152,7 +152,7 @@ struct CameraParamDecl {
 
 struct WebcamParamDecl {
   Param<double> fps, focal, ceiling_height, marker_size, marker_x, marker_y, k1, exposure, defocus, lag, lag_spread,
-      ceiling_level, gradient, vignetting, noise;
+      ceiling_level, gradient, vignetting, noise, drop_probability;
   Param<std::int64_t> width, height;
 
   void declare(NodeSpec& spec) {
@@ -185,6 +185,8 @@ struct WebcamParamDecl {
         .range(0, 0.99);
     spec.param(vignetting, "webcam_vignetting", web.vignetting, "illumination fall-off at the corners (fraction)").range(0, 0.99);
     spec.param(noise, "webcam_noise", web.noise, "webcam temporal noise (grey levels, sd)").range(0, 100);
+    spec.param(drop_probability, "webcam_drop_probability", web.drop_probability, "probability a webcam frame is lost")
+        .range(0, 0.99);
   }
 
   WebcamParams build() const {
@@ -198,6 +200,7 @@ struct WebcamParamDecl {
     p.marker_x = marker_x;
     p.marker_y = marker_y;
     p.k1 = k1;
+    p.drop_probability = drop_probability;
     p.exposure = exposure;
     p.defocus = defocus;
     p.lag = lag;

@@ -22,7 +22,8 @@ double expected_normal_range(std::int64_t n) {
 }
 
 std::array<double, 3> tip_specific_force(const RigTruth& s, double gravity) {
-  return {s.base_a - s.tip_w_ddot, 0.0, gravity};
+  const double a = s.base_a - s.tip_w_ddot, c = std::cos(s.tip_tilt), sn = std::sin(s.tip_tilt);
+  return {a * c - gravity * sn, 0.0, a * sn + gravity * c};
 }
 
 Accelerometer::Accelerometer(const AccelerometerParams& p, std::uint64_t seed)
@@ -35,7 +36,7 @@ Accelerometer::Accelerometer(const AccelerometerParams& p, std::uint64_t seed)
     pole_[i] = std::exp(-2.0 * std::numbers::pi * p_.bandwidth[i] * dt);
     sigma_n_[i] = p_.noise_pp[i] * sigma_per_pp;
   }
-  bias_pole_ = p_.bias_tau > 0 ? std::exp(-dt / p_.bias_tau) : 0.0;
+  bias_pole_ = p_.bias_tau > 0 ? std::exp(-kBiasSubsteps * dt / p_.bias_tau) : 0.0;
   bias_kick_ = p_.bias_std * std::sqrt(1.0 - bias_pole_ * bias_pole_);
   lsb_ = 2.0 * p_.adc_range / std::ldexp(1.0, p_.adc_bits);
   code_max_ = std::ldexp(1.0, p_.adc_bits - 1) - 1.0;
@@ -52,9 +53,11 @@ std::array<double, 3> Accelerometer::sample(const std::array<double, 3>& a) {
     for (int i = 0; i < 3; ++i) bias_[i] = p_.bias_std * walk_();
     started_ = true;
   } else {
+    const bool walk = ++bias_phase_ == kBiasSubsteps;
+    if (walk) bias_phase_ = 0;
     for (int i = 0; i < 3; ++i) {
       filtered_[i] = pole_[i] * filtered_[i] + (1.0 - pole_[i]) * s[i];
-      bias_[i] = bias_pole_ * bias_[i] + bias_kick_ * walk_();
+      if (walk) bias_[i] = bias_pole_ * bias_[i] + bias_kick_ * walk_();
     }
   }
   std::array<double, 3> v{};

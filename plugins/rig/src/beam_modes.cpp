@@ -45,6 +45,9 @@ namespace {
 struct Shape {
   double b, sigma;
   double value(double s) const { return std::cosh(b * s) - std::cos(b * s) - sigma * (std::sinh(b * s) - std::sin(b * s)); }
+  double d1(double s) const {
+    return b * (std::sinh(b * s) + std::sin(b * s) - sigma * (std::cosh(b * s) - std::cos(b * s)));
+  }
   double d2(double s) const {
     return b * b * (std::cosh(b * s) + std::cos(b * s) - sigma * (std::sinh(b * s) + std::sin(b * s)));
   }
@@ -107,7 +110,11 @@ BeamModel build_beam(const RigParams& p) {
   BeamModel beam;
   beam.n = n;
   beam.tip.resize(n);
-  for (int i = 0; i < n; ++i) beam.tip(i) = shapes[i].value(length);
+  beam.tip_slope.resize(n);
+  for (int i = 0; i < n; ++i) {
+    beam.tip(i) = shapes[i].value(length);
+    beam.tip_slope(i) = shapes[i].d1(length);
+  }
   beam.mass = rho_a * mint + m_tip * beam.tip * beam.tip.transpose();
   beam.coupling = rho_a * pint + m_tip * beam.tip;
   beam.softening = p.softening;

@@ -203,6 +203,7 @@ RigTruth MflmRig::sample(Time t) const {
   out.tip_w = 0.0 - beam_.tip.dot(q);  // 0 - x: no negative zeros in recordings
   out.tip_w_dot = 0.0 - beam_.tip.dot(qd);
   out.tip_w_ddot = 0.0 - beam_.tip.dot(qdd);
+  out.tip_tilt = beam_.tip_slope.dot(q);
   out.base_d = p_.wheel_radius * s[3];
   out.base_v = p_.wheel_radius * s[4];
   out.base_a = base_a;

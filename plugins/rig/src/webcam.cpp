@@ -3,6 +3,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <stdexcept>
 
@@ -33,6 +34,7 @@ void validate(const WebcamParams& p) {
         "webcam_gradient and webcam_vignetting must be in [0, 1)");
   check(p.lag >= 0 && p.lag_spread >= 0, "webcam lag and its spread must not be negative");
   check(p.noise >= 0 && p.pattern_noise >= 0, "webcam noise must not be negative");
+  check(p.drop_probability >= 0 && p.drop_probability < 1, "webcam drop probability must be in [0, 1)");
 }
 
 Webcam::Webcam(const WebcamParams& p, std::uint64_t seed, Time first_start)
@@ -42,7 +44,8 @@ Webcam::Webcam(const WebcamParams& p, std::uint64_t seed, Time first_start)
       first_start_(first_start),
       lag_noise_(sensor_seed(seed, 0x3EBCA1)),
       pixel_noise_(sensor_seed(seed, 0x3EBCA2)),
-      choose_(sensor_seed(seed, 0x3EBCA3)) {
+      choose_(sensor_seed(seed, 0x3EBCA3)),
+      drop_(sensor_seed(seed, 0x3EBCA5)) {
   validate(p_);
   Gaussian pattern(sensor_seed(seed, 0x3EBCA4));
   illumination_ = cv::Mat(p_.height, p_.width, CV_32F);
@@ -92,6 +95,7 @@ void Webcam::plan(std::uint64_t index) {
   double lag = p_.lag + p_.lag_spread * std::clamp(lag_noise_(), -3.0, 3.0);
   lag = std::max(lag, p_.exposure / 2);  // a frame cannot arrive before its exposure ends
   f.available = std::max(f.mid + seconds_to_time(lag), last_available_ + 1);
+  f.dropped = static_cast<double>(drop_() >> 11) * 0x1.0p-53 < p_.drop_probability;  // 53-bit uniform
   next_ = std::move(f);
 }
 
@@ -107,10 +111,29 @@ cv::Point2d Webcam::project(double x, double y) const {
   return {cx_ + p_.focal_px * xn * s, cy_ + p_.focal_px * yn * s};
 }
 
+cv::Mat Webcam::frame_buffer(std::size_t k) {
+  // A published frame is shared, never written again; once every reader has let go of it
+  // (the pool holds the only reference) its buffer is reused: only the marker's last
+  // rectangle needs the noise frame copied back, instead of the whole 300 kB.
+  if (pool_.size() != noise_frames_.size()) {
+    pool_.assign(noise_frames_.size(), cv::Mat());
+    dirty_.assign(noise_frames_.size(), cv::Rect());
+  }
+  cv::Mat& buffer = pool_[k];
+  if (buffer.empty() || buffer.u == nullptr || buffer.u->refcount > 1) {
+    buffer = noise_frames_[k].clone();
+  } else if (dirty_[k].area() > 0) {
+    noise_frames_[k](dirty_[k]).copyTo(buffer(dirty_[k]));
+  }
+  dirty_[k] = cv::Rect();
+  last_buffer_ = k;
+  return buffer;
+}
+
 cv::Mat Webcam::render(std::span<const double> platform_x) {
   const std::size_t n = next_.blur_times.size();
   if (platform_x.size() != n) throw std::invalid_argument("Webcam::render: one platform position per blur time");
-  cv::Mat frame = noise_frames_[static_cast<std::size_t>(choose_() % kNoiseFrames)].clone();
+  cv::Mat frame = frame_buffer(static_cast<std::size_t>(choose_() % kNoiseFrames));
 
   // Platform position across the exposure: piecewise linear through the samples (taken at
   // the middles of n equal parts), extended with the end slopes; sampled at m instants
@@ -130,10 +153,16 @@ cv::Mat Webcam::render(std::span<const double> platform_x) {
   const double fold_r2 = p_.k1 < 0 ? 1.0 / (3.0 * -p_.k1) : 1e300;
   const double h = p_.marker_size / 2;
   std::vector<std::vector<cv::Point2d>> outlines;
+  std::vector<int> weights;  // instants at the same position share one outline (a still platform: one)
   outlines.reserve(static_cast<std::size_t>(m));
   double u0 = 1e300, u1 = -1e300, v0 = 1e300, v1 = -1e300;
+  double last_x = std::numeric_limits<double>::quiet_NaN();
   for (int j = 0; j < m; ++j) {
     const double x = p_.marker_x - position((2.0 * j + 1.0) / (2.0 * m));
+    if (x == last_x) {
+      ++weights.back();
+      continue;
+    }
     const double y = p_.marker_y;
     const double reach = (std::abs(x) + h) / p_.ceiling_height, across = (std::abs(y) + h) / p_.ceiling_height;
     if (reach * reach + across * across >= fold_r2) continue;
@@ -150,6 +179,8 @@ cv::Mat Webcam::render(std::span<const double> platform_x) {
       }
     }
     outlines.push_back(std::move(outline));
+    weights.push_back(1);
+    last_x = x;
   }
   if (outlines.empty()) return frame;
   const int margin = static_cast<int>(std::ceil(3.0 * p_.defocus)) + 2;
@@ -159,13 +190,15 @@ cv::Mat Webcam::render(std::span<const double> platform_x) {
   const int r1 = std::min(p_.height - 1, static_cast<int>(std::ceil(v1)) + margin);
   if (c0 > c1 || r0 > r1) return frame;  // the marker is out of view
   const int w = c1 - c0 + 1, hgt = r1 - r0 + 1;
+  dirty_[last_buffer_] = cv::Rect(c0, r0, w, hgt);
 
   // Exposure-averaged coverage: each outline filled on a supersampled grid (sub-pixel
   // vertices, 8 fractional bits), counted, then averaged down to pixels.
   constexpr int kShift = 8;
   cv::Mat count(hgt * kSuper, w * kSuper, CV_16U, cv::Scalar(0)), once(count.size(), CV_16U);
   std::vector<cv::Point> pts;
-  for (const auto& outline : outlines) {
+  for (std::size_t o = 0; o < outlines.size(); ++o) {
+    const auto& outline = outlines[o];
     pts.clear();
     for (const cv::Point2d& px : outline) {
       // Pixel c covers [c - 0.5, c + 0.5]; its kSuper sub-pixels have centres at integers.
@@ -175,7 +208,7 @@ cv::Mat Webcam::render(std::span<const double> platform_x) {
     once.setTo(0);
     const cv::Point* poly = pts.data();
     const int npts = static_cast<int>(pts.size());
-    cv::fillPoly(once, &poly, &npts, 1, cv::Scalar(1), cv::LINE_8, kShift);
+    cv::fillPoly(once, &poly, &npts, 1, cv::Scalar(weights[o]), cv::LINE_8, kShift);
     count += once;
   }
   cv::Mat coverage;

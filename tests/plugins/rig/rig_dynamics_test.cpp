@@ -80,7 +80,7 @@ TEST(RigDynamics, IntegrationStepConvergesAgainstAFinerStep) {
     max_dv = std::max(max_dv, std::abs(x.base_v - y.base_v));
     max_di = std::max(max_di, std::abs(x.current - y.current));
   }
-  std::printf("50 us vs 10 us: max |dw| %.3g m (max |w| %.3g m), max |dv| %.3g m/s, max |di| %.3g A\n", max_dw, max_w, max_dv,
+  std::printf("%.0f us vs 10 us: max |dw| %.3g m (max |w| %.3g m), max |dv| %.3g m/s, max |di| %.3g A\n", coarse.step * 1e6, max_dw, max_w, max_dv,
               max_di);
   EXPECT_GT(max_w, 0.003);
   EXPECT_LT(max_dw, 1e-3 * max_w);

@@ -191,8 +191,11 @@ TEST(RigWebcam, NodeRecordsThirtyFramesPerSecondWithTheMarkerAboveTheStart) {
   int frames = 0;
   double lag_sum = 0.0, last_t = -1.0;
   for (const auto& f : rows) {
-    if (last_t >= 0) {
-      EXPECT_NEAR(f.t - last_t, 1.0 / 30.0, 1e-6);
+    if (last_t >= 0) {  // whole frame periods apart (a dropped frame leaves a gap of two)
+      const double periods = (f.t - last_t) * 30.0;
+      EXPECT_NEAR(periods, std::round(periods), 1e-4);
+      EXPECT_GE(std::round(periods), 1.0);
+      EXPECT_LE(std::round(periods), 2.0);
     }
     last_t = f.t;
     lag_sum += f.t_avail - f.t;
@@ -200,7 +203,7 @@ TEST(RigWebcam, NodeRecordsThirtyFramesPerSecondWithTheMarkerAboveTheStart) {
   }
   ASSERT_GT(frames, 0);
   const std::string first_file = rows.front().file;
-  EXPECT_GE(frames, 58);  // 2 s at 30 fps; the last frames arrive after the run
+  EXPECT_GE(frames, 56);  // 2 s at 30 fps, 1 % dropped; the last frames arrive after the run
   EXPECT_LE(frames, 60);
   EXPECT_NEAR(lag_sum / frames, 0.05, 0.002);
   // Before the step (t < 1 s) the platform is at its start, right below the marker.

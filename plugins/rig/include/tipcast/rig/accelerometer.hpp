@@ -3,7 +3,9 @@
 // voltages. Axes: x along the vibration (positive forward, the direction of travel),
 // y lateral, z facing gravity (the thesis's convention: z reads +1 g at rest, Table 4.3).
 //
-// Per sample k (fixed dt = 1 / rate; the filter and the bias advance once per sample):
+// Per sample k (fixed dt = 1 / rate; the filter advances once per sample, the bias once per
+// kBiasSubsteps samples with the matching pole: it drifts over tenths of a second, so
+// updating it at 1 kHz instead of 11 kHz changes nothing measurable and halves the draws):
 //   a       specific force at the tip, m/s^2 (tip_specific_force: platform plus beam
 //           acceleration on x, gravity on z)
 //   s_i     = (a_i + sum_j c_ij a_j) / g          cross-axis coupling (c up to 5 %, datasheet)
@@ -12,7 +14,7 @@
 //           is the exact discretisation for an input held over the sample period; the first
 //           sample starts the filter settled
 //   b_i     = r b_i + sigma_b sqrt(1 - r^2) N(0,1)  walking bias, m/s^2: an Ornstein-Uhlenbeck
-//           process (bounded random walk), r = exp(-dt / tau_b), started from its stationary
+//           process (bounded random walk), r = exp(-11 dt / tau_b) per update, started from its stationary
 //           distribution (section 4.1.4: it drifts between about -0.14 and +0.17 m/s^2 over 14 s)
 //   n_i     = sigma_n,i N(0,1)                     white noise at the sampling rate, m/s^2: the
 //           thesis's 3.36 m/s^2 peak to peak at rest (section 4.1.1) is mostly acquisition noise,
@@ -58,8 +60,12 @@ struct AccelerometerParams {
 /// Expected range (max - min) of n independent standard normal numbers.
 double expected_normal_range(std::int64_t n);
 
-/// The specific force the tip accelerometer feels, m/s^2 in its axes: x the tip's absolute
-/// acceleration along the travel (base_a - tip_w_ddot; w is the lag), y none, z gravity.
+/// The specific force the tip accelerometer feels, m/s^2 in its axes. In the world frame it
+/// is (a, 0, g) with a = base_a - tip_w_ddot the tip's absolute acceleration along the travel
+/// (w is the lag); the sensor turns with the beam's slope at the tip (tip_tilt, leaning
+/// forward > 0), so x reads a cos(tilt) - g sin(tilt) and z a sin(tilt) + g cos(tilt): at
+/// 1 cm of deflection the tilt is about 0.03 rad and gravity adds about 0.3 m/s^2 to x, an
+/// error the thesis's processing (which assumes x horizontal) does not model.
 std::array<double, 3> tip_specific_force(const RigTruth& s, double gravity);
 
 class Accelerometer {
@@ -80,6 +86,8 @@ class Accelerometer {
   Gaussian noise_, walk_;
   std::array<double, 3> pole_{}, sigma_n_{}, filtered_{}, bias_{};
   double bias_pole_ = 0.0, bias_kick_ = 0.0, lsb_ = 0.0, code_min_ = 0.0, code_max_ = 0.0;
+  static constexpr int kBiasSubsteps = 11;
+  int bias_phase_ = 0;
   bool started_ = false;
 };
 

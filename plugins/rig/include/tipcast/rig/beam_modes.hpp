@@ -31,6 +31,7 @@ struct BeamModel {
   ModeMatrix mass, stiffness, damping;  ///< M, K (calibrated), C
   ModeVector coupling;                  ///< P
   ModeVector tip;                       ///< phi_i(L): u_tip = tip . q
+  ModeVector tip_slope;                 ///< phi_i'(L): the tip's tilt du/ds = tip_slope . q, rad
   std::vector<double> omega;            ///< clamped-base natural frequencies (linear), rad/s
   double stiffness_scale = 1.0;         ///< factor applied to EI by the calibration
   double target_omega = 0.0;            ///< first-mode frequency at the calibration amplitude (0: none)

@@ -14,6 +14,11 @@
 // its working point: over +-2 cm (the "about 4 cm" of section 5.7.1) it departs from its
 // tangent at 20 cm by about 10 % of the swing, over +-8 cm by 25 to 50 %: read it with
 // distance_from_voltage, not a linear scale.
+//
+// The same class models the long-range GP2Y0A710K0F on the platform (Appendix B.3.1,
+// 100-550 cm), looking ahead at a wall: d = wall - base_d, and its curve is linear in 1/d
+// with an offset, V = a / d + c (a = 1.344 V m, c = 1.156 V: 2.5 V at 1 m, 1.4 V at 5.5 m,
+// the datasheet's typical curve), so `offset` is c and curve_b 0.
 #pragma once
 
 #include <cstdint>
@@ -31,11 +36,16 @@ struct IrRangeParams {
   double d_min = 0.10;      ///< m, datasheet range
   double d_max = 0.80;      ///< m
   double noise = 0.005;     ///< V, standard deviation of the output noise
+  double offset = 0.0;      ///< V added to the curve (the long-range sensor's c)
 };
+
+/// The long-range GP2Y0A710K0F's defaults (standoff unused: the node gives the distance).
+IrRangeParams long_range_ir_defaults();
 
 class IrRangeSensor {
  public:
-  IrRangeSensor(const IrRangeParams& p, std::uint64_t seed);
+  /// `tag` names the sensor's own noise stream (sensor_random.hpp): 3 the tip sensor.
+  IrRangeSensor(const IrRangeParams& p, std::uint64_t seed, std::uint64_t tag = 3);
 
   /// Noise-free output voltage at distance d (m).
   double voltage(double d) const;
@@ -44,7 +54,9 @@ class IrRangeSensor {
   /// Distance (m) from the sensor to the tip for the truth.
   double distance(const RigTruth& s) const { return p_.standoff + s.tip_w; }
   /// Next sample: the noisy output voltage for the truth at its time.
-  double sample(const RigTruth& s);
+  double sample(const RigTruth& s) { return sample_distance(distance(s)); }
+  /// Next sample at distance d (m).
+  double sample_distance(double d);
 
   const IrRangeParams& params() const { return p_; }
 

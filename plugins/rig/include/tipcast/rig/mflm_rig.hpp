@@ -11,7 +11,8 @@
 // cable's drag); moving, it is sign(w_w) (T_c + (T_s - T_c) exp(-(v / v_s)^2)) + c w_w.
 // A halt holds the wheel still whatever the torque (section 6.2.4).
 //
-// Fixed-step RK4 (default 50 us, a ninth of the electrical time constant); the input
+// Fixed-step RK4 (default 100 us, under a quarter of the electrical time constant; 50 us
+// changed nothing a sensor can see and cost twice as much); the input
 // voltage and a push force are held over each step at their mid-step values, stick/slip
 // transitions are decided between steps. Step k ends at exactly k * step nanoseconds.
 #pragma once
@@ -28,7 +29,7 @@ namespace tipcast::rig {
 
 /// A scripted disturbance.
 struct Disturbance {
-  enum class Kind { halt, push, payload };
+  enum class Kind { halt, push, payload };  // jerks are a train of pushes (rig.mflm expands them)
   Kind kind = Kind::halt;
   double t = 0.0;         ///< s, when it starts
   double duration = 0.0;  ///< s (halt: how long the platform is held; push: pulse length)
@@ -48,6 +49,7 @@ VoltageFunction profile_voltage(std::vector<std::pair<double, double>> points, b
 struct RigTruth {
   double tip_w = 0.0, tip_w_dot = 0.0, tip_w_ddot = 0.0;  ///< w > 0: tip lags (a > 0 makes w > 0)
   double base_d = 0.0, base_v = 0.0, base_a = 0.0;
+  double tip_tilt = 0.0;     ///< rad, the tip's slope du/ds from vertical, towards the direction of travel
   double wheel_angle = 0.0;  ///< rad
   double motor_angle = 0.0;  ///< rad at the output shaft
   double current = 0.0;      ///< A

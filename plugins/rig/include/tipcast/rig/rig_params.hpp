@@ -111,7 +111,7 @@ struct RigParams {
   std::vector<double> table_omega = {16.0719862410150, 14.16, 12.8715, 11.789484150148837,
                                      10.98, 10.26975310155627, 9.6843890106713};  ///< rad/s
   // Integration.
-  double step = 50e-6;                ///< s, fixed RK4 step
+  double step = 100e-6;               ///< s, fixed RK4 step (tau_e / 4.4; a test checks it against 10 us)
 
   double beam_mass() const { return beam_density * beam_width * beam_thickness * beam_length; }
   double total_mass() const { return platform_mass + beam_mass() + tip_mass + payload; }

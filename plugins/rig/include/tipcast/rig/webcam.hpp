@@ -59,6 +59,7 @@ struct WebcamParams {
   double pattern_noise = 1.5;          ///< fixed-pattern noise, grey levels (sd)
   double lag = 0.05;                   ///< s, mid-exposure to arrival
   double lag_spread = 0.002;           ///< s (sd, clipped to +-3 sd)
+  double drop_probability = 0.01;      ///< chance a frame is lost on the USB link
 };
 
 /// Throws std::invalid_argument naming the first parameter that cannot work.
@@ -69,6 +70,7 @@ struct WebcamFrameTiming {
   Time start = 0, mid = 0, end = 0;  ///< exposure
   Time available = 0;                ///< t_avail
   std::vector<Time> blur_times;      ///< where to sample the platform position
+  bool dropped = false;              ///< lost: exposed but never delivered
 };
 
 class Webcam {
@@ -92,13 +94,17 @@ class Webcam {
 
  private:
   void plan(std::uint64_t index);
+  cv::Mat frame_buffer(std::size_t k);
   WebcamParams p_;
   double cx_, cy_;
   Time first_start_;
   Gaussian lag_noise_, pixel_noise_;
-  std::mt19937_64 choose_;
+  std::mt19937_64 choose_, drop_;
   cv::Mat illumination_, pattern_;  ///< CV_32F
   std::vector<cv::Mat> noise_frames_;
+  std::vector<cv::Mat> pool_;     ///< one reusable frame buffer per noise frame
+  std::vector<cv::Rect> dirty_;   ///< where each buffer differs from its noise frame
+  std::size_t last_buffer_ = 0;
   WebcamFrameTiming next_;
   Time last_available_ = -1;
   std::uint64_t frame_index_ = 0;
