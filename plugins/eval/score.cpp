@@ -1,16 +1,19 @@
 // eval.score: scores an estimate or a prediction against a reference (usually the rig's
-// truth), for the run summary's `metrics` (contract section 3).
+// truth), for the run summary's `metrics` (contract section 3). eval.prediction_error and
+// eval.estimate_error are the same node with its value input typed (prediction, estimate),
+// so a pipeline that wires the wrong stream fails validation instead of scoring nonsense.
 //
 //   value     (scalar | estimate | prediction) --+
 //                                                 +--> [eval.score] --> error (scalar)
-//   reference (scalar | estimate | truth)      --+
+//   reference (scalar | estimate | truth)      --+                --> rmse  (scalar, every report_interval)
 //
 // Each value is compared with the reference at the value's time: `t` for scalars and
 // estimates, `t_target` for predictions. The reference is interpolated linearly between
 // its two samples around that time; a value whose time the reference has not reached
 // yet waits for it. Values before `warmup` seconds, or where the reference has a gap
 // longer than `max_gap`, are not scored. rms_truth_m is the RMS of the reference over
-// the scored samples: what always predicting "no deflection" would score.
+// the scored samples: what always predicting "no deflection" would score. The running RMSE
+// (eq. 4.1) so far is published on `rmse` every `report_interval` seconds of scored time.
 #include <cmath>
 #include <deque>
 
@@ -25,16 +28,21 @@ struct Sample {
   double v;
 };
 
+template <MessageType ValueType>
 class Score final : public Node {
  public:
   void setup(NodeSpec& spec) override {
-    value_in_ = spec.input("value", MessageType::any).describe("scalar, estimate or prediction");
+    value_in_ = spec.input("value", ValueType)
+                    .describe(ValueType == MessageType::any ? "scalar, estimate or prediction"
+                                                            : std::string(message_type_name(ValueType)));
     reference_in_ = spec.input("reference", MessageType::any).describe("scalar, estimate or truth");
     error_out_ = spec.output("error", MessageType::scalar, "value minus reference, at the value's time");
+    rmse_out_ = spec.output("rmse", MessageType::scalar, "running RMSE of the scored values so far, m");
     spec.param(field_, "field", "tip_w", "truth field used as the reference")
         .choices({"tip_w", "tip_w_dot", "tip_w_ddot", "base_d", "base_v", "base_a"});
     spec.param(warmup_, "warmup", 0.0, "values before this time are not scored").unit("s").min(0);
     spec.param(max_gap_, "max_gap", 0.05, "longest reference gap to interpolate over").unit("s").range(1e-9, 1e6);
+    spec.param(report_interval_, "report_interval", 0.1, "how often the running RMSE is published").unit("s").range(1e-6, 1e6);
   }
 
   void process(Context& ctx) override {
@@ -112,13 +120,18 @@ class Score final : public Node {
       max_abs_ = std::max(max_abs_, std::fabs(err));
       ++n_;
       ctx.publish(error_out_, value.t, Scalar{err}, std::max(ctx.now(), value.t));
+      if (next_report_ < 0 || value.t >= next_report_) {
+        ctx.publish(rmse_out_, value.t, Scalar{std::sqrt(sum_sq_error_ / static_cast<double>(n_))}, std::max(ctx.now(), value.t));
+        next_report_ = value.t + seconds_to_time(report_interval_);
+      }
     }
   }
 
   InputPort value_in_, reference_in_;
-  OutputPort error_out_;
+  OutputPort error_out_, rmse_out_;
   Param<std::string> field_;
-  Param<double> warmup_, max_gap_;
+  Param<double> warmup_, max_gap_, report_interval_;
+  Time next_report_ = -1;
   std::deque<Sample> reference_;
   std::deque<Sample> pending_;
   double sum_sq_error_ = 0, sum_sq_truth_ = 0, max_abs_ = 0;
@@ -126,7 +139,10 @@ class Score final : public Node {
 };
 
 const KindDescriptor kKinds[] = {
-    kind<Score>("eval.score", "RMSE and max error of an estimate or prediction against a reference"),
+    kind<Score<MessageType::any>>("eval.score", "RMSE and max error of an estimate or prediction against a reference"),
+    kind<Score<MessageType::prediction>>("eval.prediction_error",
+                                         "RMSE and max error of predictions against the truth at their target time"),
+    kind<Score<MessageType::estimate>>("eval.estimate_error", "RMSE and max error of estimates against the truth at their own time"),
 };
 
 }  // namespace

@@ -139,7 +139,7 @@ TEST(CliManners, ValidateSaysOkWithCounts) {
   Small s;
   const auto r = run_tipcast({"validate", s.file.string()});
   EXPECT_EQ(r.exit_code, 0) << describe(r);
-  EXPECT_EQ(r.out, s.file.string() + ": ok (5 nodes, 5 topics)\n");  // 4 outputs + runtime/events
+  EXPECT_EQ(r.out, s.file.string() + ": ok (5 nodes, 6 topics)\n");  // 5 outputs + runtime/events
   EXPECT_EQ(r.err, "");
   const auto set = run_tipcast({"validate", s.file.string(), "--set", "fusion.gain=2", "--set", "args.seed=3"});
   EXPECT_EQ(set.exit_code, 0) << describe(set);
@@ -246,7 +246,8 @@ TEST(CliPlugins, JsonDescribesPortsAndParametersFaithfully) {
 
   const auto* score = find_kind(j, "eval.score");
   ASSERT_TRUE(score);
-  EXPECT_EQ((*score)["outputs"], nlohmann::json::parse(R"([{"name": "error", "type": "scalar"}])"));
+  EXPECT_EQ((*score)["outputs"],
+            nlohmann::json::parse(R"([{"name": "error", "type": "scalar"}, {"name": "rmse", "type": "scalar"}])"));
   ASSERT_EQ((*score)["inputs"].size(), 2u);
 }
 
@@ -292,6 +293,7 @@ TEST(CliGraph, TextShowsNodesAndConnections) {
             "  in  value        <- predictor/out\n"
             "  in  reference    <- rig/out\n"
             "  out error        -> eval/error (scalar, 1 readers)\n"
+            "  out rmse         -> eval/rmse (scalar, 0 readers)\n"
             "probe (basic.probe)\n"
             "  in  in           <- eval/error\n");
   EXPECT_EQ(r.err, "");
