@@ -1,5 +1,9 @@
 #include "harness.hpp"
 
+#include <algorithm>
+#include <filesystem>
+#include <vector>
+
 #include <memory>
 #include <stdexcept>
 
@@ -14,8 +18,15 @@ const PluginRegistry& test_registry() {
   static const PluginRegistry* registry = [] {
     // Deliberately leaked: nodes built by tests may live until static destruction.
     auto* r = new PluginRegistry();
-    for (const auto& file : {plugin_dir() / "libtipcast_basic.so", plugin_dir() / "libtipcast_eval.so",
-                             plugin_dir() / "libtipcast_replay.so", std::filesystem::path(TIPCAST_TESTNODES_PLUGIN)}) {
+    // Every in-tree plugin this build has made (families land one at a time), plus the fixture.
+    std::vector<std::filesystem::path> files;
+    for (const auto& entry : std::filesystem::directory_iterator(plugin_dir())) {
+      const std::string name = entry.path().filename().string();
+      if (name.rfind("libtipcast_", 0) == 0 && entry.path().extension() == ".so") files.push_back(entry.path());
+    }
+    std::sort(files.begin(), files.end());
+    files.emplace_back(TIPCAST_TESTNODES_PLUGIN);
+    for (const auto& file : files) {
       if (auto why = r->load(file)) throw std::runtime_error("test registry: " + *why);
     }
     return r;

@@ -12,7 +12,7 @@
 
 namespace tipcast_test {
 
-/// The basic, eval and replay plugins of this build plus the test.sequence fixture, loaded
+/// Every in-tree plugin of this build plus the test.sequence fixture, loaded
 /// once and kept for the life of the process (nodes must not outlive their library).
 const tipcast::PluginRegistry& test_registry();
 

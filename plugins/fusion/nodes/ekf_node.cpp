@@ -1,0 +1,245 @@
+// fusion.ekf: the thesis's sensor fusion (sections 5.1.2, 5.2; Appendix D.14, D.15): the
+// fast, drifting accelerometer fused with the slow, late camera and the MFLM model into
+// the tip deflection now.
+//
+//   accel              (vector3, m/s^2) --+   calibrated accelerometer (x along the vibration)
+//   camera             (scalar, m)      --+   LED deflection, t = capture time, arrives late
+//   velocity           (scalar, m/s)    --+   platform velocity (encoder), optional
+//   model              (scalar, m)      --+-> [fusion.ekf] --> estimate (estimate: w, w', var of w)
+//   model_acceleration (scalar, m/s^2)  --+   the MFLM model's deflection and platform acceleration, optional
+//   delay              (scalar, s)      --+   camera delay from signal.xcorr_delay, optional
+//
+// The filter (tip_ekf.hpp): state [w, w'], one time update per accelerometer sample with
+// the relative acceleration u = a_base - a_x as input, camera frames applied at their
+// capture time (t, or t_avail - delay when `delay` is connected: the thesis's
+// realignment, section 6.4.2). `type` (1-5, section 5.2.1) decides two things:
+//
+//   type  while no fresh camera frame has arrived, the fill is    a_base (the input) from
+//   1     the previous camera frame                                the model ("modelled input")
+//   2     mean of the extrapolated camera data and the model       the model
+//   3     camera data extrapolated (parabola through the last 3)   the encoder velocity's slope
+//   4     the model's deflection                                   the model
+//   5     nothing (accelerometer only)                             the encoder velocity's slope
+//
+// A fill is one camera-like measurement (sd `fill_noise`) per 1/`fill_rate` s, spread
+// over the accelerometer samples of that period. Where the source a type needs is not
+// connected (or has sent nothing yet) the step goes without it, counted in the events.
+// `type` is runtime-settable: the state and covariance carry over, the new rule applies
+// from the next sample, and an event records the switch.
+//
+// Robustness: a camera frame older than `history`, or a second frame with the same capture
+// time, is dropped and counted; an accelerometer sample beyond `accel_limit` (saturated)
+// is replaced by the model's relative acceleration, or zero, with the process noise raised
+// to the limit for that step; a camera silence longer than `outage` is reported, and the
+// variance keeps growing until frames return. Non-finite input never reaches the node (the
+// runtime rejects and counts it).
+#include <cmath>
+#include <optional>
+#include <set>
+#include <string>
+
+#include "tipcast/fusion/fill_sources.hpp"
+#include "tipcast/fusion/tip_ekf.hpp"
+#include "tipcast/plugin.hpp"
+
+namespace tipcast::fusion {
+
+KindDescriptor kf_kind();  // kf_node.cpp
+
+namespace {
+
+class EkfNode final : public Node {
+ public:
+  void setup(NodeSpec& spec) override {
+    accel_in_ = spec.input("accel", MessageType::vector3).describe("calibrated accelerometer, m/s^2; x along the vibration");
+    camera_in_ = spec.input("camera", MessageType::scalar).optional().describe("camera deflection, m, t = capture time");
+    velocity_in_ = spec.input("velocity", MessageType::scalar).optional().describe("platform velocity from the encoder, m/s");
+    model_in_ = spec.input("model", MessageType::scalar).optional().describe("modelled tip deflection, m");
+    model_accel_in_ =
+        spec.input("model_acceleration", MessageType::scalar).optional().describe("modelled platform acceleration, m/s^2");
+    delay_in_ = spec.input("delay", MessageType::scalar).optional().describe("camera capture delay, s (realignment)");
+    estimate_out_ = spec.output("estimate", MessageType::estimate, "tip deflection w (m), its rate (m/s), variance of w (m^2)");
+    spec.param(type_, "type", std::int64_t{4}, "EKF type of section 5.2.1: what stands in for missing camera data")
+        .range(1, 5)
+        .runtime();
+    spec.param(accel_noise_, "accel_noise", 1.2, "sd of the relative-acceleration input (process noise; D.14: 1.2)")
+        .unit("m/s^2")
+        .range(1e-6, 1e3)
+        .runtime();
+    spec.param(camera_noise_, "camera_noise", 1.2e-3, "sd of a camera deflection (D.14's 1.2, in mm)")
+        .unit("m")
+        .range(1e-7, 1)
+        .runtime();
+    spec.param(fill_noise_, "fill_noise", 1.2e-3, "sd of one fill, the stand-in for a camera frame")
+        .unit("m")
+        .range(1e-7, 1)
+        .runtime();
+    spec.param(fill_rate_, "fill_rate", 60.0, "fills per second (the camera's frame rate)").unit("Hz").range(0.1, 1e5);
+    spec.param(history_, "history", 0.5, "how late a camera frame may arrive and still be applied").unit("s").range(0.001, 10);
+    spec.param(base_window_, "base_window", 0.1, "window of the platform-acceleration fit on the velocity").unit("s").range(0.002, 5);
+    spec.param(accel_limit_, "accel_limit", 14.7, "accelerometer reading taken as saturated (MMA7260Q: 1.5 g)")
+        .unit("m/s^2")
+        .range(0.1, 1e4);
+    spec.param(outage_, "outage", 0.5, "camera silence reported as an outage").unit("s").range(0.01, 1e3);
+    spec.param(initial_variance_, "initial_variance", 1e-4, "variance of w (and w') at the start").unit("m^2").range(1e-12, 1);
+  }
+
+  void configure(ConfigureContext&) override {
+    ekf_.emplace(TipEkfParams{accel_noise_, initial_variance_, history_});
+    base_ = SlopeEstimator(base_window_);
+    announced_type_ = type_;
+  }
+
+  void on_parameter_changed(std::string_view name) override {
+    if (name == "accel_noise") ekf_->set_accel_noise(accel_noise_);
+  }
+
+  void process(Context& ctx) override {
+    const Message& m = ctx.input();
+    if (ctx.is(accel_in_)) {
+      accel(ctx, m);
+    } else if (ctx.is(camera_in_)) {
+      camera(ctx, m);
+    } else if (ctx.is(velocity_in_)) {
+      base_.add(m.t, m.as<Scalar>().value);
+      have_velocity_ = true;
+    } else if (ctx.is(model_in_)) {
+      model_w_ = m.as<Scalar>().value;
+    } else if (ctx.is(model_accel_in_)) {
+      model_a_ = m.as<Scalar>().value;
+    } else if (ctx.is(delay_in_)) {
+      delay_ = m.as<Scalar>().value;
+    }
+  }
+
+ private:
+  bool modelled_input() const { return type_ == 1 || type_ == 2 || type_ == 4; }
+
+  void accel(Context& ctx, const Message& m) {
+    if (type_ != announced_type_) {
+      ctx.event(std::string("fusion type ").append(std::to_string(announced_type_)).append(" -> ").append(std::to_string(type_.get())));
+      announced_type_ = type_;
+    }
+    const Time t = m.t;
+    if (ekf_->started() && t <= ekf_->time()) {  // out of order or repeated: the filter cannot go back
+      ctx.count_drop();
+      return;
+    }
+    // The input: the platform's acceleration (modelled or from the encoder) less the reading.
+    double a_base = 0.0;
+    if (modelled_input() && model_a_) {
+      a_base = *model_a_;
+    } else if (have_velocity_) {
+      a_base = base_.slope();
+    } else {
+      note_missing(ctx, modelled_input() ? "model_acceleration" : "velocity");
+    }
+    double a_x = m.as<Vector3>().x;
+    double noise = accel_noise_;
+    if (std::abs(a_x) > accel_limit_) {
+      ++saturated_;
+      if (saturated_ == 1 || saturated_ % 1000 == 0)
+        ctx.event(std::string("accelerometer saturated (").append(std::to_string(saturated_)).append(" samples so far)"));
+      a_x = a_base;  // no information about the tip: relative acceleration 0
+      noise = accel_limit_;
+    }
+    const double u = a_base - a_x;
+
+    // The fill, when no camera frame arrived since the last accelerometer sample.
+    double fill_z = 0.0, fill_r = 0.0;
+    if (ekf_->started() && !fresh_camera_) {
+      if (const auto z = fill_value(ctx, t)) {
+        const double dt = time_to_seconds(t - ekf_->time());
+        fill_z = *z;
+        fill_r = fill_noise_ * fill_noise_ / std::max(dt * fill_rate_, 1e-9);  // one fill's weight per 1/fill_rate
+      }
+    }
+    fresh_camera_ = false;
+    ekf_->set_accel_noise(noise);
+    ekf_->step(t, u, fill_z, fill_r);
+    if (noise != accel_noise_) ekf_->set_accel_noise(accel_noise_);
+
+    if (last_camera_arrival_ >= 0 && !outage_reported_ && time_to_seconds(t - last_camera_arrival_) > outage_) {
+      outage_reported_ = true;
+      ctx.event(std::string("camera outage: no frame for ").append(std::to_string(outage_.get())).append(" s, variance growing"));
+    }
+    const Vec2& x = ekf_->state();
+    ctx.publish(estimate_out_, t, Estimate{x(0), x(1), ekf_->covariance()(0, 0)});
+  }
+
+  std::optional<double> fill_value(Context& ctx, Time t) {
+    switch (type_.get()) {
+      case 1:
+        return camera_history_.last();
+      case 2: {
+        const auto c = camera_history_.at(t);
+        if (!model_w_) {
+          note_missing(ctx, "model");
+          return c;
+        }
+        return c ? std::optional<double>(0.5 * (*c + *model_w_)) : model_w_;
+      }
+      case 3:
+        return camera_history_.at(t);
+      case 4:
+        if (!model_w_) note_missing(ctx, "model");
+        return model_w_;
+      default:
+        return std::nullopt;
+    }
+  }
+
+  void camera(Context& ctx, const Message& m) {
+    const Time t_capture = delay_ ? m.t_avail - seconds_to_time(*delay_) : m.t;
+    const double z = m.as<Scalar>().value;
+    const auto result = ekf_->camera(t_capture, z, camera_noise_ * camera_noise_);
+    if (result != CameraResult::applied) {
+      ctx.count_drop();
+      ++rejected_camera_;
+      if (rejected_camera_ == 1 || rejected_camera_ % 100 == 0)
+        ctx.event(std::string("camera frame dropped (")
+                      .append(result == CameraResult::duplicate ? "duplicate capture time" : "older than the history")
+                      .append("; ")
+                      .append(std::to_string(rejected_camera_))
+                      .append(" so far)"));
+      return;
+    }
+    camera_history_.add(t_capture, z);
+    fresh_camera_ = true;
+    if (outage_reported_) {
+      ctx.event(std::string("camera back after ").append(std::to_string(time_to_seconds(ctx.now() - last_camera_arrival_))).append(" s"));
+      outage_reported_ = false;
+    }
+    last_camera_arrival_ = ctx.now();
+  }
+
+  void note_missing(Context& ctx, const char* what) {
+    if (missing_noted_.insert(what).second)
+      ctx.event(std::string("fusion type ").append(std::to_string(type_.get())).append(" has no ").append(what).append(" input: going without it"));
+  }
+
+  InputPort accel_in_, camera_in_, velocity_in_, model_in_, model_accel_in_, delay_in_;
+  OutputPort estimate_out_;
+  Param<std::int64_t> type_;
+  Param<double> accel_noise_, camera_noise_, fill_noise_, fill_rate_, history_, base_window_, accel_limit_, outage_,
+      initial_variance_;
+
+  std::optional<TipEkf> ekf_;
+  SlopeEstimator base_;
+  CameraExtrapolator camera_history_;
+  std::optional<double> model_w_, model_a_, delay_;
+  bool have_velocity_ = false, fresh_camera_ = false, outage_reported_ = false;
+  Time last_camera_arrival_ = -1;
+  std::int64_t announced_type_ = 4;
+  std::uint64_t saturated_ = 0, rejected_camera_ = 0;
+  std::set<std::string> missing_noted_;
+};
+
+}  // namespace
+
+KindDescriptor ekf_kind() {
+  return kind<EkfNode>("fusion.ekf",
+                       "EKF fusing accelerometer, late camera frames (at capture time) and the MFLM model; type 1-5 of section 5.2.1");
+}
+
+}  // namespace tipcast::fusion

@@ -1,0 +1,91 @@
+// fusion.kf: the multisensor Kalman filter of eq. 5.1-5.7 (multisensor_kf.hpp) on the tip's
+// kinematics, for comparison with fusion.ekf and for linear experiments.
+//
+//   input (scalar, m/s^2) --+
+//   z1    (scalar, m)     --+--> [fusion.kf] --> estimate (estimate: w, w', var of w)
+//   z2    (scalar, m)     --+   optional
+//   z3    (scalar, m)     --+   optional
+//
+// State [w, w'], G = [1 dt; 0 1], B = [dt^2/2; dt], Q = s^2 [dt^4/4 dt^3/2; dt^3/2 dt^2]
+// with dt between `input` samples (the control input, e.g. a relative acceleration).
+// Measurements z1..z3 (H = [1 0], sd r1..r3) received since the last input sample are
+// fused together in information form (eq. 5.3-5.5) before the next prediction.
+#include <optional>
+#include <vector>
+
+#include "tipcast/fusion/multisensor_kf.hpp"
+#include "tipcast/plugin.hpp"
+
+namespace tipcast::fusion {
+
+namespace {
+
+class KfNode final : public Node {
+ public:
+  void setup(NodeSpec& spec) override {
+    input_in_ = spec.input("input", MessageType::scalar).describe("control input u, m/s^2 (drives the prediction)");
+    z_in_[0] = spec.input("z1", MessageType::scalar).describe("measurement of w, m");
+    z_in_[1] = spec.input("z2", MessageType::scalar).optional().describe("measurement of w, m");
+    z_in_[2] = spec.input("z3", MessageType::scalar).optional().describe("measurement of w, m");
+    estimate_out_ = spec.output("estimate", MessageType::estimate, "w (m), w' (m/s), variance of w (m^2)");
+    spec.param(process_noise_, "process_noise", 1.2, "sd s of the input (Q)").unit("m/s^2").range(1e-9, 1e6);
+    spec.param(r_[0], "r1", 1.2e-3, "sd of z1").unit("m").range(1e-9, 1e3);
+    spec.param(r_[1], "r2", 1.2e-3, "sd of z2").unit("m").range(1e-9, 1e3);
+    spec.param(r_[2], "r3", 1.2e-3, "sd of z3").unit("m").range(1e-9, 1e3);
+    spec.param(initial_variance_, "initial_variance", 1e-4, "initial variance of w and w'").unit("m^2").range(1e-12, 1);
+  }
+
+  void configure(ConfigureContext&) override {
+    kf_.emplace(Eigen::Vector2d::Zero(), Eigen::Matrix2d::Identity() * initial_variance_.get());
+  }
+
+  void process(Context& ctx) override {
+    const Message& m = ctx.input();
+    for (int i = 0; i < 3; ++i) {
+      if (ctx.is(z_in_[i])) {
+        SensorMeasurement s{Eigen::MatrixXd(1, 2), Eigen::MatrixXd(1, 1), Eigen::VectorXd(1)};
+        s.h << 1.0, 0.0;
+        s.r(0, 0) = r_[i] * r_[i];
+        s.z(0) = m.as<Scalar>().value;
+        pending_.push_back(std::move(s));
+        return;
+      }
+    }
+    kf_->update_information(pending_);
+    pending_.clear();
+    if (last_t_) {
+      const double dt = time_to_seconds(m.t - *last_t_);
+      if (dt <= 0) {
+        ctx.count_drop();
+        return;
+      }
+      Eigen::Matrix2d g;
+      g << 1, dt, 0, 1;
+      Eigen::MatrixXd b(2, 1);
+      b << 0.5 * dt * dt, dt;
+      const double s2 = process_noise_ * process_noise_;
+      Eigen::Matrix2d q;
+      q << 0.25 * dt * dt * dt * dt, 0.5 * dt * dt * dt, 0.5 * dt * dt * dt, dt * dt;
+      kf_->predict(g, b, Eigen::VectorXd::Constant(1, m.as<Scalar>().value), s2 * q);
+    }
+    last_t_ = m.t;
+    const auto& x = kf_->state();
+    ctx.publish(estimate_out_, m.t, Estimate{x(0), x(1), kf_->covariance()(0, 0)});
+  }
+
+ private:
+  InputPort input_in_;
+  InputPort z_in_[3];
+  OutputPort estimate_out_;
+  Param<double> process_noise_, initial_variance_;
+  Param<double> r_[3];
+  std::optional<MultisensorKf> kf_;
+  std::vector<SensorMeasurement> pending_;
+  std::optional<Time> last_t_;
+};
+
+}  // namespace
+
+KindDescriptor kf_kind() { return kind<KfNode>("fusion.kf", "multisensor Kalman filter of eq. 5.1-5.7 on the tip's kinematics"); }
+
+}  // namespace tipcast::fusion
