@@ -1,0 +1,2 @@
+add_executable(tipcast_bench_fusion fusion_bench.cpp)
+target_link_libraries(tipcast_bench_fusion PRIVATE tipcast_fusion_library tipcast_predict_library benchmark::benchmark)

@@ -1,0 +1,86 @@
+// predict.ekf_model_based: the EKF model-based predictors of Appendix D.14 (type 3) and
+// D.15 (type 4): the fused estimate carried `horizon` seconds ahead by the beam model,
+// with the thesis's modelled platform acceleration as input (eq. 5.23-5.29).
+//
+//   estimate (estimate)      --> [predict.ekf_model_based] --> prediction (prediction: w at t + horizon)
+//   voltage  (scalar, V)     -->   optional: the measured input, held over the horizon
+//
+// For an estimate x = [w, w'] at t (from fusion.ekf of the same type):
+//   x(t + h) = Phi(h) x + S(t)                                                   (eq. 5.28)
+// Phi the beam's transition over h (D.12's frequency and damping), S the forced response
+// over [t, t + h] to the platform acceleration of the thesis's platform model (eq. 3.48,
+// 5.29) run ahead with the known voltage step (or, with `voltage` connected, with the
+// latest measured voltage held: a recording knows no schedule) (horizon.hpp: O(1) per sample, equal to the
+// naive sum). `type` 4 adds S ("modelled input"); type 3 has no modelled input (section
+// 5.2.1), so its horizon is the beam's free response alone. (D.14's listing adds the
+// modelled increments in type 3 as well; the text's definition is followed.)
+// The variance is Phi00^2 var(w): the estimate carries no covariance of w'.
+#include <optional>
+
+#include "predictor_support.hpp"
+#include "tipcast/plugin.hpp"
+
+namespace tipcast::predict {
+
+namespace {
+
+class EkfModelBased final : public Node {
+ public:
+  void setup(NodeSpec& spec) override {
+    estimate_in_ = spec.input("estimate", MessageType::estimate).describe("fused tip estimate (fusion.ekf)");
+    voltage_in_ = spec.input("voltage", MessageType::scalar).optional().describe("measured motor voltage, V: held over the horizon instead of the schedule");
+    prediction_out_ = spec.output("prediction", MessageType::prediction, "tip deflection at t + horizon, m");
+    spec.param(type_, "type", std::int64_t{4}, "EKF type: 4 adds the modelled input over the horizon, 3 does not").range(3, 4);
+    schedule_.declare(spec);
+  }
+
+  void configure(ConfigureContext&) override {
+    forcing_.configure(schedule_);
+    phi_ = forcing_.horizon().transition(forcing_.horizon().horizon());
+  }
+
+  void on_parameter_changed(std::string_view name) override {
+    if (name == "horizon") {
+      forcing_.rebuild(schedule_);
+      phi_ = forcing_.horizon().transition(forcing_.horizon().horizon());
+    }
+  }
+
+  void process(Context& ctx) override {
+    const Message& m = ctx.input();
+    if (ctx.is(voltage_in_)) {
+      forcing_.hold_voltage(m.t, m.as<Scalar>().value);
+      return;
+    }
+    const Estimate& e = m.as<Estimate>();
+    if (last_t_ && m.t < *last_t_) {  // the horizon slides forward only
+      ctx.count_drop();
+      return;
+    }
+    last_t_ = m.t;
+    Vec2 x = phi_ * Vec2(e.value, e.rate);
+    if (type_ == 4) x += forcing_.forcing_at(m.t);
+    else forcing_.forget_before(m.t);
+    const double h = forcing_.horizon().horizon();
+    const Time target = m.t + seconds_to_time(h);
+    ctx.publish(prediction_out_, m.t, Prediction{target, x(0), phi_(0, 0) * phi_(0, 0) * e.variance}, m.t_avail);
+  }
+
+ private:
+  InputPort estimate_in_, voltage_in_;
+  OutputPort prediction_out_;
+  Param<std::int64_t> type_;
+  ScheduleParams schedule_;
+  ForcingTracker forcing_;
+  Mat2 phi_ = Mat2::Identity();
+  std::optional<Time> last_t_;
+};
+
+}  // namespace
+
+KindDescriptor ekf_model_based_kind() {
+  return kind<EkfModelBased>("predict.ekf_model_based",
+                             "EKF model-based prediction (D.14 type 3, D.15 type 4): estimate carried ahead by the beam model");
+}
+
+}  // namespace tipcast::predict

@@ -1,0 +1,102 @@
+// predict.model_based: the model-based predictor of Appendix D.13: the latest measured
+// deflection plus the change the thesis's MFLM model expects over the horizon, no filter.
+//
+//   camera       (scalar, m) --+
+//                              +--> [predict.model_based] --> prediction (prediction: w at t + horizon)
+//   displacement (scalar, m) --+   optional
+//   voltage      (scalar, V) --+   optional: the measured input, held over the horizon
+//
+// The latest deflection (D.13's dlate): the newest camera frame (by capture time) carried
+// to now by the accelerometer-derived displacement's change since that capture
+// ("A dlate + pos_diff"); without `displacement`, the last three frames' parabola
+// extrapolated to now (D.13's interp1 'spline'). Then
+//   w(t + h) = dlate + [w_model(t + h) - w_model(t)]
+// with w_model the thesis's model (eq. 3.48 and 3.128) run ahead with the known voltage
+// step. Predictions are made at each displacement sample (or each camera frame without it).
+#include <deque>
+#include <optional>
+#include <utility>
+
+#include "predictor_support.hpp"
+#include "tipcast/fusion/fill_sources.hpp"
+#include "tipcast/plugin.hpp"
+
+namespace tipcast::predict {
+
+namespace {
+
+class ModelBased final : public Node {
+ public:
+  void setup(NodeSpec& spec) override {
+    camera_in_ = spec.input("camera", MessageType::scalar).describe("camera deflection, m, t = capture time");
+    displacement_in_ =
+        spec.input("displacement", MessageType::scalar).optional().describe("accelerometer-derived displacement, m");
+    voltage_in_ = spec.input("voltage", MessageType::scalar).optional().describe("measured motor voltage, V: held over the horizon instead of the schedule");
+    prediction_out_ = spec.output("prediction", MessageType::prediction, "tip deflection at t + horizon, m");
+    schedule_.declare(spec);
+    spec.param(history_, "history", 0.5, "displacement kept to carry a late frame to now").unit("s").range(0.01, 10);
+  }
+
+  void configure(ConfigureContext&) override { forcing_.configure(schedule_); }
+  void on_parameter_changed(std::string_view name) override {
+    if (name == "horizon") forcing_.rebuild(schedule_);
+  }
+
+  void process(Context& ctx) override {
+    const Message& m = ctx.input();
+    if (ctx.is(voltage_in_)) {
+      forcing_.hold_voltage(m.t, m.as<Scalar>().value);
+      return;
+    }
+    const double v = m.as<Scalar>().value;
+    if (ctx.is(camera_in_)) {
+      frames_.add(m.t, v);
+      if (!latest_ || m.t > latest_->first) latest_ = {m.t, v};
+      if (displacement_.empty()) predict(ctx, ctx.now(), frames_.at(ctx.now()).value_or(v));
+      return;
+    }
+    if (!displacement_.empty() && m.t <= displacement_.back().first) {
+      ctx.count_drop();
+      return;
+    }
+    displacement_.emplace_back(m.t, v);
+    while (displacement_.size() > 2 && m.t - displacement_.front().first > seconds_to_time(history_)) displacement_.pop_front();
+    if (!latest_) return;
+    predict(ctx, m.t, latest_->second + v - displacement_at(latest_->first));
+  }
+
+ private:
+  double displacement_at(Time t) const {
+    auto it = std::lower_bound(displacement_.begin(), displacement_.end(), t, [](const auto& s, Time v) { return s.first < v; });
+    if (it == displacement_.end()) return displacement_.back().second;
+    if (it == displacement_.begin()) return it->second;
+    const auto& [t1, d1] = *it;
+    const auto& [t0, d0] = *std::prev(it);
+    return d0 + (d1 - d0) * static_cast<double>(t - t0) / static_cast<double>(t1 - t0);
+  }
+
+  void predict(Context& ctx, Time t, double dlate) {
+    const Time target = t + seconds_to_time(forcing_.horizon().horizon());
+    const double change = forcing_.model_deflection(target) - forcing_.model_deflection(t);
+    forcing_.forget_before(t);
+    ctx.publish(prediction_out_, t, Prediction{target, dlate + change, 0.0});
+  }
+
+  InputPort camera_in_, displacement_in_, voltage_in_;
+  OutputPort prediction_out_;
+  ScheduleParams schedule_;
+  Param<double> history_;
+  ForcingTracker forcing_;
+  fusion::CameraExtrapolator frames_;
+  std::optional<std::pair<Time, double>> latest_;
+  std::deque<std::pair<Time, double>> displacement_;
+};
+
+}  // namespace
+
+KindDescriptor model_based_kind() {
+  return kind<ModelBased>("predict.model_based",
+                          "model-based prediction (D.13): latest measured deflection plus the modelled change over the horizon");
+}
+
+}  // namespace tipcast::predict

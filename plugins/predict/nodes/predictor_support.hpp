@@ -1,0 +1,113 @@
+// What the thesis's predictors share (Appendix D.13-D.15): the input voltage schedule they
+// know in advance, the thesis's MFLM model run ahead with it, and the beam's horizon.
+#pragma once
+
+#include <cmath>
+#include <optional>
+
+#include "tipcast/models/beam.hpp"
+#include "tipcast/node.hpp"
+#include "tipcast/predict/horizon.hpp"
+
+namespace tipcast::predict {
+
+/// Parameters every model-based predictor declares.
+struct ScheduleParams {
+  Param<double> horizon, voltage, step_start, step_duration, payload, grid;
+
+  void declare(NodeSpec& spec) {
+    spec.param(horizon, "horizon", 0.15, "how far ahead to predict (the thesis's predict-ahead point, section 5.9)")
+        .unit("s")
+        .range(0.001, 2.0)
+        .runtime();
+    spec.param(voltage, "voltage", 2.68, "step input voltage the model is run ahead with (args.voltage)").unit("V").range(-24, 24);
+    spec.param(step_start, "step_start", 1.0, "when the step starts (args.step_start)").unit("s").min(0);
+    spec.param(step_duration, "step_duration", 10.0, "how long the step lasts (args.step_duration; negative: for ever)").unit("s");
+    spec.param(payload, "payload", 0.0, "tip payload (args.payload)").unit("kg").range(0, 1);
+    spec.param(grid, "grid", 1e-3, "step of the model and of the horizon sum").unit("s").range(1e-5, 0.05);
+  }
+
+  ModelLookahead::Schedule schedule() const {
+    const double v = voltage, t0 = step_start, d = step_duration;
+    return [v, t0, d](double t) { return (t >= t0 && (d < 0 || t < t0 + d)) ? v : 0.0; };
+  }
+
+  models::MflmParams model_params() const {
+    models::MflmParams p;
+    p.beam.payload = payload;
+    return p;
+  }
+
+  /// The beam as the thesis models it: D.12's frequency for beam + payload, zeta 0.0135,
+  /// eq. 3.128's forcing m / M.
+  BeamHorizonParams beam_params() const {
+    models::BeamParams b;
+    b.payload = payload;
+    const auto eq = models::beam_equation(b);
+    BeamHorizonParams h;
+    h.omega = d12_natural_frequency(0.107 + payload);
+    h.zeta = 0.0135;
+    h.kappa = eq.forcing_mass / eq.modal_mass;
+    h.grid = grid;
+    h.horizon = horizon;
+    return h;
+  }
+};
+
+/// The forced response over the horizon, kept sliding with the run's time.
+class ForcingTracker {
+ public:
+  void configure(const ScheduleParams& p) {
+    lookahead_.emplace(p.model_params(), p.schedule(), p.grid);
+    rebuild(p);
+  }
+  /// After a horizon change: the same model, a new horizon.
+  void rebuild(const ScheduleParams& p) {
+    horizon_.emplace(p.beam_params());
+    grid_ = p.grid;
+    k_.reset();
+  }
+  /// S for the window starting at the grid point at or before t.
+  const Vec2& forcing_at(Time t) {
+    const auto k = static_cast<std::size_t>(std::max(0.0, std::floor(time_to_seconds(t) / grid_)));
+    if (!k_ || k < *k_ || k > *k_ + horizon_->steps()) {
+      std::deque<double> window;
+      for (std::size_t i = 0; i < horizon_->steps(); ++i) window.push_back(lookahead_->acceleration(k + i));
+      horizon_->reset(std::move(window));
+      k_ = k;
+    }
+    while (*k_ < k) {
+      horizon_->advance(lookahead_->acceleration(*k_ + horizon_->steps()));
+      ++*k_;
+    }
+    lookahead_->forget_before(*k_);
+    return horizon_->forcing();
+  }
+  /// The modelled deflection at time t (grid point at or before).
+  double model_deflection(Time t) {
+    return lookahead_->deflection(static_cast<std::size_t>(std::max(0.0, std::floor(time_to_seconds(t) / grid_))));
+  }
+  /// The measured voltage `v` at time t, held over the horizon from then on (replaces the
+  /// schedule: used when the predictor's `voltage` input is connected).
+  void hold_voltage(Time t, double v) {
+    if (held_ && *held_ == v) return;
+    held_ = v;
+    lookahead_->hold_voltage(static_cast<std::size_t>(std::max(0.0, std::floor(time_to_seconds(t) / grid_))), v);
+    k_.reset();  // the future accelerations changed: the next window is summed afresh
+  }
+  /// Drops the model's grid points before time t (the predictor will not look back).
+  void forget_before(Time t) {
+    const auto k = static_cast<std::size_t>(std::max(0.0, std::floor(time_to_seconds(t) / grid_)));
+    if (!k_ || k <= *k_) lookahead_->forget_before(k);
+  }
+  BeamHorizon& horizon() { return *horizon_; }
+
+ private:
+  std::optional<ModelLookahead> lookahead_;
+  std::optional<BeamHorizon> horizon_;
+  std::optional<std::size_t> k_;
+  std::optional<double> held_;
+  double grid_ = 1e-3;
+};
+
+}  // namespace tipcast::predict

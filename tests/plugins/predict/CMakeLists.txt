@@ -1,0 +1,7 @@
+# One test executable per *_test.cpp file.
+file(GLOB predict_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+foreach(source ${predict_tests})
+  get_filename_component(name ${source} NAME_WE)
+  tipcast_add_plugin_gtest(predict_${name} ${source})
+  target_link_libraries(predict_${name} PRIVATE tipcast_predict_library)
+endforeach()
