@@ -33,9 +33,6 @@ nodes:
     kind: vision.led_tracker
     params: {x_rest: "${camera_x_rest}", px_per_m: "${camera_px_per_m}", learn_rest: "${camera_learn_rest}"}
     inputs: {image: rig/camera}
-  displacement:
-    kind: signal.displacement
-    inputs: {accel: accel/accel, velocity: odometry/velocity}
   model:
     kind: model.mflm
     params: {preset: thesis, payload: "${payload}"}
@@ -58,7 +55,7 @@ nodes:
     params:
       horizon: "${horizon}"
       payload: "${payload}"
-    inputs: {camera: camera/deflection, displacement: displacement/displacement, voltage: rig/voltage}
+    inputs: {camera: camera/deflection, voltage: rig/voltage}
   ekf3_mbp:
     kind: predict.ekf_model_based
     params:

@@ -30,9 +30,6 @@ nodes:
     kind: vision.led_tracker
     params: {x_rest: 215, px_per_m: 2602}
     inputs: {image: rig/camera}
-  displacement:
-    kind: signal.displacement
-    inputs: {accel: accel/accel, velocity: odometry/velocity}
   model:
     kind: model.mflm
     params: {preset: thesis, payload: "${payload}"}
@@ -58,7 +55,7 @@ nodes:
       payload: "${payload}"
       step_start: "${step_start}"
       step_duration: "${step_duration}"
-    inputs: {camera: camera/deflection, displacement: displacement/displacement}
+    inputs: {camera: camera/deflection}
   ekf3_mbp:
     kind: predict.ekf_model_based
     params:

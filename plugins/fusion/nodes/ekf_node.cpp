@@ -27,6 +27,10 @@
 // `type` is runtime-settable: the state and covariance carry over, the new rule applies
 // from the next sample, and an event records the switch.
 //
+// Noise defaults: D.14 sets both sensors' noise to 1.2 without a unit. Read as metres it
+// would make the camera worthless; its camera data are LED columns, so the camera's 1.2 is
+// taken in pixels (0.46 mm at 26.02 px/cm) and the accelerometer's in m/s^2.
+//
 // Robustness: a camera frame older than `history`, or a second frame with the same capture
 // time, is dropped and counted; an accelerometer sample beyond `accel_limit` (saturated)
 // is replaced by the model's relative acceleration, or zero, with the process noise raised
@@ -66,11 +70,11 @@ class EkfNode final : public Node {
         .unit("m/s^2")
         .range(1e-6, 1e3)
         .runtime();
-    spec.param(camera_noise_, "camera_noise", 1.2e-3, "sd of a camera deflection (D.14's 1.2, in mm)")
+    spec.param(camera_noise_, "camera_noise", 1.2 / 2602.0, "sd of a camera deflection (D.14's 1.2, in camera pixels at 26.02 px/cm)")
         .unit("m")
         .range(1e-7, 1)
         .runtime();
-    spec.param(fill_noise_, "fill_noise", 1.2e-3, "sd of one fill, the stand-in for a camera frame")
+    spec.param(fill_noise_, "fill_noise", 1.2 / 2602.0, "sd of one fill, the stand-in for a camera frame (as camera_noise)")
         .unit("m")
         .range(1e-7, 1)
         .runtime();

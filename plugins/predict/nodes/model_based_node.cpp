@@ -3,7 +3,7 @@
 //
 //   camera       (scalar, m) --+
 //                              +--> [predict.model_based] --> prediction (prediction: w at t + horizon)
-//   displacement (scalar, m) --+   optional
+//   displacement (scalar, m) --+   optional (its drift over the camera lag hurts: compare_predictors leaves it out)
 //   voltage      (scalar, V) --+   optional: the measured input, held over the horizon
 //
 // The latest deflection (D.13's dlate): the newest camera frame (by capture time) carried
