@@ -56,7 +56,7 @@ std::string pipeline(const Scenario& s) {
     << "  cam: {kind: test.sequence, params: " << camera << "}\n"
     << "  mod: {kind: test.sequence, params: {type: scalar, t: " << list(mn, [](int i) { return i * 0.01; })
     << ", value: " << list(mn, [&](int) { return s.model; }) << "}}\n"
-    << "  fusion:\n    kind: fusion.ekf\n    params: {type: " << s.type << "}\n"
+    << "  fusion:\n    kind: fusion.ekf\n    params: {type: " << s.type << ", camera_noise: 1.2e-3, fill_noise: 1.2e-3}\n"
     << "    inputs: {accel: acc/out, camera: cam/out, model: mod/out}\n";
   return y.str();
 }
