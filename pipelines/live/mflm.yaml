@@ -12,12 +12,12 @@
 # thesis's 10 s tests, section 5.6.2) drives the motor. There is no truth on the real rig,
 # so nothing is scored (no eval node).
 #
-# The processing below is what exists of default.yaml's graph today: accelerometer
-# calibration (eq. 3.1), the accelerometer displacement (D.7) with the platform velocity
-# from the encoder (eq. 3.12, D.10), the LED tracker and the ceiling marker. `fusion` and
-# `predictor` are stand-ins with the names and topics default.yaml gives them (the LED
-# deflection as the estimate; a persistence forecast `horizon` ahead) until fusion.ekf and
-# predict.ekf_model_based exist; then take default.yaml's nodes as they are.
+# The processing is default.yaml's: accelerometer calibration (eq. 3.1), the platform
+# velocity from the encoder (eq. 3.12, D.10), the LED tracker (rest column learned at the
+# start), the thesis's MFLM model driven by the commanded voltage, EKF fusion type 4 and the
+# type-4 EKF model-based predictor (fed the commanded voltage, held over the horizon, as
+# the live rig has no schedule known in advance); plus the accelerometer-only displacement
+# (D.7) and the ceiling marker for monitoring.
 #
 # Needs the hardware (and clock: realtime); `tipcast validate` passes without it:
 #   tipcast run pipelines/live/mflm.yaml --set args.arduino=/dev/serial/by-id/usb-Arduino... \
@@ -75,11 +75,20 @@ nodes:
   marker:
     kind: vision.ceiling_marker
     inputs: {image: webcam/image}
+  model:
+    kind: model.mflm
+    params: {preset: thesis, payload: "${payload}"}
+    inputs: {voltage: motor/voltage}
   fusion:
-    kind: basic.gain
-    params: {gain: 1.0}
-    inputs: {in: led/deflection}
+    kind: fusion.ekf
+    params: {type: 4}
+    inputs:
+      accel: accel_calibration/accel
+      camera: led/deflection
+      velocity: odometry/velocity
+      model: model/deflection
+      model_acceleration: model/acceleration
   predictor:
-    kind: basic.delay
-    params: {delay: "${horizon}", retime: true}
-    inputs: {in: fusion/out}
+    kind: predict.ekf_model_based
+    params: {type: 4, horizon: "${horizon}", payload: "${payload}"}
+    inputs: {estimate: fusion/estimate, voltage: motor/voltage}
