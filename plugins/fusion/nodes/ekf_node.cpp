@@ -86,10 +86,14 @@ class EkfNode final : public Node {
         .range(0.1, 1e4);
     spec.param(outage_, "outage", 0.5, "camera silence reported as an outage").unit("s").range(0.01, 1e3);
     spec.param(initial_variance_, "initial_variance", 1e-4, "variance of w (and w') at the start").unit("m^2").range(1e-12, 1);
+    spec.param(bias_walk_, "bias_walk", 0.0, "random walk of an accelerometer-bias state (0: the thesis's two states)")
+        .unit("m/s^2/sqrt(s)")
+        .range(0, 100);
+    spec.param(initial_bias_, "initial_bias", 0.0, "sd of the accelerometer bias at the start (with bias_walk)").unit("m/s^2").range(0, 100);
   }
 
   void configure(ConfigureContext&) override {
-    ekf_.emplace(TipEkfParams{accel_noise_, initial_variance_, history_});
+    ekf_.emplace(TipEkfParams{accel_noise_, initial_variance_, history_, bias_walk_, initial_bias_});
     base_ = SlopeEstimator(base_window_);
     announced_type_ = type_;
   }
@@ -167,7 +171,7 @@ class EkfNode final : public Node {
       outage_reported_ = true;
       ctx.event(std::string("camera outage: no frame for ").append(std::to_string(outage_.get())).append(" s, variance growing"));
     }
-    const Vec2& x = ekf_->state();
+    const Vec2 x = ekf_->state();
     ctx.publish(estimate_out_, t, Estimate{x(0), x(1), ekf_->covariance()(0, 0)});
   }
 
@@ -226,7 +230,7 @@ class EkfNode final : public Node {
   OutputPort estimate_out_;
   Param<std::int64_t> type_;
   Param<double> accel_noise_, camera_noise_, fill_noise_, fill_rate_, history_, base_window_, accel_limit_, outage_,
-      initial_variance_;
+      initial_variance_, bias_walk_, initial_bias_;
 
   std::optional<TipEkf> ekf_;
   SlopeEstimator base_;

@@ -5,33 +5,37 @@
 namespace tipcast::fusion {
 
 TipEkf::TipEkf(TipEkfParams p) : params_(p) {
-  p_ = Mat2::Zero();
+  p_ = Mat3::Zero();
   p_(0, 0) = params_.initial_variance;
   p_(1, 1) = params_.initial_variance;
+  p_(2, 2) = params_.initial_bias * params_.initial_bias;
 }
 
-void TipEkf::propagate(Vec2& x, Mat2& p, double dt, double u, double accel_noise) {
+void TipEkf::propagate(Vec3& x, Mat3& p, double dt, double u, double accel_noise, double bias_walk) {
   const double dt2 = dt * dt;
-  x(0) += dt * x(1) + 0.5 * dt2 * u;
-  x(1) += dt * u;
-  // A P A' with A = [1 dt; 0 1], written out (the hot path runs at 11 kHz).
-  const double p00 = p(0, 0) + dt * (p(1, 0) + p(0, 1)) + dt2 * p(1, 1);
-  const double p01 = p(0, 1) + dt * p(1, 1);
+  const double a = u + x(2);  // the bias-corrected relative acceleration
+  x(0) += dt * x(1) + 0.5 * dt2 * a;
+  x(1) += dt * a;
+  Mat3 f = Mat3::Identity();
+  f(0, 1) = dt;
+  f(0, 2) = 0.5 * dt2;
+  f(1, 2) = dt;
+  p = f * p * f.transpose();
   const double s2 = accel_noise * accel_noise;
-  p(0, 0) = p00 + s2 * 0.25 * dt2 * dt2;
-  p(0, 1) = p01 + s2 * 0.5 * dt2 * dt;
+  p(0, 0) += s2 * 0.25 * dt2 * dt2;
+  p(0, 1) += s2 * 0.5 * dt2 * dt;
   p(1, 0) = p(0, 1);
   p(1, 1) += s2 * dt2;
+  p(2, 2) += bias_walk * bias_walk * dt;
 }
 
-void TipEkf::update(Vec2& x, Mat2& p, double z, double r) {
+void TipEkf::update(Vec3& x, Mat3& p, double z, double r) {
   const double s = p(0, 0) + r;
-  const Vec2 k(p(0, 0) / s, p(1, 0) / s);
+  const Vec3 k = p.col(0) / s;
   x += k * (z - x(0));
   // Joseph form (I - K H) P (I - K H)' + K r K'.
-  Mat2 ikh = Mat2::Identity();
-  ikh(0, 0) -= k(0);
-  ikh(1, 0) -= k(1);
+  Mat3 ikh = Mat3::Identity();
+  ikh.col(0) -= k;
   p = ikh * p * ikh.transpose() + (k * k.transpose()) * r;
 }
 
@@ -43,7 +47,7 @@ void TipEkf::step(Time t, double u, double fill_z, double fill_r) {
     return;
   }
   const double dt = time_to_seconds(t - t_);
-  propagate(x_, p_, dt, u, params_.accel_noise);
+  propagate(x_, p_, dt, u, params_.accel_noise, params_.bias_walk);
   if (fill_r > 0) update(x_, p_, fill_z, fill_r);
   t_ = t;
   history_.push_back({t, dt, u, fill_z, fill_r, params_.accel_noise, x_, p_});
@@ -61,13 +65,13 @@ CameraResult TipEkf::camera(Time t_capture, double z, double r) {
   } else if (it != history_.begin() && (it->t - t_capture) > (t_capture - std::prev(it)->t)) {
     it = std::prev(it);
   }
-  Vec2 x = it->x;
-  Mat2 p = it->p;
+  Vec3 x = it->x;
+  Mat3 p = it->p;
   update(x, p, z, r);
   it->x = x;
   it->p = p;
   for (auto e = std::next(it); e != history_.end(); ++e) {
-    propagate(x, p, e->dt, e->u, e->accel_noise);
+    propagate(x, p, e->dt, e->u, e->accel_noise, params_.bias_walk);
     if (e->fill_r > 0) update(x, p, e->fill_z, e->fill_r);
     e->x = x;
     e->p = p;

@@ -128,6 +128,34 @@ TEST(TipEkf, WithoutMeasurementsTheVarianceGrowsAndStaysFinite) {
   EXPECT_TRUE(std::isfinite(previous));
 }
 
+TEST(TipEkf, TheOptionalBiasStateLearnsAConstantAccelerometerBias) {
+  // The tip at rest, the accelerometer reading 0.3 m/s^2 too much (u = -0.3), a still camera
+  // frame every 183 samples arriving 1067 samples late.
+  TipEkfParams with_bias;
+  with_bias.bias_walk = 0.05;
+  with_bias.initial_bias = 0.5;
+  TipEkf plain, biased(with_bias);
+  const Time step = 90'909;
+  plain.step(0, 0.0);
+  biased.step(0, 0.0);
+  double worst_plain = 0, worst_biased = 0;
+  for (int k = 1; k <= 11000 * 6; ++k) {
+    plain.step(k * step, -0.3);
+    biased.step(k * step, -0.3);
+    if (k % 183 == 0 && k > 1067) {
+      plain.camera((k - 1067) * step, 0.0, 2e-7);
+      biased.camera((k - 1067) * step, 0.0, 2e-7);
+    }
+    if (k > 11000 * 3) {
+      worst_plain = std::max(worst_plain, std::abs(plain.state()(0)));
+      worst_biased = std::max(worst_biased, std::abs(biased.state()(0)));
+    }
+  }
+  EXPECT_NEAR(biased.bias(), 0.3, 0.03);
+  EXPECT_EQ(plain.bias(), 0.0);
+  EXPECT_LT(worst_biased, 0.25 * worst_plain);
+}
+
 TEST(CameraExtrapolator, ParabolaThroughTheLastThreeFrames) {
   CameraExtrapolator c;
   EXPECT_FALSE(c.at(0).has_value());

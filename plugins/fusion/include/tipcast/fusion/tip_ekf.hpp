@@ -1,10 +1,14 @@
 // The tip-deflection Kalman filter of thesis sections 5.1.2 and 5.2 (eq. 5.8-5.14, state
 // of Appendix D.14/D.15), with camera measurements placed at their capture time.
 //
-// State x = [w, w'] (tip deflection relative to the base, lag positive, and its rate).
+// State x = [w, w', b]: tip deflection relative to the base (lag positive), its rate, and
+// the accelerometer's bias b (an addition to the thesis's two states; with `bias_walk` and
+// `initial_bias` zero, the default, b stays 0 with no variance and the filter is exactly
+// the thesis's). A bias state lets the camera remove the cross-axis gravity and walking
+// bias the accelerometer integrates over the camera's 0.1 s lag.
 // Time update per accelerometer sample, dt apart (eq. 5.13-5.14 with D.14's matrices):
-//   x- = A x + B u,   A = [1 dt; 0 1],   B = [dt^2/2; dt]
-//   P- = A P A' + Q,  Q = s_a^2 [dt^4/4, dt^3/2; dt^3/2, dt^2]
+//   x- = A x + B u,   A = [1 dt dt^2/2; 0 1 dt; 0 0 1],   B = [dt^2/2; dt; 0]
+//   P- = A P A' + Q,  Q = s_a^2 [dt^4/4, dt^3/2; dt^3/2, dt^2] (w, w') + s_b^2 dt (b)
 // u is the tip's acceleration relative to the base, w'' = a_base - a_x (the accelerometer
 // reads the tip's absolute acceleration a_base - w''). The filter is linear, so the EKF's
 // Jacobians are A and H = [1 0] (section 5.2.2: F = I for the increments, H = 1).
@@ -37,11 +41,15 @@ namespace tipcast::fusion {
 
 using Vec2 = Eigen::Vector2d;
 using Mat2 = Eigen::Matrix2d;
+using Vec3 = Eigen::Vector3d;
+using Mat3 = Eigen::Matrix3d;
 
 struct TipEkfParams {
   double accel_noise = 1.2;        ///< s_a, m/s^2: sd of the relative-acceleration input (D.14's 1.2)
   double initial_variance = 1e-4;  ///< m^2 on w at the start (w' gets it per s^2)
   double history = 0.5;            ///< s of steps kept for late camera frames
+  double bias_walk = 0.0;          ///< s_b, m/s^2 per sqrt(s): random walk of the bias (0: no bias state)
+  double initial_bias = 0.0;       ///< m/s^2, sd of the bias at the start
 };
 
 /// Outcome of a camera measurement.
@@ -60,29 +68,30 @@ class TipEkf {
   /// Changes s_a for the steps that follow (replays of late frames use each step's own).
   void set_accel_noise(double s) { params_.accel_noise = s; }
 
-  const Vec2& state() const { return x_; }
-  const Mat2& covariance() const { return p_; }
+  Vec2 state() const { return x_.head<2>(); }
+  Mat2 covariance() const { return p_.topLeftCorner<2, 2>(); }
+  double bias() const { return x_(2); }
   Time time() const { return t_; }
   bool started() const { return started_; }
   std::size_t history_size() const { return history_.size(); }
 
-  /// One time update, exposed for tests: x, P advanced by dt with input u.
-  static void propagate(Vec2& x, Mat2& p, double dt, double u, double accel_noise);
+  /// One time update: x, P advanced by dt with input u.
+  static void propagate(Vec3& x, Mat3& p, double dt, double u, double accel_noise, double bias_walk);
   /// One measurement update of w.
-  static void update(Vec2& x, Mat2& p, double z, double r);
+  static void update(Vec3& x, Mat3& p, double z, double r);
 
  private:
   struct Entry {
     Time t;
     double dt, u, fill_z, fill_r, accel_noise;
-    Vec2 x;  ///< posterior after this step (and its fill)
-    Mat2 p;
+    Vec3 x;  ///< posterior after this step (and its fill)
+    Mat3 p;
   };
   void trim();
 
   TipEkfParams params_;
-  Vec2 x_ = Vec2::Zero();
-  Mat2 p_;
+  Vec3 x_ = Vec3::Zero();
+  Mat3 p_;
   Time t_ = 0;
   bool started_ = false;
   Time last_camera_t_ = -1;
