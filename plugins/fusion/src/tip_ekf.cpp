@@ -16,11 +16,20 @@ void TipEkf::propagate(Vec3& x, Mat3& p, double dt, double u, double accel_noise
   const double a = u + x(2);  // the bias-corrected relative acceleration
   x(0) += dt * x(1) + 0.5 * dt2 * a;
   x(1) += dt * a;
-  Mat3 f = Mat3::Identity();
-  f(0, 1) = dt;
-  f(0, 2) = 0.5 * dt2;
-  f(1, 2) = dt;
-  p = f * p * f.transpose();
+  // F P F' with F = I + N (n01 = dt, n02 = dt^2/2, n12 = dt), written out: rows of F P, then
+  // their products with F's rows (the hot path runs at 11 kHz).
+  const double h = 0.5 * dt2;
+  Mat3 r;
+  for (int j = 0; j < 3; ++j) {
+    r(0, j) = p(0, j) + dt * p(1, j) + h * p(2, j);
+    r(1, j) = p(1, j) + dt * p(2, j);
+    r(2, j) = p(2, j);
+  }
+  for (int i = 0; i < 3; ++i) {
+    p(i, 0) = r(i, 0) + dt * r(i, 1) + h * r(i, 2);
+    p(i, 1) = r(i, 1) + dt * r(i, 2);
+    p(i, 2) = r(i, 2);
+  }
   const double s2 = accel_noise * accel_noise;
   p(0, 0) += s2 * 0.25 * dt2 * dt2;
   p(0, 1) += s2 * 0.5 * dt2 * dt;
@@ -33,10 +42,10 @@ void TipEkf::update(Vec3& x, Mat3& p, double z, double r) {
   const double s = p(0, 0) + r;
   const Vec3 k = p.col(0) / s;
   x += k * (z - x(0));
-  // Joseph form (I - K H) P (I - K H)' + K r K'.
-  Mat3 ikh = Mat3::Identity();
-  ikh.col(0) -= k;
-  p = ikh * p * ikh.transpose() + (k * k.transpose()) * r;
+  // Joseph form (I - K H) P (I - K H)' + K r K', expanded for H = [1 0 0]:
+  // P - K p0' - p0 K' + K K' (p00 + r), p0 the first column of P.
+  const Vec3 p0 = p.col(0);
+  p += (k * k.transpose()) * s - k * p0.transpose() - p0 * k.transpose();
 }
 
 void TipEkf::step(Time t, double u, double fill_z, double fill_r) {
