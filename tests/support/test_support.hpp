@@ -46,6 +46,9 @@ struct FrameRow {
 /// Reads an image topic's index CSV; throws std::runtime_error on a wrong header.
 std::vector<FrameRow> read_frame_index(const std::filesystem::path& csv);
 
+/// The rows of a numeric CSV (a recorded scalar, vector3 or truth topic), header skipped.
+std::vector<std::vector<double>> read_numeric_csv(const std::filesystem::path& csv);
+
 /// Every regular file under `dir`, as relative path -> contents (for comparing recordings).
 std::map<std::string, std::string> read_tree(const std::filesystem::path& dir);
 

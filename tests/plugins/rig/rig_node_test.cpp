@@ -17,20 +17,7 @@ using tipcast_test::run_tipcast;
 using tipcast_test::source_dir;
 using tipcast_test::TempDir;
 
-std::vector<std::vector<double>> read_csv(const std::filesystem::path& path) {
-  std::istringstream in(read_file(path));
-  std::string line;
-  std::getline(in, line);  // header
-  std::vector<std::vector<double>> rows;
-  while (std::getline(in, line)) {
-    std::vector<double> row;
-    std::istringstream cells(line);
-    std::string cell;
-    while (std::getline(cells, cell, ',')) row.push_back(std::stod(cell));
-    rows.push_back(row);
-  }
-  return rows;
-}
+std::vector<std::vector<double>> read_csv(const std::filesystem::path& path) { return tipcast_test::read_numeric_csv(path); }
 
 tipcast_test::CommandResult run_rig(const std::filesystem::path& dir, std::vector<std::string> extra) {
   std::vector<std::string> args = {"run", (source_dir() / "pipelines/rig_only.yaml").string(), "--quiet", "--duration", "12",
