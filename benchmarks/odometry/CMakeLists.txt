@@ -1,0 +1,2 @@
+add_executable(tipcast_bench_odometry odometry_bench.cpp)
+target_link_libraries(tipcast_bench_odometry PRIVATE tipcast_odometry_library benchmark::benchmark)
