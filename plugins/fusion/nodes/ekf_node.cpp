@@ -48,8 +48,6 @@
 
 namespace tipcast::fusion {
 
-KindDescriptor kf_kind();  // kf_node.cpp
-
 namespace {
 
 class EkfNode final : public Node {
