@@ -43,6 +43,8 @@
 #include "tipcast/node.hpp"
 #include "tipcast/plugin.hpp"
 
+#include "reconnect_params.hpp"
+
 namespace tipcast::devices {
 
 KindDescriptor arduino_motor_kind();
@@ -291,14 +293,13 @@ class ArduinoMotorNode final : public Node {
         .unit("s").range(0, 60);
     spec.param(idle_timeout_, "idle_timeout", 0.5, "silence that ends a burst early or repeats an unanswered command")
         .unit("s").range(0.01, 60);
-    spec.param(reconnect_min_, "reconnect_min", 0.5, "first delay before reopening a missing or lost port").unit("s").range(0.01, 600);
-    spec.param(reconnect_max_, "reconnect_max", 8.0, "longest delay between reopening attempts").unit("s").range(0.01, 3600);
+    reconnect_.declare(spec, "lost port");
     spec.param(status_period_, "status_period", 5.0, "period of the counters event while they change (0: never)")
         .unit("s").range(0, 3600);
   }
 
   void configure(ConfigureContext&) override {
-    if (reconnect_max_ < reconnect_min_) throw ConfigError("reconnect_max is below reconnect_min", "reconnect_max");
+    reconnect_.check();
     if (send_ahead_ >= burst_samples_) throw ConfigError("send_ahead must be below burst_samples", "send_ahead");
   }
 
@@ -337,7 +338,7 @@ class ArduinoMotorNode final : public Node {
  private:
   void start(Context& ctx) {
     ArduinoSettings s;
-    s.link = SerialLinkOptions{device_, static_cast<unsigned>(baud_.get()), reconnect_min_, reconnect_max_};
+    s.link = SerialLinkOptions{device_, static_cast<unsigned>(baud_.get()), reconnect_.min, reconnect_.max};
     s.supply = supply_;
     s.forward = forward_.get()[0];
     s.decoding = decoding_.get() == "x4" ? Decoding::x4 : Decoding::x2;
@@ -390,7 +391,8 @@ class ArduinoMotorNode final : public Node {
   OutputPort encoder_out_, voltage_out_;
   Param<std::string> device_, forward_, decoding_;
   Param<std::int64_t> baud_, burst_samples_, send_ahead_;
-  Param<double> voltage_, supply_, startup_delay_, idle_timeout_, reconnect_min_, reconnect_max_, status_period_;
+  Param<double> voltage_, supply_, startup_delay_, idle_timeout_, status_period_;
+  ReconnectParams reconnect_;
   Param<bool> keep_streaming_;
 
   Handoff<EncoderSample> samples_;

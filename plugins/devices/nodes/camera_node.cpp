@@ -45,6 +45,8 @@
 #include "tipcast/node.hpp"
 #include "tipcast/plugin.hpp"
 
+#include "reconnect_params.hpp"
+
 namespace tipcast::devices {
 
 KindDescriptor camera_kind();
@@ -272,12 +274,11 @@ class CameraNode final : public Node {
     spec.param(paced_, "paced", true, "video files: release each frame at its presentation time");
     spec.param(loop_, "loop", false, "video files: start again at the end");
     spec.param(queue_, "queue", std::int64_t{4}, "frames that may wait for the pipeline before the oldest is dropped").range(1, 10000);
-    spec.param(reconnect_min_, "reconnect_min", 0.5, "first delay before reopening a missing or failed camera").unit("s").range(0.01, 600);
-    spec.param(reconnect_max_, "reconnect_max", 8.0, "longest delay between reopening attempts").unit("s").range(0.01, 3600);
+    reconnect_.declare(spec, "failed camera");
   }
 
   void configure(ConfigureContext&) override {
-    if (reconnect_max_ < reconnect_min_) throw ConfigError("reconnect_max is below reconnect_min", "reconnect_max");
+    reconnect_.check();
   }
 
   void process(Context& ctx) override {
@@ -325,8 +326,8 @@ class CameraNode final : public Node {
     s.timestamps = timestamps_;
     s.paced = paced_;
     s.loop = loop_;
-    s.backoff_min_s = reconnect_min_;
-    s.backoff_max_s = reconnect_max_;
+    s.backoff_min_s = reconnect_.min;
+    s.backoff_max_s = reconnect_.max;
     frames_.set_capacity(static_cast<std::size_t>(queue_.get()));
     const auto waker = ctx.waker();
     frames_.set_waker(waker);
@@ -338,7 +339,8 @@ class CameraNode final : public Node {
   OutputPort image_out_;
   Param<std::string> source_, api_, timestamps_;
   Param<std::int64_t> width_, height_, queue_;
-  Param<double> fps_, exposure_, assumed_exposure_, latency_, reconnect_min_, reconnect_max_;
+  Param<double> fps_, exposure_, assumed_exposure_, latency_;
+  ReconnectParams reconnect_;
   Param<bool> paced_, loop_;
 
   Handoff<Frame> frames_{4};

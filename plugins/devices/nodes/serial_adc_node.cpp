@@ -39,6 +39,8 @@
 #include "tipcast/node.hpp"
 #include "tipcast/plugin.hpp"
 
+#include "reconnect_params.hpp"
+
 namespace tipcast::devices {
 
 KindDescriptor serial_adc_kind();
@@ -164,14 +166,13 @@ class SerialAdcNode final : public Node {
     spec.param(rate_, "rate", 11000.0, "nominal frame rate (sizes the hand-over queue)").unit("Hz").range(1, 1e6);
     spec.param(clock_block_, "clock_block", 0.25, "device time per block of the clock fit").unit("s").range(1e-3, 60);
     spec.param(clock_blocks_, "clock_blocks", std::int64_t{240}, "blocks the clock fit spans").range(2, 100000);
-    spec.param(reconnect_min_, "reconnect_min", 0.5, "first delay before reopening a missing or lost port").unit("s").range(0.01, 600);
-    spec.param(reconnect_max_, "reconnect_max", 8.0, "longest delay between reopening attempts").unit("s").range(0.01, 3600);
+    reconnect_.declare(spec, "lost port");
     spec.param(status_period_, "status_period", 5.0, "period of the counters event while they change (0: never)")
         .unit("s").range(0, 3600);
   }
 
   void configure(ConfigureContext&) override {
-    if (reconnect_max_ < reconnect_min_) throw ConfigError("reconnect_max is below reconnect_min", "reconnect_max");
+    reconnect_.check();
   }
 
   void process(Context& ctx) override {
@@ -215,7 +216,7 @@ class SerialAdcNode final : public Node {
  private:
   void start(Context& ctx) {
     AdcSettings s;
-    s.link = SerialLinkOptions{device_, static_cast<unsigned>(baud_.get()), reconnect_min_, reconnect_max_};
+    s.link = SerialLinkOptions{device_, static_cast<unsigned>(baud_.get()), reconnect_.min, reconnect_.max};
     s.format = format_.get() == "text" ? AdcStreamParser::Format::text : AdcStreamParser::Format::binary;
     s.clock = ClockMapper::Options{clock_block_, static_cast<std::size_t>(clock_blocks_.get())};
     // Ten seconds of frames may wait for the node before the oldest are dropped.
@@ -245,7 +246,8 @@ class SerialAdcNode final : public Node {
   OutputPort accel_out_, lost_out_, drift_out_;
   Param<std::string> device_, format_;
   Param<std::int64_t> baud_, adc_bits_, clock_blocks_;
-  Param<double> vref_, rate_, clock_block_, reconnect_min_, reconnect_max_, status_period_;
+  Param<double> vref_, rate_, clock_block_, status_period_;
+  ReconnectParams reconnect_;
 
   Handoff<AdcSample> samples_;
   ArrivalGate<AdcSample> gate_;
