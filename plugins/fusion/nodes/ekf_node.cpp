@@ -35,8 +35,13 @@
 // time, is dropped and counted; an accelerometer sample beyond `accel_limit` (saturated)
 // is replaced by the model's relative acceleration, or zero, with the process noise raised
 // to the limit for that step; a camera silence longer than `outage` is reported, and the
-// variance keeps growing until frames return. Non-finite input never reaches the node (the
-// runtime rejects and counts it).
+// variance keeps growing until frames return. Types 2 and 3 extrapolate the camera at
+// most `extrapolate` s past the newest frame (0.15 s: the camera's 0.1 s lag and two frame
+// periods; D.14 extrapolates without limit, which a large value gives back); beyond, type 2
+// fills with the model alone and type 3 with nothing: through a 3 s outage on the rig that
+// took type 3's worst error from 1.3 m to the accelerometer-only 0.1 m. Non-finite input
+// never reaches the node (the runtime rejects and counts it).
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <set>
@@ -83,6 +88,10 @@ class EkfNode final : public Node {
         .unit("m/s^2")
         .range(0.1, 1e4);
     spec.param(outage_, "outage", 0.5, "camera silence reported as an outage").unit("s").range(0.01, 1e3);
+    spec.param(extrapolate_, "extrapolate", 0.15,
+               "types 2 and 3: how far past the newest frame the camera is extrapolated (D.14: without limit)")
+        .unit("s")
+        .range(0.001, 10);
     spec.param(initial_variance_, "initial_variance", 1e-4, "variance of w (and w') at the start").unit("m^2").range(1e-12, 1);
     spec.param(bias_walk_, "bias_walk", 0.0, "random walk of an accelerometer-bias state (0: the thesis's two states)")
         .unit("m/s^2/sqrt(s)")
@@ -178,7 +187,7 @@ class EkfNode final : public Node {
       case 1:
         return camera_history_.last();
       case 2: {
-        const auto c = camera_history_.at(t);
+        const auto c = extrapolated_camera(t);
         if (!model_w_) {
           note_missing(ctx, "model");
           return c;
@@ -186,13 +195,20 @@ class EkfNode final : public Node {
         return c ? std::optional<double>(0.5 * (*c + *model_w_)) : model_w_;
       }
       case 3:
-        return camera_history_.at(t);
+        return extrapolated_camera(t);
       case 4:
         if (!model_w_) note_missing(ctx, "model");
         return model_w_;
       default:
         return std::nullopt;
     }
+  }
+
+  /// The camera extrapolated to t (types 2 and 3), but no further than `extrapolate` past
+  /// the newest frame: a parabola run on through a camera outage diverges.
+  std::optional<double> extrapolated_camera(Time t) const {
+    if (newest_capture_ < 0 || time_to_seconds(t - newest_capture_) > extrapolate_) return std::nullopt;
+    return camera_history_.at(t);
   }
 
   void camera(Context& ctx, const Message& m) {
@@ -211,6 +227,7 @@ class EkfNode final : public Node {
       return;
     }
     camera_history_.add(t_capture, z);
+    newest_capture_ = std::max(newest_capture_, t_capture);
     fresh_camera_ = true;
     if (outage_reported_) {
       ctx.event(std::string("camera back after ").append(std::to_string(time_to_seconds(ctx.now() - last_camera_arrival_))).append(" s"));
@@ -228,14 +245,14 @@ class EkfNode final : public Node {
   OutputPort estimate_out_;
   Param<std::int64_t> type_;
   Param<double> accel_noise_, camera_noise_, fill_noise_, fill_rate_, history_, base_window_, accel_limit_, outage_,
-      initial_variance_, bias_walk_, initial_bias_;
+      extrapolate_, initial_variance_, bias_walk_, initial_bias_;
 
   std::optional<TipEkf> ekf_;
   SlopeEstimator base_;
   CameraExtrapolator camera_history_;
   std::optional<double> model_w_, model_a_, delay_;
   bool have_velocity_ = false, fresh_camera_ = false, outage_reported_ = false;
-  Time last_camera_arrival_ = -1;
+  Time last_camera_arrival_ = -1, newest_capture_ = -1;
   std::int64_t announced_type_ = 4;
   std::uint64_t saturated_ = 0, rejected_camera_ = 0;
   std::set<std::string> missing_noted_;

@@ -35,6 +35,7 @@ struct Scenario {
   double model = 0.0;
   int type = 4;
   std::string extra_camera;  ///< replaces the generated camera rows when given
+  std::string extrapolate = "10";  ///< types 2, 3: D.14's unlimited extrapolation; empty: the node's default
 };
 
 std::string pipeline(const Scenario& s) {
@@ -56,7 +57,8 @@ std::string pipeline(const Scenario& s) {
     << "  cam: {kind: test.sequence, params: " << camera << "}\n"
     << "  mod: {kind: test.sequence, params: {type: scalar, t: " << list(mn, [](int i) { return i * 0.01; })
     << ", value: " << list(mn, [&](int) { return s.model; }) << "}}\n"
-    << "  fusion:\n    kind: fusion.ekf\n    params: {type: " << s.type << ", camera_noise: 1.2e-3, fill_noise: 1.2e-3}\n"
+    << "  fusion:\n    kind: fusion.ekf\n    params: {type: " << s.type << ", camera_noise: 1.2e-3, fill_noise: 1.2e-3"
+    << (s.extrapolate.empty() ? "" : ", extrapolate: " + s.extrapolate) << "}\n"
     << "    inputs: {accel: acc/out, camera: cam/out, model: mod/out}\n";
   return y.str();
 }
@@ -101,6 +103,26 @@ TEST(FusionEkfNode, EachTypeFillsTheCameraGapAsSection521Defines) {
   EXPECT_NEAR(at_end[4], -0.01, 2e-3);                          // the model in place of the camera
   EXPECT_NEAR(at_end[5], extrapolated, 3e-3);                   // accelerometer only: keeps its rate
   EXPECT_GT(std::abs(at_end[1] - at_end[3]), 5e-3);             // the types really differ
+}
+
+// Through a camera silence, types 2 and 3 extrapolate the camera only `extrapolate` (0.15 s)
+// past the newest frame: then type 2 fills with the model alone, and type 3 with nothing,
+// running on like type 5 (the accelerometer alone) instead of after a parabola.
+TEST(FusionEkfNode, CameraExtrapolationStopsShortOfAnOutage) {
+  // The camera sees a parabola bending up until 1 s; the model says 0.
+  const auto bend = [](double t) { return 0.01 * t * t; };
+  std::map<int, double> at_end;
+  for (int type : {2, 3, 5}) {
+    Scenario s;
+    s.type = type;
+    s.camera = bend;
+    s.extrapolate.clear();
+    at_end[type] = estimate_at(run_pipeline(pipeline(s)), 1.95).value;
+  }
+  EXPECT_NEAR(at_end[2], 0.0, 1.5e-3) << "the model alone";
+  EXPECT_NEAR(at_end[3], at_end[5], 4e-3) << "as the accelerometer alone, after 0.15 s of extrapolation";
+  EXPECT_LT(at_end[3], bend(1.95) - 5e-3) << "not the parabola run on";
+  EXPECT_LT(std::abs(at_end[3] - at_end[5]), std::abs(at_end[3] - bend(1.95)));
 }
 
 TEST(FusionEkfNode, SwitchingTypeMidRunIsContinuousAndAnnounced) {
