@@ -4,7 +4,7 @@
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/common/CMakeLists.txt)
   add_subdirectory(common)
 endif()
-foreach(dir loader basic eval replay models rig signal vision odometry fusion predict devices)
+foreach(dir loader basic eval replay models rig signal vision odometry fusion predict devices faults)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
