@@ -41,6 +41,9 @@ using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
 constexpr std::size_t kMaxControlQueue = 4096;  // replies a client has not read: beyond, close it
+// Unread replies at which the server stops reading a client's requests until they are sent
+// (TCP then holds the client back), and the level below which it reads again.
+constexpr std::size_t kPauseReadingAt = 256, kResumeReadingBelow = 64;
 constexpr std::size_t kHttpHeaderLimit = 8192;
 
 std::string_view sv(beast::string_view s) { return {s.data(), s.size()}; }
@@ -304,6 +307,21 @@ class Hub : public std::enable_shared_from_this<Hub> {
   std::atomic<std::uint64_t> clients_total_{0}, clients_refused_{0}, messages_sent_{0}, client_drops_{0},
       http_requests_{0};
 
+  /// Logs a parameter write by a client, at most one a second (a flood of writes would
+  /// otherwise be a flood of log lines); the ones left out are counted in the next.
+  void log_client_write(const std::string& line) {
+    std::lock_guard lock(log_mutex_);
+    const auto now = Clock::now();
+    if (now - last_write_log_ < std::chrono::seconds(1)) {
+      ++unlogged_writes_;
+      return;
+    }
+    if (unlogged_writes_ > 0) spdlog::info("monitor: {} more parameter writes by clients", unlogged_writes_);
+    spdlog::info("{}", line);
+    unlogged_writes_ = 0;
+    last_write_log_ = now;
+  }
+
  private:
   void drain();
   void check_parameters();
@@ -324,6 +342,10 @@ class Hub : public std::enable_shared_from_this<Hub> {
   std::vector<std::weak_ptr<WsSession>> sessions_;
 
   std::vector<std::map<std::string, ParamValue>> last_params_;  // on strand_
+
+  std::mutex log_mutex_;
+  Clock::time_point last_write_log_{};
+  std::uint64_t unlogged_writes_ = 0;
 };
 
 /// A queued data message: encoded once, shared by every subscriber.
@@ -378,10 +400,16 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   void send_json(const json& j) {
     std::lock_guard lock(q_mutex_);
     if (control_.size() >= kMaxControlQueue) {
-      overflowed_ = true;
-    } else {
-      control_.push_back(j.dump());
+      // Closed at once, not at the next write: a client that reads nothing has a write
+      // pending forever, and the next write would never come.
+      if (!overflowed_) {
+        overflowed_ = true;
+        spdlog::warn("monitor: closing a client that does not read its replies ({} queued)", control_.size());
+        abort();
+      }
+      return;
     }
+    control_.push_back(j.dump());
     kick_locked();
   }
 
@@ -410,12 +438,14 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     return param_subs_.count(name) > 0;
   }
 
-  /// Any thread: closes the connection at once (server shutdown).
+  /// Any thread: closes the connection at once (server shutdown, a client too slow).
   void abort() {
     net::post(ws_.get_executor(), [self = shared_from_this()] {
       beast::error_code ec;
       beast::get_lowest_layer(self->ws_).socket().shutdown(tcp::socket::shutdown_both, ec);
       beast::get_lowest_layer(self->ws_).socket().close(ec);
+      // No read may be pending (reading paused) to fail and unsubscribe: do it here.
+      self->finish();
     });
   }
 
@@ -457,6 +487,32 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       handle_text(beast::buffers_to_string(rbuf_.data()));
     }
     rbuf_.consume(rbuf_.size());
+    if (control_backlog() >= kPauseReadingAt) return pause_reading();
+    do_read();
+  }
+
+  std::size_t control_backlog() {
+    std::lock_guard lock(q_mutex_);
+    return control_.size();
+  }
+
+  /// A client sending requests faster than it reads the replies (a flood, or one that never
+  /// reads) is not read from until its replies are out; one that stays so for the idle
+  /// timeout is closed.
+  void pause_reading() {
+    paused_ = true;
+    pause_timer_.expires_after(std::chrono::milliseconds(static_cast<std::int64_t>(hub_->options().idle_timeout_s * 1000)));
+    pause_timer_.async_wait([self = shared_from_this()](beast::error_code ec) {
+      if (ec || !self->paused_) return;
+      spdlog::warn("monitor: closing a client that has not read its replies for {} s", self->hub_->options().idle_timeout_s);
+      self->abort();
+    });
+  }
+
+  void resume_reading_if_drained() {
+    if (!paused_ || finished_ || control_backlog() >= kResumeReadingBelow) return;
+    paused_ = false;
+    pause_timer_.cancel();
     do_read();
   }
 
@@ -504,12 +560,14 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       return;
     }
     if (data) hub_->messages_sent_.fetch_add(1, std::memory_order_relaxed);
+    resume_reading_if_drained();
     do_write();
   }
 
   void finish() {
     if (finished_) return;
     finished_ = true;
+    pause_timer_.cancel();
     for (const auto& [id, topic] : subscriptions_) hub_->unsubscribe(topic, this, id);
     subscriptions_.clear();
     {
@@ -677,7 +735,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
         continue;
       }
       entries.push_back(protocol::parameter_entry(name, *spec, normalize_param_value(*spec, *value)));
-      spdlog::info("monitor: {} set to {} by a client", name, param_value_text(*value));
+      hub_->log_client_write(fmt::format("monitor: {} set to {} by a client", name, param_value_text(*value)));
     }
     if (id) send_json(protocol::parameter_values(std::move(entries), id));
   }
@@ -715,7 +773,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   beast::flat_buffer rbuf_;
 
   // On the session's strand.
-  bool writing_ = false, accepted_ = false, finished_ = false;
+  bool writing_ = false, accepted_ = false, finished_ = false, paused_ = false;
+  net::steady_timer pause_timer_{ws_.get_executor()};
   std::string text_;
   DataItem item_;
   std::array<std::uint8_t, 13> header_{};
@@ -812,7 +871,9 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     parser_.emplace();
     parser_->header_limit(kHttpHeaderLimit);
     parser_->body_limit(hub_->options().max_message_bytes);
-    stream_.expires_after(std::chrono::seconds(15));
+    // One deadline for the whole request, not per read: a client trickling a byte at a time
+    // (slowloris) is cut off as surely as a silent one.
+    stream_.expires_after(std::chrono::milliseconds(static_cast<std::int64_t>(hub_->options().request_timeout_s * 1000)));
     http::async_read(stream_, buffer_, *parser_, beast::bind_front_handler(&HttpSession::on_read, shared_from_this()));
   }
 
@@ -973,6 +1034,7 @@ class MonitorServerImpl final : public MonitorServer {
     net::post(acceptor_.get_executor(), [this] {
       beast::error_code ec;
       acceptor_.close(ec);
+      accept_timer_.cancel();
     });
     for (const auto& s : hub_->sessions()) s->abort();
     {
@@ -992,7 +1054,22 @@ class MonitorServerImpl final : public MonitorServer {
   void do_accept() {
     acceptor_.async_accept(net::make_strand(ioc_), [this](beast::error_code ec, tcp::socket socket) {
       if (ec == net::error::operation_aborted || !acceptor_.is_open()) return;
-      if (!ec) {
+      if (ec) {
+        // Out of file descriptors (EMFILE, ENFILE) or buffers: the pending connection stays
+        // in the backlog and accepting again at once fails again, which would spin a network
+        // thread at 100 % and starve the pipeline. Wait a little and try again.
+        const auto now = Clock::now();
+        if (now - last_accept_warning_ > std::chrono::seconds(5)) {
+          last_accept_warning_ = now;
+          spdlog::warn("monitor: cannot accept a connection ({}); retrying in 100 ms", ec.message());
+        }
+        accept_timer_.expires_after(std::chrono::milliseconds(100));
+        accept_timer_.async_wait([this](beast::error_code wait_ec) {
+          if (!wait_ec && acceptor_.is_open()) do_accept();
+        });
+        return;
+      }
+      {
         socket.set_option(tcp::no_delay(true), ec);
         auto session = std::make_shared<HttpSession>(std::move(socket), hub_);
         {
@@ -1008,6 +1085,8 @@ class MonitorServerImpl final : public MonitorServer {
 
   net::io_context ioc_;
   tcp::acceptor acceptor_;
+  net::steady_timer accept_timer_{ioc_};  // the accept loop's back-off (on the acceptor's side)
+  Clock::time_point last_accept_warning_{};
   std::mutex http_mutex_;
   std::vector<std::weak_ptr<HttpSession>> http_sessions_;
   net::executor_work_guard<net::io_context::executor_type> work_;
@@ -1033,11 +1112,13 @@ void apply_server_block(const YAML::Node& block, ServerOptions& o) {
   get("max_clients", o.max_clients);
   get("max_message_bytes", o.max_message_bytes);
   get("idle_timeout", o.idle_timeout_s);
+  get("request_timeout", o.request_timeout_s);
   get("queue_size", o.queue_size);
   get("threads", o.threads);
   if (o.max_clients < 1) throw std::runtime_error("server.max_clients: must be at least 1");
   if (o.max_message_bytes < 1024) throw std::runtime_error("server.max_message_bytes: must be at least 1024");
   if (!(o.idle_timeout_s >= 1.0)) throw std::runtime_error("server.idle_timeout: must be at least 1 s");
+  if (!(o.request_timeout_s >= 0.1)) throw std::runtime_error("server.request_timeout: must be at least 0.1 s");
   if (o.queue_size < 1) throw std::runtime_error("server.queue_size: must be at least 1");
   if (o.threads < 1 || o.threads > 16) throw std::runtime_error("server.threads: must be 1 to 16");
 }

@@ -3,6 +3,8 @@
 # driven by playwright-core).
 tipcast_add_plugin_gtest(tipcast_server_test monitor_test.cpp)
 target_link_libraries(tipcast_server_test PRIVATE tipcast_server Boost::headers)
+tipcast_add_plugin_gtest(tipcast_server_abuse_test abuse_test.cpp)
+target_link_libraries(tipcast_server_abuse_test PRIVATE tipcast_server Boost::headers)
 
 # Node.js and browser tests. They need Node.js and server/web/node_modules (and Chromium
 # for the browser test), which scripts/install-deps.sh installs; when missing they are

@@ -40,13 +40,14 @@ struct ServerOptions {
   std::size_t max_clients = 32;           ///< WebSocket clients at once; more get HTTP 503
   std::size_t max_message_bytes = 1 << 16;  ///< largest incoming WebSocket message or HTTP request
   double idle_timeout_s = 30.0;           ///< close a client silent this long (pings at half of it)
+  double request_timeout_s = 10.0;        ///< a whole HTTP request (headers and body) must arrive within this
   std::size_t queue_size = 1024;          ///< messages queued per subscription before dropping the oldest
   std::size_t handover_size = 65536;      ///< messages the pipeline may hand over before the oldest is dropped
   int threads = 2;                        ///< network threads
 };
 
 /// Reads the pipeline's `server:` block into `options`: listen, max_clients,
-/// max_message_bytes, idle_timeout (s), queue_size, threads. Throws std::runtime_error
+/// max_message_bytes, idle_timeout (s), request_timeout (s), queue_size, threads. Throws std::runtime_error
 /// naming the key for a bad value.
 void apply_server_block(const YAML::Node& block, ServerOptions& options);
 
