@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <exception>
 #include <filesystem>
 #include <stdexcept>
 
@@ -23,8 +24,11 @@ namespace {
 constexpr std::size_t kFlushBytes = 64 * 1024;
 
 /// A file written with plain write(2): only whole rows ever reach it, so a process
-/// killed at any moment leaves at most one half-written row (when the kernel cuts a
-/// write), which the reader recognises by its missing newline.
+/// killed at any moment (SIGKILL, the OOM killer) leaves the rows of its last flush and
+/// nothing after them; a failed write (a full disk, RLIMIT_FSIZE) may leave part of one
+/// row, which the reader recognises by its missing newline. After a failed write the file
+/// is never written again (a later row after a cut one would corrupt the middle of the
+/// file), so what is on disk stays a valid, shorter recording.
 class RowFile {
  public:
   explicit RowFile(const std::string& path) : path_(path) {
@@ -32,22 +36,35 @@ class RowFile {
     if (fd_ < 0) throw std::runtime_error(path + ": cannot create: " + std::strerror(errno));
   }
   ~RowFile() {
-    flush();
+    try {
+      flush();
+    } catch (const std::exception&) {
+      // Destructors must not throw; close() is where a failure is reported.
+    }
     if (fd_ >= 0) ::close(fd_);
   }
   RowFile(const RowFile&) = delete;
   RowFile& operator=(const RowFile&) = delete;
   std::string& buffer() { return buf_; }
+  bool failed() const { return failed_; }
   void maybe_flush() {
     if (buf_.size() >= kFlushBytes) flush();
   }
   void flush() {
+    if (failed_) {
+      buf_.clear();
+      return;
+    }
     std::size_t done = 0;
-    while (done < buf_.size() && fd_ >= 0) {
+    while (done < buf_.size()) {
       const ssize_t n = ::write(fd_, buf_.data() + done, buf_.size() - done);
       if (n < 0) {
         if (errno == EINTR) continue;
-        throw std::runtime_error(path_ + ": write failed: " + std::strerror(errno));
+        const int err = errno;
+        failed_ = true;
+        buf_.clear();
+        throw std::runtime_error(path_ + ": write failed (" + std::strerror(err) +
+                                 "); the recording keeps the rows written before");
       }
       done += static_cast<std::size_t>(n);
     }
@@ -57,6 +74,7 @@ class RowFile {
  private:
   std::string path_;
   int fd_ = -1;
+  bool failed_ = false;
   std::string buf_;
 };
 
@@ -65,6 +83,7 @@ void write_file_atomically(const std::string& path, const std::string& text) {
   {
     RowFile f(tmp);
     f.buffer() = text;
+    f.flush();  // throws on a full disk: no meta.yaml rather than a cut one
   }
   fs::rename(tmp, path);
 }
@@ -157,7 +176,9 @@ int RecordingWriter::topic_index(const std::string& topic) const {
 void RecordingWriter::write(int topic_index, const Message& msg) {
   if (closed_ || topic_index < 0 || topic_index >= static_cast<int>(files_.size())) return;
   TopicFile& tf = *files_[topic_index];
+  if (tf.file.failed()) return;
   std::string& out = tf.file.buffer();
+  const std::size_t row_start = out.size();
   ImageWriter image_writer;
   if (tf.topic.type == MessageType::image) {
     image_writer = [&](const Image& img) {
@@ -170,20 +191,39 @@ void RecordingWriter::write(int topic_index, const Message& msg) {
       return rel;
     };
   }
-  append_csv_row(msg, out, image_writer);
+  try {
+    append_csv_row(msg, out, image_writer);
+  } catch (...) {
+    out.resize(row_start);  // no half row from a frame that could not be written
+    throw;
+  }
   out += '\n';
   ++rows_;
   tf.file.maybe_flush();
 }
 
 void RecordingWriter::flush() {
-  for (auto& f : files_) f->file.flush();
+  // Every file is flushed even when one fails; the first failure is reported.
+  std::exception_ptr first;
+  for (auto& f : files_) {
+    try {
+      f->file.flush();
+    } catch (...) {
+      if (!first) first = std::current_exception();
+    }
+  }
+  if (first) std::rethrow_exception(first);
 }
 
 void RecordingWriter::close() {
   if (closed_) return;
   closed_ = true;
-  flush();
+  try {
+    flush();
+  } catch (...) {
+    files_.clear();
+    throw;
+  }
   files_.clear();
 }
 
@@ -245,7 +285,13 @@ RecordingTopicReader::RecordingTopicReader(const std::string& dir, const Recorde
   std::string header;
   if (!std::getline(in_, header)) throw std::runtime_error(path_ + ":1: empty file (no header row)");
   line_ = 1;
-  const auto fields = split_csv_line(header);
+  std::vector<std::string> fields;
+  try {
+    fields = split_csv_line(header);
+  } catch (const std::invalid_argument&) {
+    // An unterminated quote: not a header of ours, reported below as any wrong header is
+    // (the exception alone would name neither the file nor the line).
+  }
   const auto cols = csv_columns(topic.type);
   bool ok = fields.size() >= cols.size();
   for (std::size_t i = 0; ok && i < cols.size(); ++i) ok = fields[i] == cols[i];

@@ -2,7 +2,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+
+#include <algorithm>
 #include <bit>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -389,4 +393,66 @@ TEST(CoreRecording, UncreatableDirectoryIsAnError) {
   RecordingMeta meta;
   meta.topics = {{"a/b", MessageType::scalar, ""}};
   EXPECT_THROW(RecordingWriter((tmp / "file" / "rec").string(), meta), std::runtime_error);
+}
+
+// A full disk in the middle of a recording, made with a 32 KiB file-size limit (write(2)
+// then fails with EFBIG, SIGXFSZ ignored), as a full disk makes it fail with ENOSPC.
+// Pass: the failed write throws naming the file and the cause; later writes to that file
+// are ignored and close() does not throw again; the file keeps exactly the bytes written
+// before, and reads back as its whole rows with at most a cut last row; another topic's
+// file is untouched.
+TEST(CoreRecording, FullDiskStopsTheFileAndKeepsItsWholeRows) {
+  TempDir tmp;
+  const std::string dir = (tmp / "rec").string();
+  RecordingMeta meta;
+  meta.topics = {{"a/x", MessageType::scalar, ""}, {"b/y", MessageType::scalar, ""}};
+  RecordingWriter w(dir, meta);
+  std::string error;
+  std::size_t written = 0;
+  {
+    struct rlimit old {};
+    ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &old), 0);
+    const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
+    struct rlimit small = old;
+    small.rlim_cur = 32 * 1024;
+    ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &small), 0);
+    try {
+      for (; written < 100000; ++written) w.write(0, msg(static_cast<Time>(written) * 1000, Scalar{0.5 * static_cast<double>(written)}));
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+    setrlimit(RLIMIT_FSIZE, &old);
+    std::signal(SIGXFSZ, old_handler);
+  }
+  const fs::path csv = fs::path(dir) / "a.x.csv";
+  EXPECT_EQ(error, csv.string() + ": write failed (File too large); the recording keeps the rows written before");
+  EXPECT_NO_THROW(w.write(0, msg(1, Scalar{1})));
+  w.write(1, msg(5, Scalar{5}));
+  EXPECT_NO_THROW(w.close());
+  EXPECT_EQ(fs::file_size(csv), 32u * 1024u);
+  const std::string text = read_file(csv);
+  const auto rows = static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) - 1;
+  std::string warning;
+  const auto topics = read_recording_meta(dir).topics;
+  const auto back = read_all(dir, topics.at(0), &warning);
+  ASSERT_EQ(back.size(), rows);
+  EXPECT_GT(rows, 1000u);
+  EXPECT_LT(rows, written);
+  for (std::size_t i = 0; i < rows; ++i) ASSERT_EQ(std::get<Scalar>(back[i].payload).value, 0.5 * static_cast<double>(i));
+  EXPECT_EQ(warning.empty(), text.back() == '\n');
+  EXPECT_EQ(read_all(dir, topics.at(1)).size(), 1u);
+}
+
+// A disk already full when the recording starts (a topic file that is /dev/full: write(2)
+// fails with ENOSPC). Pass: the writer refuses to start, naming the file and the cause.
+TEST(CoreRecording, FullDiskAtTheStartIsAClearError) {
+  TempDir tmp;
+  const fs::path dir = tmp / "rec";
+  fs::create_directories(dir);
+  fs::create_symlink("/dev/full", dir / "a.x.csv");
+  RecordingMeta meta;
+  meta.topics = {{"a/x", MessageType::scalar, ""}};
+  const std::string error = error_of([&] { RecordingWriter w(dir.string(), meta); });
+  EXPECT_EQ(error, (dir / "a.x.csv").string() +
+                       ": write failed (No space left on device); the recording keeps the rows written before");
 }

@@ -6,7 +6,10 @@
 //
 // The writer streams rows as they are published and ends every row with '\n', so a row
 // without one is a half-written row: the reader ignores it with a warning. meta.yaml is
-// written first (topics known from the graph) and rewritten atomically at close.
+// written once, atomically (a temporary file renamed), before the first row, so a run
+// killed at any point leaves a readable directory. Rows are written in blocks of whole
+// rows (64 KiB per topic); a failed write (full disk) stops that file, which keeps the
+// rows before it, and is reported by write(), flush() or close().
 #pragma once
 
 #include <cstdint>
