@@ -301,11 +301,12 @@ class Hub : public std::enable_shared_from_this<Hub> {
     s.client_drops = client_drops_.load();
     s.handover_drops = link_->drops.load();
     s.http_requests = http_requests_.load();
+    s.accept_errors = accept_errors_.load();
     return s;
   }
 
   std::atomic<std::uint64_t> clients_total_{0}, clients_refused_{0}, messages_sent_{0}, client_drops_{0},
-      http_requests_{0};
+      http_requests_{0}, accept_errors_{0};
 
   /// Logs a parameter write by a client, at most one a second (a flood of writes would
   /// otherwise be a flood of log lines); the ones left out are counted in the next.
@@ -1063,6 +1064,7 @@ class MonitorServerImpl final : public MonitorServer {
           last_accept_warning_ = now;
           spdlog::warn("monitor: cannot accept a connection ({}); retrying in 100 ms", ec.message());
         }
+        hub_->accept_errors_.fetch_add(1, std::memory_order_relaxed);
         accept_timer_.expires_after(std::chrono::milliseconds(100));
         accept_timer_.async_wait([this](beast::error_code wait_ec) {
           if (!wait_ec && acceptor_.is_open()) do_accept();

@@ -15,10 +15,12 @@
 //
 // Counts and durations are fixed; nothing is random but the malformed frames, which come
 // from a fixed seed. The whole file runs in about 30 s.
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <random>
 
@@ -573,6 +575,44 @@ TEST(ServerAbuse, ASetParametersFloodDoesNotHoldUpThePipeline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   EXPECT_EQ(std::get<double>(s.runtime().parameters("gain").at("gain")), 2.0);
+  abuse.check();
+}
+
+// Out of file descriptors, accept() fails while the connection waits in the backlog: the
+// server retries every 100 ms instead of at once (which spun a network thread at 100 %),
+// and accepts the waiting connections once descriptors are free again.
+TEST(ServerAbuse, RunningOutOfFileDescriptorsDoesNotSpinTheAcceptLoop) {
+  Served s(abuse_options(), kAbusePipeline);
+  Watcher w(s.port());
+  Abuse abuse(s, w, "out of file descriptors");
+  rlimit old{};
+  ASSERT_EQ(getrlimit(RLIMIT_NOFILE, &old), 0);
+  const auto open_fds = std::distance(std::filesystem::directory_iterator("/proc/self/fd"), {});
+  rlimit low = old;
+  low.rlim_cur = static_cast<rlim_t>(open_fds + 40);
+  ASSERT_EQ(setrlimit(RLIMIT_NOFILE, &low), 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(s.port());
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  std::vector<int> fds;
+  for (int i = 0; i < 200; ++i) {
+    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    if (fd < 0) break;
+    fds.push_back(fd);
+    if (::connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0) break;
+  }
+  // Let the server try (and fail) to accept what waits in the backlog for 1 s.
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const auto errors_before = s.server().stats().accept_errors;
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  const auto errors = s.server().stats().accept_errors - errors_before;
+  for (int fd : fds) ::close(fd);
+  ASSERT_EQ(setrlimit(RLIMIT_NOFILE, &old), 0);
+  std::printf("out of file descriptors: %zu client sockets, %llu failed accepts in 1 s\n", fds.size(),
+              static_cast<unsigned long long>(errors));
+  EXPECT_GE(errors, 1u) << "the descriptors did not run out";
+  EXPECT_LE(errors, 15u) << "the accept loop retried that often in 1 s";
   abuse.check();
 }
 

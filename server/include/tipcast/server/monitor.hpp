@@ -60,6 +60,7 @@ struct ServerStats {
   std::uint64_t client_drops = 0;     ///< messages dropped from full subscription queues
   std::uint64_t handover_drops = 0;   ///< messages dropped before the server could take them
   std::uint64_t http_requests = 0;
+  std::uint64_t accept_errors = 0;    ///< failed accepts (out of file descriptors), retried after 100 ms
 };
 
 class MonitorServer {
