@@ -102,6 +102,7 @@ class RecordingReplay final : public Node {
         if (!s.reader->truncation_warning().empty()) {
           spdlog::warn("{}", s.reader->truncation_warning());
           ctx.event(s.reader->truncation_warning());
+          ctx.count_drop();  // the half row: counted in the node's `dropped`
         }
         return;
       }
