@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <cstdio>
 #include <mutex>
 #include <queue>
 #include <thread>
@@ -363,6 +364,12 @@ struct RuntimeImpl {
     double lateness_sum = 0.0;
     std::uint64_t lateness_n = 0;
     auto next_progress = wall_start;
+    // Realtime lateness events: when the last one was, and each node's busy time then.
+    auto last_late_event = wall_start;
+    bool late_event_due = false;
+    double late_event_lateness = 0.0;
+    std::vector<double> busy_at_last_event(graph.nodes.size(), 0.0);
+    bool first_late_event = true;
     std::uint64_t events = 0;
     bool keep_going = true;
     while (keep_going && !queue.empty()) {
@@ -392,10 +399,40 @@ struct RuntimeImpl {
         lateness_mean.store(lateness_sum / static_cast<double>(lateness_n), std::memory_order_relaxed);
         lateness_max.store(result.max_lateness_s, std::memory_order_relaxed);
         lateness_count.store(lateness_n, std::memory_order_relaxed);
+        if (options.late_event_s > 0 && late >= options.late_event_s &&
+            (first_late_event || std::chrono::duration<double>(wall - last_late_event).count() >=
+                                     options.late_event_interval_s)) {
+          late_event_due = true;  // published after this delivery, so the queue's top stays `e`
+          late_event_lateness = late;
+        }
       }
       queue.pop();
       now.store(e.time, std::memory_order_relaxed);
       deliver(e, result, keep_going);
+      if (late_event_due) {
+        late_event_due = false;
+        const auto wall = SteadyClock::now();
+        const double window_s = std::chrono::duration<double>(wall - last_late_event).count();
+        const auto busy = busy_ns();
+        double ns = 0.0;
+        const int n = busiest(busy, busy_at_last_event, ns);
+        char text[160];
+        std::snprintf(text, sizeof text, "realtime: %.3f s behind the wall clock", late_event_lateness);
+        std::string msg = text;
+        if (n >= 0) {
+          const std::uint64_t calls_now = states[n].calls;
+          std::snprintf(text, sizeof text, "; node '%s' (%s) took %.0f%% of the last %.3f s of wall time (%llu calls so far)",
+                        graph.nodes[n].name.c_str(), graph.nodes[n].kind->descriptor->kind,
+                        window_s > 0 ? 100.0 * ns * 1e-9 / window_s : 0.0, window_s,
+                        static_cast<unsigned long long>(calls_now));
+          msg += text;
+        }
+        publish_event(-1, msg);
+        ++result.late_events;
+        busy_at_last_event = busy;
+        last_late_event = wall;
+        first_late_event = false;
+      }
       if (options.progress && (++events & 1023) == 0) {
         const auto wall = SteadyClock::now();
         if (wall >= next_progress) {
@@ -435,11 +472,41 @@ struct RuntimeImpl {
     result.wall_s = std::chrono::duration<double>(SteadyClock::now() - wall_start).count();
     result.mean_lateness_s = lateness_n ? lateness_sum / static_cast<double>(lateness_n) : 0.0;
     result.nodes = snapshot();
+    {
+      double ns = 0.0;
+      const int n = busiest(busy_ns(), {}, ns);
+      if (n >= 0) {
+        result.busiest_node = graph.nodes[n].name;
+        result.busiest_share = result.wall_s > 0 ? ns * 1e-9 / result.wall_s : 0.0;
+      }
+    }
     for (const auto& g : graph.nodes) {
       if (auto m = g.node->metrics()) result.metrics[g.name] = *m;
     }
     running.store(false);
     return result;
+  }
+
+  /// Estimated wall time (ns) spent in each node's process() so far: the sampled mean
+  /// times the calls.
+  std::vector<double> busy_ns() const {
+    std::vector<double> out(states.size());
+    for (std::size_t i = 0; i < states.size(); ++i) out[i] = states[i].timing.mean() * static_cast<double>(states[i].calls);
+    return out;
+  }
+
+  /// Index of the node with the most time in `now` minus `before` (-1 if none).
+  static int busiest(const std::vector<double>& now_ns, const std::vector<double>& before_ns, double& ns) {
+    int best = -1;
+    ns = 0.0;
+    for (std::size_t i = 0; i < now_ns.size(); ++i) {
+      const double d = now_ns[i] - (i < before_ns.size() ? before_ns[i] : 0.0);
+      if (d > ns) {
+        ns = d;
+        best = static_cast<int>(i);
+      }
+    }
+    return best;
   }
 
   std::vector<NodeStats> snapshot() const {

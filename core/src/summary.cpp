@@ -30,7 +30,10 @@ nlohmann::json run_summary_json(const Graph& graph, const RunResult& result) {
           {"error", result.error},
           {"interrupted", result.interrupted},
           {"max_lateness_s", result.max_lateness_s},
-          {"mean_lateness_s", result.mean_lateness_s}};
+          {"mean_lateness_s", result.mean_lateness_s},
+          {"late_events", result.late_events},
+          {"busiest_node", result.busiest_node},
+          {"busiest_share", result.busiest_share}};
 }
 
 }  // namespace tipcast

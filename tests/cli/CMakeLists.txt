@@ -6,6 +6,10 @@ tipcast_add_gtest(tipcast_cli_tests
   manners_test.cpp
   run_test.cpp
   recording_test.cpp
-  sweep_test.cpp)
+  sweep_test.cpp
+  faults_test.cpp)
 # The image round trip writes its source frames with OpenCV.
 target_link_libraries(tipcast_cli_tests PRIVATE opencv_core opencv_imgcodecs)
+# Fault injection (faults_test.cpp) runs the binary with the test-only coretest plugin.
+target_compile_definitions(tipcast_cli_tests PRIVATE TIPCAST_CORETEST_PLUGIN="$<TARGET_FILE:tipcast_coretest_nodes>")
+add_dependencies(tipcast_cli_tests tipcast_coretest_nodes)

@@ -8,8 +8,14 @@
 //       `inf_every`-th is +inf.
 //   coretest.busy     in (scalar) --> out (scalar)
 //       spins `spin_us` microseconds of wall time per message, then forwards it.
+//   coretest.hog      in (scalar) --> out (scalar)
+//       allocates `chunk_mb` MiB per message, writes to it and keeps it: memory without
+//       bound, until an allocation fails (std::bad_alloc out of process()).
 #include <chrono>
+#include <cstring>
 #include <limits>
+#include <memory>
+#include <vector>
 
 #include "tipcast/plugin.hpp"
 
@@ -72,9 +78,33 @@ class Busy final : public Node {
   Param<double> spin_us_;
 };
 
+class Hog final : public Node {
+ public:
+  void setup(NodeSpec& spec) override {
+    in_ = spec.input("in", MessageType::scalar);
+    out_ = spec.output("out", MessageType::scalar);
+    spec.param(chunk_mb_, "chunk_mb", 16.0, "memory kept per message").unit("MiB").range(0.001, 4096);
+  }
+  void process(Context& ctx) override {
+    const auto bytes = static_cast<std::size_t>(chunk_mb_.get() * 1024 * 1024);
+    auto chunk = std::make_unique<char[]>(bytes);  // throws std::bad_alloc when the limit is hit
+    std::memset(chunk.get(), 1, bytes);            // really use it (no lazy untouched pages)
+    kept_.push_back(std::move(chunk));
+    const Message& m = ctx.input();
+    ctx.publish(out_, m.t, m.payload);
+  }
+
+ private:
+  InputPort in_;
+  OutputPort out_;
+  Param<double> chunk_mb_;
+  std::vector<std::unique_ptr<char[]>> kept_;
+};
+
 const KindDescriptor kKinds[] = {
     kind<Pattern>("coretest.pattern", "test source: counted values, bursts, NaN and inf on request"),
     kind<Busy>("coretest.busy", "test node: spins for a while per message"),
+    kind<Hog>("coretest.hog", "test node: keeps chunk_mb MiB per message, without bound"),
 };
 
 }  // namespace

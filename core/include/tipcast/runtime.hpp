@@ -35,6 +35,11 @@ struct RunOptions {
   double realtime_speed = 1.0;
   /// Called on the run thread about every 200 ms of wall time with (now, duration).
   std::function<void(Time, Time)> progress;
+  /// Realtime mode: a delivery this late (s) publishes an event on kEventsTopic naming the
+  /// node that took most of the wall time since the previous such event (at most one per
+  /// `late_event_interval_s` of wall time); 0 turns the events off.
+  double late_event_s = 0.5;
+  double late_event_interval_s = 5.0;
 };
 
 struct NodeStats {
@@ -58,6 +63,11 @@ struct RunResult {
   double wall_s = 0.0;
   double max_lateness_s = 0.0;   ///< realtime mode: the latest delivery
   double mean_lateness_s = 0.0;
+  std::uint64_t late_events = 0;  ///< realtime lateness events published (see RunOptions)
+  /// The node whose process() calls took the most wall time over the run, and that time as
+  /// a share of the run's wall time: where a run that falls behind the clock spends it.
+  std::string busiest_node;
+  double busiest_share = 0.0;
   std::vector<NodeStats> nodes;
   std::map<std::string, EvalMetrics> metrics;
 };
