@@ -3,7 +3,23 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps build run test bench clean
+.PHONY: all deps build run test bench clean test-asan test-tsan asan-configure tsan-configure \
+	test-asan-ctest test-tsan-ctest
+
+# Sanitizer builds (README "CI and sanitizers"): each in its own build dir, -O1 with
+# frame pointers, benchmarks off. SAN_TARGETS limits what is built (default: everything),
+# SAN_TESTS is passed to ctest (e.g. -R "Core|Cli"). The first error of either sanitizer
+# fails the test.
+ASAN_BUILD ?= build-asan
+TSAN_BUILD ?= build-tsan
+SAN_TARGETS ?=
+SAN_TESTS ?=
+SAN_CMAKE = -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
+	-DTIPCAST_BUILD_BENCHMARKS=OFF $(CMAKE_FLAGS)
+SAN_BUILD_CMD = cmake --build $(1) -j$(JOBS) $(if $(SAN_TARGETS),--target $(SAN_TARGETS))
+ASAN_ENV = ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:abort_on_error=0:strict_init_order=1 \
+	UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 LSAN_OPTIONS=suppressions=$(CURDIR)/.ci/lsan.supp
+TSAN_ENV = TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=$(CURDIR)/.ci/tsan.supp
 
 all: build
 
@@ -22,6 +38,26 @@ test: build
 
 bench: build
 	@for b in $(BUILD)/bin/tipcast_bench*; do echo "== $$b"; $$b --benchmark_min_time=0.5 || exit 1; done
+
+asan-configure: deps
+	cmake -S . -B $(ASAN_BUILD) $(SAN_CMAKE) -DTIPCAST_SANITIZE=address,undefined -DCMAKE_CXX_FLAGS=-fno-sanitize-recover=all
+
+test-asan: asan-configure
+	$(call SAN_BUILD_CMD,$(ASAN_BUILD))
+	@$(MAKE) --no-print-directory test-asan-ctest
+
+test-asan-ctest:
+	$(ASAN_ENV) ctest --test-dir $(ASAN_BUILD) --output-on-failure -j$(JOBS) $(SAN_TESTS)
+
+tsan-configure: deps
+	cmake -S . -B $(TSAN_BUILD) $(SAN_CMAKE) -DTIPCAST_SANITIZE=thread
+
+test-tsan: tsan-configure
+	$(call SAN_BUILD_CMD,$(TSAN_BUILD))
+	@$(MAKE) --no-print-directory test-tsan-ctest
+
+test-tsan-ctest:
+	$(TSAN_ENV) ctest --test-dir $(TSAN_BUILD) --output-on-failure -j$(JOBS) $(SAN_TESTS)
 
 clean:
 	rm -rf $(BUILD)
