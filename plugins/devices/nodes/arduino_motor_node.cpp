@@ -121,7 +121,7 @@ class ArduinoDriver {
       foreign_ = false;
       burst_.reset();
       outstanding_.reset();
-      partial_.clear();
+      lines_in_.reset();
       last_line_ = {};
       board_dir_ = 'c';  // the firmware's state after reset; sent explicitly with every first command
       dir_known_ = false;
@@ -135,23 +135,15 @@ class ArduinoDriver {
 
   void on_data(std::span<const std::uint8_t> bytes, SteadyClock::time_point arrival) {
     const double byte_s = 10.0 / static_cast<double>(s_.link.baud);
-    for (std::size_t i = 0; i < bytes.size(); ++i) {
-      const char c = static_cast<char>(bytes[i]);
-      if (c != '\n') {
-        if (partial_.size() < 64) partial_.push_back(c);
-        else overlong_ = true;
-        continue;
-      }
+    lines_in_.feed(bytes, [&](std::string_view line, bool overlong, std::size_t i) {
       auto at = arrival - std::chrono::duration_cast<SteadyClock::duration>(
                               std::chrono::duration<double>(byte_s * static_cast<double>(bytes.size() - 1 - i)));
       at = std::max(at, last_line_);
-      on_line(at);
-      partial_.clear();
-      overlong_ = false;
-    }
+      on_line(at, line, overlong);
+    });
   }
 
-  void on_line(SteadyClock::time_point at) {
+  void on_line(SteadyClock::time_point at, std::string_view line, bool overlong) {
     last_line_ = at;
     lines_.fetch_add(1);
     if (!ready_) foreign_ = true;
@@ -166,10 +158,10 @@ class ArduinoDriver {
     }
     ++burst_->lines;
     const std::optional<double> v = burst_->known ? std::optional<double>(volts(burst_->command)) : std::nullopt;
-    const auto levels = overlong_ ? std::nullopt : parse_encoder_line(partial_);
+    const auto levels = overlong ? std::nullopt : parse_encoder_line(line);
     if (!levels) {
       garbage_.fetch_add(1);
-      std::string shown = partial_.substr(0, 24);
+      std::string shown(line.substr(0, 24));
       for (char& ch : shown) {
         if (static_cast<unsigned char>(ch) < 32 || static_cast<unsigned char>(ch) > 126) ch = '?';
       }
@@ -262,8 +254,7 @@ class ArduinoDriver {
   bool dir_known_ = false;
   bool ready_ = false, foreign_ = false;
   SteadyClock::time_point connected_at_{}, last_line_{};
-  std::string partial_;
-  bool overlong_ = false;
+  LineSplitter lines_in_{64};
   std::atomic<std::uint64_t> garbage_{0}, skipped_{0}, lines_{0}, resent_{0};
 };
 

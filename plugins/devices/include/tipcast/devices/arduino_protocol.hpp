@@ -22,8 +22,11 @@
 // levels change at most one step per line: at 9600 baud that is 192 steps per second.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <span>
+#include <string>
 #include <string_view>
 
 namespace tipcast::devices {
@@ -36,6 +39,47 @@ struct EncoderLevels {
 /// Parses one line the firmware printed ("encA,encB", the line end already removed;
 /// a trailing '\r' and surrounding blanks are tolerated). Nothing for garbage.
 std::optional<EncoderLevels> parse_encoder_line(std::string_view line);
+
+/// Splits the serial byte stream into lines at '\n' (the firmware ends them "\r\n"), keeping
+/// at most `max_line` bytes of each: a longer line is garbage and is reported as overlong
+/// (its first bytes are kept, for showing), so a stream without line ends cannot grow it.
+class LineSplitter {
+ public:
+  explicit LineSplitter(std::size_t max_line = 64) : max_line_(max_line) {}
+
+  /// Feeds one chunk. For every line it completes, calls on_line(text, overlong, end):
+  /// the line's first max_line bytes without the '\n', whether it was longer, and the index
+  /// of its '\n' in `bytes`.
+  template <class OnLine>
+  void feed(std::span<const std::uint8_t> bytes, OnLine&& on_line) {
+    for (std::size_t i = 0; i < bytes.size(); ++i) {
+      const char c = static_cast<char>(bytes[i]);
+      if (c != '\n') {
+        if (partial_.size() < max_line_) {
+          partial_.push_back(c);
+        } else {
+          overlong_ = true;
+        }
+        continue;
+      }
+      on_line(std::string_view(partial_), overlong_, i);
+      partial_.clear();
+      overlong_ = false;
+    }
+  }
+  /// Drops a partial line (after a reconnect).
+  void reset() {
+    partial_.clear();
+    overlong_ = false;
+  }
+  /// Bytes of the unfinished line held (at most max_line).
+  std::size_t pending() const { return partial_.size(); }
+
+ private:
+  std::size_t max_line_;
+  std::string partial_;
+  bool overlong_ = false;
+};
 
 /// The PWM duty the firmware writes for a speed digit (0..9): d*28+3 of 255.
 int arduino_pwm(int digit);
