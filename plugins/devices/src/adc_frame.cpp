@@ -141,8 +141,14 @@ void AdcStreamParser::feed_text(std::vector<AdcFrame>& out) {
     if (buffer_[i] != '\n') continue;
     const std::string_view line(reinterpret_cast<const char*>(buffer_.data() + start), i - start);
     start = i + 1;
+    if (discarding_) {  // the end of an overlong line, counted already
+      discarding_ = false;
+      continue;
+    }
     if (line.empty() || line == "\r") continue;
-    if (auto f = parse_adc_text(line)) {
+    if (line.size() > kMaxTextLine) {
+      ++counts_.garbage;  // too long for a frame, however it was split into reads
+    } else if (auto f = parse_adc_text(line)) {
       out.push_back(*f);
       ++counts_.frames;
     } else if (line.find('*') != std::string_view::npos && parse_adc_text(line.substr(0, line.find('*')))) {
@@ -152,9 +158,11 @@ void AdcStreamParser::feed_text(std::vector<AdcFrame>& out) {
     }
   }
   buffer_.erase(buffer_.begin(), buffer_.begin() + static_cast<std::ptrdiff_t>(start));
-  // A line longer than any frame can be is garbage: drop it rather than grow without bound.
-  if (buffer_.size() > 256) {
-    ++counts_.garbage;
+  // A line longer than any frame can be is garbage: drop it rather than grow without bound,
+  // and skip the rest of it up to its '\n' (its tail is no frame).
+  if (buffer_.size() > kMaxTextLine) {
+    if (!discarding_) ++counts_.garbage;
+    discarding_ = true;
     buffer_.clear();
   }
 }

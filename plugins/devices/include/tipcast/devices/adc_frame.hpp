@@ -70,14 +70,21 @@ class AdcStreamParser {
   /// Feeds bytes; appends the complete good frames to `out`.
   void feed(std::span<const std::uint8_t> bytes, std::vector<AdcFrame>& out);
   /// Drops a partial frame (after a reconnect).
-  void reset() { buffer_.clear(); }
+  void reset() {
+    buffer_.clear();
+    discarding_ = false;
+  }
   const AdcParseCounts& counts() const { return counts_; }
 
  private:
   void feed_binary(std::vector<AdcFrame>& out);
   void feed_text(std::vector<AdcFrame>& out);
+  /// Longest text line taken for a frame (a frame is at most 38 characters); a longer one
+  /// is one garbage line, whether it arrived in one read or in many.
+  static constexpr std::size_t kMaxTextLine = 256;
   Format format_;
   std::vector<std::uint8_t> buffer_;
+  bool discarding_ = false;  ///< text: inside a line found overlong, until its '\n'
   AdcParseCounts counts_;
 };
 
