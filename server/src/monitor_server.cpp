@@ -23,6 +23,7 @@
 #include <boost/beast/websocket.hpp>
 #include <spdlog/spdlog.h>
 
+#include "http_routes.hpp"
 #include "protocol.hpp"
 #include "tipcast/message_codec.hpp"
 #include "tipcast/server/monitor.hpp"
@@ -44,7 +45,6 @@ constexpr std::size_t kMaxControlQueue = 4096;  // replies a client has not read
 // Unread replies at which the server stops reading a client's requests until they are sent
 // (TCP then holds the client back), and the level below which it reads again.
 constexpr std::size_t kPauseReadingAt = 256, kResumeReadingBelow = 64;
-constexpr std::size_t kHttpHeaderLimit = 8192;
 
 std::string_view sv(beast::string_view s) { return {s.data(), s.size()}; }
 beast::string_view bsv(std::string_view s) { return {s.data(), s.size()}; }
@@ -62,53 +62,6 @@ bool same_secret(std::string_view a, std::string_view b) {
   unsigned char diff = 0;
   for (std::size_t i = 0; i < a.size(); ++i) diff |= static_cast<unsigned char>(a[i] ^ b[i]);
   return diff == 0;
-}
-
-std::string url_decode(std::string_view s) {
-  std::string out;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    if (s[i] == '%' && i + 2 < s.size() && std::isxdigit(static_cast<unsigned char>(s[i + 1])) &&
-        std::isxdigit(static_cast<unsigned char>(s[i + 2]))) {
-      out += static_cast<char>(std::stoi(std::string(s.substr(i + 1, 2)), nullptr, 16));
-      i += 2;
-    } else if (s[i] == '+') {
-      out += ' ';
-    } else {
-      out += s[i];
-    }
-  }
-  return out;
-}
-
-/// Splits a request target into its path and the value of one query parameter.
-std::string_view target_path(std::string_view target) { return target.substr(0, target.find('?')); }
-
-std::optional<std::string> query_value(std::string_view target, std::string_view key) {
-  const auto q = target.find('?');
-  if (q == std::string_view::npos) return std::nullopt;
-  std::string_view rest = target.substr(q + 1);
-  while (!rest.empty()) {
-    const auto amp = rest.find('&');
-    const std::string_view pair = rest.substr(0, amp);
-    const auto eq = pair.find('=');
-    if (pair.substr(0, eq) == key) return url_decode(eq == std::string_view::npos ? "" : pair.substr(eq + 1));
-    if (amp == std::string_view::npos) break;
-    rest = rest.substr(amp + 1);
-  }
-  return std::nullopt;
-}
-
-bool offers_subprotocol(std::string_view header) {
-  while (!header.empty()) {
-    const auto comma = header.find(',');
-    std::string_view item = header.substr(0, comma);
-    while (!item.empty() && (item.front() == ' ' || item.front() == '\t')) item.remove_prefix(1);
-    while (!item.empty() && (item.back() == ' ' || item.back() == '\t')) item.remove_suffix(1);
-    if (item == kSubprotocol) return true;
-    if (comma == std::string_view::npos) break;
-    header.remove_prefix(comma + 1);
-  }
-  return false;
 }
 
 tcp::endpoint parse_listen(const std::string& listen) {
@@ -482,11 +435,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       finish();
       return;
     }
-    if (!ws_.got_text()) {
-      send_json(protocol::status(2, "binary client messages are not supported (no clientPublish or services)"));
-    } else {
-      handle_text(beast::buffers_to_string(rbuf_.data()));
-    }
+    handle(protocol::parse_client_message(beast::buffers_to_string(rbuf_.data()), ws_.got_text()));
     rbuf_.consume(rbuf_.size());
     if (control_backlog() >= kPauseReadingAt) return pause_reading();
     do_read();
@@ -581,75 +530,49 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 
   void error(const std::string& text) { send_json(protocol::status(2, text)); }
 
-  void handle_text(const std::string& text) {
-    json j = json::parse(text, nullptr, false);
-    if (j.is_discarded()) return error("malformed JSON: cannot parse the message");
-    if (!j.is_object() || !j.contains("op") || !j["op"].is_string()) {
-      return error("malformed message: expected a JSON object with a string 'op'");
+  /// Acts on a client message (protocol::parse_client_message read it).
+  void handle(const protocol::ClientMessage& m) {
+    using Op = protocol::ClientMessage::Op;
+    switch (m.op) {
+      case Op::refused: return error(m.error);
+      case Op::subscribe: return on_subscribe(m);
+      case Op::unsubscribe: return on_unsubscribe(m);
+      case Op::get_parameters: return on_get_parameters(m);
+      case Op::set_parameters: return on_set_parameters(m);
+      case Op::subscribe_parameter_updates: return on_parameter_updates(m, true);
+      case Op::unsubscribe_parameter_updates: return on_parameter_updates(m, false);
     }
-    const std::string op = j["op"];
-    if (op == "subscribe") return on_subscribe(j);
-    if (op == "unsubscribe") return on_unsubscribe(j);
-    if (op == "getParameters") return on_get_parameters(j);
-    if (op == "setParameters") return on_set_parameters(j);
-    if (op == "subscribeParameterUpdates") return on_parameter_updates(j, true);
-    if (op == "unsubscribeParameterUpdates") return on_parameter_updates(j, false);
-    if (op == "advertise" || op == "unadvertise" || op == "subscribeConnectionGraph" ||
-        op == "unsubscribeConnectionGraph" || op == "fetchAsset") {
-      return error("op '" + op + "' is not supported (capabilities: parameters, parametersSubscribe)");
-    }
-    error("unknown op '" + op + "'");
   }
 
-  static std::optional<std::uint32_t> as_u32(const json& v) {
-    if (!v.is_number_unsigned() && !(v.is_number_integer() && v.get<std::int64_t>() >= 0)) return std::nullopt;
-    const auto n = v.get<std::uint64_t>();
-    if (n > 0xffffffffull) return std::nullopt;
-    return static_cast<std::uint32_t>(n);
-  }
-
-  void on_subscribe(const json& j) {
-    if (!j.contains("subscriptions") || !j["subscriptions"].is_array()) {
-      return error("subscribe: 'subscriptions' must be an array");
-    }
-    for (const json& s : j["subscriptions"]) {
-      if (!s.is_object() || !s.contains("id") || !s.contains("channelId")) {
-        error("subscribe: each subscription needs 'id' and 'channelId'");
+  void on_subscribe(const protocol::ClientMessage& m) {
+    for (const auto& s : m.subscriptions) {
+      if (!s.error.empty()) {
+        error(s.error);
         continue;
       }
-      const auto id = as_u32(s["id"]);
-      const auto channel = as_u32(s["channelId"]);
-      if (!id || !channel) {
-        error("subscribe: 'id' and 'channelId' must be unsigned 32-bit integers");
+      if (subscriptions_.count(s.id)) {
+        error(fmt::format("subscribe: subscription id {} is already in use", s.id));
         continue;
       }
-      if (subscriptions_.count(*id)) {
-        error(fmt::format("subscribe: subscription id {} is already in use", *id));
-        continue;
-      }
-      const protocol::Channel* c = hub_->find_channel(*channel);
+      const protocol::Channel* c = hub_->find_channel(s.channel);
       if (!c) {
-        error(fmt::format("subscribe: unknown channel {}", *channel));
+        error(fmt::format("subscribe: unknown channel {}", s.channel));
         continue;
       }
       {
         std::lock_guard lock(q_mutex_);
-        queues_[*id].topic = c->topic;
+        queues_[s.id].topic = c->topic;
       }
-      subscriptions_[*id] = c->topic;
-      hub_->subscribe(c->topic, shared_from_this(), *id);
+      subscriptions_[s.id] = c->topic;
+      hub_->subscribe(c->topic, shared_from_this(), s.id);
     }
   }
 
-  void on_unsubscribe(const json& j) {
-    if (!j.contains("subscriptionIds") || !j["subscriptionIds"].is_array()) {
-      return error("unsubscribe: 'subscriptionIds' must be an array");
-    }
-    for (const json& v : j["subscriptionIds"]) {
-      const auto id = as_u32(v);
-      auto it = id ? subscriptions_.find(*id) : subscriptions_.end();
+  void on_unsubscribe(const protocol::ClientMessage& m) {
+    for (const auto& u : m.unsubscriptions) {
+      auto it = u.id ? subscriptions_.find(*u.id) : subscriptions_.end();
       if (it == subscriptions_.end()) {
-        error("unsubscribe: unknown subscription id " + v.dump());
+        error("unsubscribe: unknown subscription id " + u.text);
         continue;
       }
       hub_->unsubscribe(it->second, this, it->first);
@@ -661,45 +584,23 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     }
   }
 
-  /// Reads `parameterNames` (absent: every parameter); false after reporting a bad field.
-  bool read_names(const json& j, const char* op, std::vector<std::string>& names) {
-    if (!j.contains("parameterNames")) return true;
-    const json& list = j["parameterNames"];
-    if (!list.is_array() || !std::all_of(list.begin(), list.end(), [](const json& e) { return e.is_string(); })) {
-      error(std::string(op) + ": 'parameterNames' must be an array of strings");
-      return false;
-    }
-    names = list.get<std::vector<std::string>>();
-    return true;
-  }
-
-  static std::optional<std::string> read_id(const json& j) {
-    if (j.contains("id") && j["id"].is_string()) return j["id"].get<std::string>();
-    return std::nullopt;
-  }
-
-  void on_get_parameters(const json& j) {
-    std::vector<std::string> names, unknown;
-    if (!read_names(j, "getParameters", names)) return;
-    json entries = protocol::parameter_entries(hub_->runtime(), names, &unknown);
+  void on_get_parameters(const protocol::ClientMessage& m) {
+    std::vector<std::string> unknown;
+    json entries = protocol::parameter_entries(hub_->runtime(), m.names, &unknown);
     for (const auto& u : unknown) error("getParameters: unknown parameter '" + u + "'");
-    send_json(protocol::parameter_values(std::move(entries), read_id(j)));
+    send_json(protocol::parameter_values(std::move(entries), m.id));
   }
 
-  void on_set_parameters(const json& j) {
-    const auto id = read_id(j);
-    if (!j.contains("parameters") || !j["parameters"].is_array()) {
-      return error("setParameters: 'parameters' must be an array");
-    }
+  void on_set_parameters(const protocol::ClientMessage& m) {
     std::vector<std::string> names;
-    for (const json& p : j["parameters"]) {
-      if (p.is_object() && p.contains("name") && p["name"].is_string()) names.push_back(p["name"]);
+    for (const auto& a : m.assignments) {
+      if (a.error.empty()) names.push_back(a.name);
     }
     if (!can_write_) {
       error(hub_->options().token.empty()
                 ? "setParameters refused: writes are off (the server was started without a token)"
                 : "setParameters refused: this connection is read-only (connect with ?token=...)");
-      if (id) send_json(protocol::parameter_values(protocol::parameter_entries(hub_->runtime(), names, nullptr), id));
+      if (m.id) send_json(protocol::parameter_values(protocol::parameter_entries(hub_->runtime(), names, nullptr), m.id));
       return;
     }
     if (hub_->run_ended()) {
@@ -708,12 +609,12 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     }
     const Graph& g = hub_->runtime().graph();
     json entries = json::array();
-    for (const json& p : j["parameters"]) {
-      if (!p.is_object() || !p.contains("name") || !p["name"].is_string()) {
-        error("setParameters: each parameter needs a string 'name'");
+    for (const auto& a : m.assignments) {
+      if (!a.error.empty()) {
+        error(a.error);
         continue;
       }
-      const std::string name = p["name"];
+      const std::string& name = a.name;
       const auto ref = protocol::split_parameter_name(name);
       const int node = ref ? g.find_node(ref->node) : -1;
       const ParamSpec* spec = node >= 0 ? g.nodes[node].spec.find_param(ref->param) : nullptr;
@@ -721,14 +622,14 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
         error("setParameters: unknown parameter '" + name + "'");
         continue;
       }
-      if (!p.contains("value") || p["value"].is_null()) {
+      if (a.value.is_null()) {
         error("setParameters: parameter '" + name + "' cannot be unset");
         continue;
       }
-      const auto value = param_value_from_json(*spec, p["value"]);
+      const auto value = param_value_from_json(*spec, a.value);
       if (!value) {
         error(fmt::format("setParameters: parameter '{}' is {}, not {}", name, param_type_name(spec->type),
-                          p["value"].dump()));
+                          a.value.dump()));
         continue;
       }
       if (auto why = hub_->runtime().set_parameter(ref->node, ref->param, *value)) {
@@ -738,12 +639,12 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       entries.push_back(protocol::parameter_entry(name, *spec, normalize_param_value(*spec, *value)));
       hub_->log_client_write(fmt::format("monitor: {} set to {} by a client", name, param_value_text(*value)));
     }
-    if (id) send_json(protocol::parameter_values(std::move(entries), id));
+    if (m.id) send_json(protocol::parameter_values(std::move(entries), m.id));
   }
 
-  void on_parameter_updates(const json& j, bool subscribe) {
-    std::vector<std::string> names, unknown;
-    if (!read_names(j, subscribe ? "subscribeParameterUpdates" : "unsubscribeParameterUpdates", names)) return;
+  void on_parameter_updates(const protocol::ClientMessage& m, bool subscribe) {
+    const std::vector<std::string>& names = m.names;
+    std::vector<std::string> unknown;
     std::lock_guard lock(q_mutex_);
     if (names.empty()) {
       if (!subscribe) {
@@ -870,8 +771,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
  private:
   void do_read() {
     parser_.emplace();
-    parser_->header_limit(kHttpHeaderLimit);
-    parser_->body_limit(hub_->options().max_message_bytes);
+    http_routes::limit(*parser_, hub_->options().max_message_bytes);
     // One deadline for the whole request, not per read: a client trickling a byte at a time
     // (slowloris) is cut off as surely as a silent one.
     stream_.expires_after(std::chrono::milliseconds(static_cast<std::int64_t>(hub_->options().request_timeout_s * 1000)));
@@ -879,36 +779,34 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   }
 
   void on_read(beast::error_code ec, std::size_t) {
-    if (ec == http::error::end_of_stream || ec == beast::error::timeout || ec == net::error::operation_aborted) {
-      return close();
-    }
-    if (ec) {
-      const bool too_big = ec == http::error::header_limit || ec == http::error::body_limit ||
-                           ec == http::error::buffer_overflow;
-      return reply_and_close(too_big ? http::status::payload_too_large : http::status::bad_request,
-                             too_big ? "request too large\n" : "malformed request\n");
+    switch (http_routes::read_outcome(ec)) {
+      case http_routes::ReadOutcome::request: break;
+      case http_routes::ReadOutcome::close: return close();
+      case http_routes::ReadOutcome::too_large:
+        return reply_and_close(http::status::payload_too_large, "request too large\n");
+      case http_routes::ReadOutcome::malformed: return reply_and_close(http::status::bad_request, "malformed request\n");
     }
     hub_->http_requests_.fetch_add(1, std::memory_order_relaxed);
     request_ = parser_->release();
-    if (websocket::is_upgrade(request_)) return upgrade();
-    respond();
+    const http_routes::Route route = http_routes::route(request_);
+    switch (route.kind) {
+      case http_routes::Route::Kind::websocket_wrong_path:
+        hub_->clients_refused_.fetch_add(1);
+        return reply_and_close(http::status::not_found, "WebSocket endpoint is /\n");
+      case http_routes::Route::Kind::websocket_no_subprotocol:
+        hub_->clients_refused_.fetch_add(1);
+        return reply_and_close(http::status::bad_request,
+                               std::string("WebSocket clients must ask for subprotocol ") + kSubprotocol + "\n");
+      case http_routes::Route::Kind::websocket: return upgrade(route.token);
+      default: return respond(route);
+    }
   }
 
-  void upgrade() {
-    if (target_path(sv(request_.target())) != "/") {
-      hub_->clients_refused_.fetch_add(1);
-      return reply_and_close(http::status::not_found, "WebSocket endpoint is /\n");
-    }
-    if (!offers_subprotocol(sv(request_[http::field::sec_websocket_protocol]))) {
-      hub_->clients_refused_.fetch_add(1);
-      return reply_and_close(http::status::bad_request,
-                             std::string("WebSocket clients must ask for subprotocol ") + kSubprotocol + "\n");
-    }
+  void upgrade(const std::optional<std::string>& token) {
     if (hub_->session_count() >= hub_->options().max_clients) {
       hub_->clients_refused_.fetch_add(1);
       return reply_and_close(http::status::service_unavailable, "too many clients\n");
     }
-    const auto token = query_value(sv(request_.target()), "token");
     const std::string& expected = hub_->options().token;
     const bool can_write = !expected.empty() && token && same_secret(*token, expected);
     const bool bad_token = token && !token->empty() && !can_write;
@@ -921,38 +819,32 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     ws->start(std::move(request_));
   }
 
-  void respond() {
+  void respond(const http_routes::Route& route) {
     auto res = std::make_shared<http::response<http::string_body>>();
     res->version(request_.version());
     res->keep_alive(request_.keep_alive());
     res->set(http::field::server, "tipcast");
     res->set(http::field::cache_control, "no-store");
-    const std::string_view path = target_path(sv(request_.target()));
     const bool head = request_.method() == http::verb::head;
-    if (request_.method() != http::verb::get && !head) {
+    using Kind = http_routes::Route::Kind;
+    if (route.kind == Kind::method_not_allowed) {
       res->result(http::status::method_not_allowed);
       res->set(http::field::allow, "GET, HEAD");
       res->set(http::field::content_type, "text/plain");
       res->body() = "only GET and HEAD\n";
-    } else if (path == "/healthz") {
+    } else if (route.kind == Kind::healthz) {
       res->set(http::field::content_type, "text/plain");
       res->body() = "ok\n";
-    } else if (path == "/api/graph") {
+    } else if (route.kind == Kind::graph) {
       res->set(http::field::content_type, "application/json");
       res->body() = protocol::graph_json(hub_->runtime(), hub_->stats(), hub_->session_id()).dump();
+    } else if (route.kind == Kind::asset) {
+      res->set(http::field::content_type, bsv(route.asset->content_type));
+      res->body() = std::string(route.asset->body);
     } else {
-      const WebAsset* asset = nullptr;
-      for (const WebAsset& a : web_assets()) {
-        if (a.path == path) asset = &a;
-      }
-      if (asset) {
-        res->set(http::field::content_type, bsv(asset->content_type));
-        res->body() = std::string(asset->body);
-      } else {
-        res->result(http::status::not_found);
-        res->set(http::field::content_type, "text/plain");
-        res->body() = "not found\n";
-      }
+      res->result(http::status::not_found);
+      res->set(http::field::content_type, "text/plain");
+      res->body() = "not found\n";
     }
     res->prepare_payload();
     if (head) res->body().clear();
@@ -993,7 +885,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 
   beast::tcp_stream stream_;
   std::shared_ptr<Hub> hub_;
-  beast::flat_buffer buffer_{kHttpHeaderLimit};
+  beast::flat_buffer buffer_{http_routes::kHeaderLimit};
   std::optional<http::request_parser<http::string_body>> parser_;
   http::request<http::string_body> request_;
   std::array<char, 4096> discard_{};

@@ -1,5 +1,7 @@
 #include "protocol.hpp"
 
+#include <algorithm>
+
 #include "tipcast/message_codec.hpp"
 
 namespace tipcast::server::protocol {
@@ -111,6 +113,119 @@ std::array<std::uint8_t, 13> message_data_header(std::uint32_t subscription_id, 
   for (int i = 0; i < 4; ++i) h[1 + i] = static_cast<std::uint8_t>(subscription_id >> (8 * i));
   for (int i = 0; i < 8; ++i) h[5 + i] = static_cast<std::uint8_t>(timestamp_ns >> (8 * i));
   return h;
+}
+
+namespace {
+
+std::optional<std::uint32_t> as_u32(const json& v) {
+  if (!v.is_number_unsigned() && !(v.is_number_integer() && v.get<std::int64_t>() >= 0)) return std::nullopt;
+  const auto n = v.get<std::uint64_t>();
+  if (n > 0xffffffffull) return std::nullopt;
+  return static_cast<std::uint32_t>(n);
+}
+
+ClientMessage refused(std::string why) {
+  ClientMessage m;
+  m.error = std::move(why);
+  return m;
+}
+
+/// Reads `parameterNames` (absent: every parameter); false after setting the refusal.
+bool read_names(const json& j, const char* op, ClientMessage& m) {
+  if (!j.contains("parameterNames")) return true;
+  const json& list = j["parameterNames"];
+  if (!list.is_array() || !std::all_of(list.begin(), list.end(), [](const json& e) { return e.is_string(); })) {
+    m.op = ClientMessage::Op::refused;
+    m.error = std::string(op) + ": 'parameterNames' must be an array of strings";
+    return false;
+  }
+  m.names = list.get<std::vector<std::string>>();
+  return true;
+}
+
+std::optional<std::string> read_id(const json& j) {
+  if (j.contains("id") && j["id"].is_string()) return j["id"].get<std::string>();
+  return std::nullopt;
+}
+
+}  // namespace
+
+ClientMessage parse_client_message(std::string_view data, bool text) {
+  using Op = ClientMessage::Op;
+  if (!text) return refused("binary client messages are not supported (no clientPublish or services)");
+  const json j = json::parse(data, nullptr, false);
+  if (j.is_discarded()) return refused("malformed JSON: cannot parse the message");
+  if (!j.is_object() || !j.contains("op") || !j["op"].is_string()) {
+    return refused("malformed message: expected a JSON object with a string 'op'");
+  }
+  const std::string& op = j["op"].get_ref<const std::string&>();
+  ClientMessage m;
+  if (op == "subscribe") {
+    if (!j.contains("subscriptions") || !j["subscriptions"].is_array()) {
+      return refused("subscribe: 'subscriptions' must be an array");
+    }
+    m.op = Op::subscribe;
+    for (const json& s : j["subscriptions"]) {
+      ClientMessage::Subscription sub;
+      if (!s.is_object() || !s.contains("id") || !s.contains("channelId")) {
+        sub.error = "subscribe: each subscription needs 'id' and 'channelId'";
+      } else {
+        const auto id = as_u32(s["id"]);
+        const auto channel = as_u32(s["channelId"]);
+        if (!id || !channel) {
+          sub.error = "subscribe: 'id' and 'channelId' must be unsigned 32-bit integers";
+        } else {
+          sub.id = *id;
+          sub.channel = *channel;
+        }
+      }
+      m.subscriptions.push_back(std::move(sub));
+    }
+    return m;
+  }
+  if (op == "unsubscribe") {
+    if (!j.contains("subscriptionIds") || !j["subscriptionIds"].is_array()) {
+      return refused("unsubscribe: 'subscriptionIds' must be an array");
+    }
+    m.op = Op::unsubscribe;
+    for (const json& v : j["subscriptionIds"]) m.unsubscriptions.push_back({as_u32(v), v.dump()});
+    return m;
+  }
+  if (op == "getParameters") {
+    m.op = Op::get_parameters;
+    read_names(j, "getParameters", m);
+    m.id = read_id(j);
+    return m;
+  }
+  if (op == "setParameters") {
+    if (!j.contains("parameters") || !j["parameters"].is_array()) {
+      return refused("setParameters: 'parameters' must be an array");
+    }
+    m.op = Op::set_parameters;
+    m.id = read_id(j);
+    for (const json& p : j["parameters"]) {
+      ClientMessage::Assignment a;
+      if (!p.is_object() || !p.contains("name") || !p["name"].is_string()) {
+        a.error = "setParameters: each parameter needs a string 'name'";
+      } else {
+        a.name = p["name"].get<std::string>();
+        if (p.contains("value")) a.value = p["value"];
+      }
+      m.assignments.push_back(std::move(a));
+    }
+    return m;
+  }
+  if (op == "subscribeParameterUpdates" || op == "unsubscribeParameterUpdates") {
+    const bool subscribe = op == "subscribeParameterUpdates";
+    m.op = subscribe ? Op::subscribe_parameter_updates : Op::unsubscribe_parameter_updates;
+    read_names(j, subscribe ? "subscribeParameterUpdates" : "unsubscribeParameterUpdates", m);
+    return m;
+  }
+  if (op == "advertise" || op == "unadvertise" || op == "subscribeConnectionGraph" ||
+      op == "unsubscribeConnectionGraph" || op == "fetchAsset") {
+    return refused("op '" + op + "' is not supported (capabilities: parameters, parametersSubscribe)");
+  }
+  return refused("unknown op '" + op + "'");
 }
 
 namespace {

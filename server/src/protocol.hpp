@@ -58,6 +58,50 @@ nlohmann::json parameter_values(nlohmann::json entries, const std::optional<std:
 /// timestamp in ns (uint64 LE). The payload follows.
 std::array<std::uint8_t, 13> message_data_header(std::uint32_t subscription_id, std::uint64_t timestamp_ns);
 
+/// A client's WebSocket message, read but not yet acted on: everything the session checks
+/// without looking at its state, in the order it reports it. The session then applies it
+/// (known channels, subscription ids in use, parameters, the token) and answers.
+struct ClientMessage {
+  enum class Op : std::uint8_t {
+    refused,  ///< answer `error` with a status (level 2) and do nothing else
+    subscribe,
+    unsubscribe,
+    get_parameters,
+    set_parameters,
+    subscribe_parameter_updates,
+    unsubscribe_parameter_updates,
+  };
+  Op op = Op::refused;
+  std::string error;  ///< refused: why
+
+  /// subscribe: each entry of `subscriptions`, in order; one with an error is refused.
+  struct Subscription {
+    std::uint32_t id = 0, channel = 0;
+    std::string error;
+  };
+  std::vector<Subscription> subscriptions;
+  /// unsubscribe: each entry of `subscriptionIds`; `text` is the entry as JSON, to name it.
+  struct Unsubscription {
+    std::optional<std::uint32_t> id;
+    std::string text;
+  };
+  std::vector<Unsubscription> unsubscriptions;
+  /// get_parameters and (un)subscribe_parameter_updates: `parameterNames` (empty: every one).
+  std::vector<std::string> names;
+  /// set_parameters: each entry of `parameters`; one with an error has no string name.
+  struct Assignment {
+    std::string name;
+    nlohmann::json value;  ///< null when absent
+    std::string error;
+  };
+  std::vector<Assignment> assignments;
+  /// get_parameters and set_parameters: the request's `id`, echoed in the reply.
+  std::optional<std::string> id;
+};
+
+/// Reads one client message (`text`: a text frame, else a binary one). Never throws.
+ClientMessage parse_client_message(std::string_view data, bool text);
+
 /// The JSON of GET /api/graph.
 nlohmann::json graph_json(const Runtime& runtime, const ServerStats& stats, const std::string& session_id);
 
