@@ -30,6 +30,18 @@ if(TIPCAST_SANITIZE)
   add_link_options(-fsanitize=${TIPCAST_SANITIZE})
 endif()
 
+# libFuzzer targets (tests/fuzz, `make fuzz`): clang only, everything built with coverage
+# instrumentation and AddressSanitizer + UndefinedBehaviorSanitizer; tests and benchmarks off.
+option(TIPCAST_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
+if(TIPCAST_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "TIPCAST_FUZZ=ON needs clang++ (-DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 include(cmake/tipcast_opencv.cmake)
@@ -50,6 +62,10 @@ if(TIPCAST_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+# The fuzz targets' entry functions: fuzzers with TIPCAST_FUZZ, a regression test otherwise.
+if((TIPCAST_FUZZ OR TIPCAST_BUILD_TESTS) AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz/CMakeLists.txt)
+  add_subdirectory(tests/fuzz)
 endif()
 if(TIPCAST_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

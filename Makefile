@@ -59,5 +59,22 @@ test-tsan: tsan-configure
 test-tsan-ctest:
 	$(TSAN_ENV) ctest --test-dir $(TSAN_BUILD) --output-on-failure -j$(JOBS) $(SAN_TESTS)
 
+# libFuzzer targets (tests/fuzz, docs/reliability_fuzzing.md): built by clang with ASan +
+# UBSan in FUZZ_BUILD. `make fuzz` runs each for FUZZ_SECONDS on its seed corpus and kept
+# regressions; new inputs and crash files go under FUZZ_WORK, never into the tree.
+FUZZ_BUILD ?= build-fuzz
+FUZZ_SECONDS ?= 60
+FUZZ_WORK ?= $(FUZZ_BUILD)/fuzz-work
+FUZZ_TARGETS ?= pipeline recording frame foxglove serial http
+.PHONY: fuzz fuzz-build
+
+fuzz-build: deps
+	cmake -S . -B $(FUZZ_BUILD) -DCMAKE_CXX_COMPILER=clang++ -DTIPCAST_FUZZ=ON -DTIPCAST_BUILD_TESTS=OFF \
+	  -DTIPCAST_BUILD_BENCHMARKS=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g"
+	cmake --build $(FUZZ_BUILD) -j$(JOBS) --target tipcast_fuzzers
+
+fuzz: fuzz-build
+	bash tests/fuzz/run.sh $(FUZZ_BUILD) $(FUZZ_SECONDS) $(FUZZ_WORK) $(FUZZ_TARGETS)
+
 clean:
 	rm -rf $(BUILD)

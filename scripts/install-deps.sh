@@ -12,6 +12,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   python3
+  clang libclang-rt-14-dev    # make fuzz: clang and its libFuzzer (tests/fuzz)
   chromium
 )
 # Node.js and npm build the dashboard and run the Node.js and browser tests. A Node.js that

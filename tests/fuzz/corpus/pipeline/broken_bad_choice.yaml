@@ -1,0 +1,5 @@
+name: bad_choice
+nodes:
+  gen:
+    kind: basic.signal
+    params: {shape: square}

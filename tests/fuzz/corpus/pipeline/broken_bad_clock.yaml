@@ -1,0 +1,4 @@
+name: bad_clock
+clock: slow
+nodes:
+  gen: {kind: basic.signal}

@@ -1,0 +1,4 @@
+name: bad_node_name
+nodes:
+  my gen:
+    kind: basic.signal

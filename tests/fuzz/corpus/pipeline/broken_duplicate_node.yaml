@@ -1,0 +1,7 @@
+name: duplicate_node
+nodes:
+  gen:
+    kind: basic.signal
+  gen:
+    kind: basic.signal
+    params: {shape: noise}

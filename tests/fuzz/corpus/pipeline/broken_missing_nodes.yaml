@@ -1,0 +1,2 @@
+name: missing_nodes
+duration: 1

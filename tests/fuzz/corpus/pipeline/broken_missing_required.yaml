@@ -1,0 +1,5 @@
+name: missing_required
+nodes:
+  replay:
+    kind: replay.recording
+    params: {speed: 2}

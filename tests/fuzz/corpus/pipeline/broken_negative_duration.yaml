@@ -1,0 +1,4 @@
+name: negative_duration
+duration: -5
+nodes:
+  gen: {kind: basic.signal}

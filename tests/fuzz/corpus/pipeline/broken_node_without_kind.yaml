@@ -1,0 +1,4 @@
+name: node_without_kind
+nodes:
+  gen:
+    params: {shape: noise}

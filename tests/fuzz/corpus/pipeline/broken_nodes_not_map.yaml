@@ -1,0 +1,4 @@
+name: nodes_not_map
+nodes:
+  - gen
+  - gain

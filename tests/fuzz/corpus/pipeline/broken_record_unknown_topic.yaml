@@ -1,0 +1,6 @@
+name: record_unknown_topic
+record:
+  topics: [gen/out, gain/out]
+nodes:
+  gen:
+    kind: basic.signal

@@ -1,0 +1,5 @@
+name: unknown_node_key
+nodes:
+  gen:
+    kind: basic.signal
+    parms: {shape: noise}

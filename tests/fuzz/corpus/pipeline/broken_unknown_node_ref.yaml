@@ -1,0 +1,7 @@
+name: unknown_node_ref
+nodes:
+  gen:
+    kind: basic.signal
+  gain:
+    kind: basic.gain
+    inputs: {in: gne/out}

@@ -1,0 +1,69 @@
+# tipcast's main job (contract section 4): the simulated rig, its sensors conditioned, EKF
+# fusion type 4 feeding the type-4 EKF model-based predictor 0.15 s ahead, both scored live
+# against the rig's truth, streamed on 127.0.0.1:8765, paced to the wall clock.
+#
+#   rig --accel--> accel (signal.accel_calibration) --+
+#       --encoder--> odometry (odometry.encoder) -----+
+#       --camera--> camera (vision.led_tracker) ------+--> fusion (fusion.ekf) --> predictor --> eval
+#       --voltage--> model (model.mflm, thesis) ------+                        --> eval_fusion
+#
+# Switch the fusion type while it runs (`/fusion/type` over the server, 1-5) or with
+# --set fusion.type=N; change the horizon with --set args.horizon=S.
+name: default
+clock: realtime
+duration: 25
+seed: ${seed}
+args:
+  voltage: 2.68
+  payload: 0.0
+  seed: 1
+  horizon: 0.15
+  step_start: 1.0
+  step_duration: 10.0
+server:
+  listen: 127.0.0.1:8765
+nodes:
+  rig:
+    kind: rig.mflm
+    params: {voltage: "${voltage}", payload: "${payload}", step_start: "${step_start}", step_duration: "${step_duration}"}
+  accel:
+    kind: signal.accel_calibration
+    inputs: {raw: rig/accel}
+  odometry:
+    kind: odometry.encoder
+    inputs: {count: rig/encoder}
+  camera:
+    kind: vision.led_tracker
+    params: {x_rest: 215, px_per_m: 2602}
+    inputs: {image: rig/camera}
+  model:
+    kind: model.mflm
+    params: {preset: thesis, payload: "${payload}"}
+    inputs: {voltage: rig/voltage}
+  fusion:
+    kind: fusion.ekf
+    params: {type: 4}
+    inputs:
+      accel: accel/accel
+      camera: camera/deflection
+      velocity: odometry/velocity
+      model: model/deflection
+      model_acceleration: model/acceleration
+  predictor:
+    kind: predict.ekf_model_based
+    params:
+      type: 4
+      horizon: "${horizon}"
+      voltage: "${voltage}"
+      payload: "${payload}"
+      step_start: "${step_start}"
+      step_duration: "${step_duration}"
+    inputs: {estimate: fusion/estimate}
+  eval:
+    kind: eval.prediction_error
+    params: {warmup: 0.5}
+    inputs: {value: predictor/prediction, reference: rig/truth}
+  eval_fusion:
+    kind: eval.estimate_error
+    params: {warmup: 0.5}
+    inputs: {value: fusion/estimate, reference: rig/truth}
