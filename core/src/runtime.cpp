@@ -416,16 +416,15 @@ struct RuntimeImpl {
         const auto busy = busy_ns();
         double ns = 0.0;
         const int n = busiest(busy, busy_at_last_event, ns);
-        char text[160];
-        std::snprintf(text, sizeof text, "realtime: %.3f s behind the wall clock", late_event_lateness);
-        std::string msg = text;
+        char num[96];
+        std::snprintf(num, sizeof num, "%.3f", late_event_lateness);
+        std::string msg = std::string("realtime: ") + num + " s behind the wall clock";
         if (n >= 0) {
-          const std::uint64_t calls_now = states[n].calls;
-          std::snprintf(text, sizeof text, "; node '%s' (%s) took %.0f%% of the last %.3f s of wall time (%llu calls so far)",
-                        graph.nodes[n].name.c_str(), graph.nodes[n].kind->descriptor->kind,
+          std::snprintf(num, sizeof num, "%.0f%% of the last %.3f s of wall time (%llu calls so far)",
                         window_s > 0 ? 100.0 * ns * 1e-9 / window_s : 0.0, window_s,
-                        static_cast<unsigned long long>(calls_now));
-          msg += text;
+                        static_cast<unsigned long long>(states[n].calls));
+          // Built as a string: node and kind names have no length limit.
+          msg += "; node '" + graph.nodes[n].name + "' (" + graph.nodes[n].kind->descriptor->kind + ") took " + num;
         }
         publish_event(-1, msg);
         ++result.late_events;
