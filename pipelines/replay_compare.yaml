@@ -70,6 +70,12 @@ nodes:
       horizon: "${horizon}"
       payload: "${payload}"
     inputs: {estimate: fusion4/estimate, voltage: rig/voltage}
+  modal:
+    kind: predict.modal
+    params:
+      horizon: "${horizon}"
+      payload: "${payload}"
+    inputs: {accel: accel/accel, position: odometry/position, camera: camera/deflection, voltage: rig/voltage}
   eval_mbp:
     kind: eval.prediction_error
     params: {warmup: 0.5}
@@ -82,3 +88,7 @@ nodes:
     kind: eval.prediction_error
     params: {warmup: 0.5}
     inputs: {value: ekf4_mbp/prediction, reference: rig/truth}
+  eval_modal:
+    kind: eval.prediction_error
+    params: {warmup: 0.5}
+    inputs: {value: modal/prediction, reference: rig/truth}

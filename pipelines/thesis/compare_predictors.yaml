@@ -1,6 +1,8 @@
 # The thesis's three predictors side by side at the 0.15 s predict-ahead point (section 5.9,
 # results 6.5, Table 6.1): model-based (D.13), EKF type 3 model-based (D.14) and EKF type 4
-# model-based (D.15), each scored against the rig's truth at its target time.
+# model-based (D.15), each scored against the rig's truth at its target time; and `modal`,
+# tipcast's predictor beyond the thesis (predict.modal: one EKF over the beam's first mode
+# and the platform, frequency, damping, bias and camera offset learned online).
 #
 #   tipcast run pipelines/thesis/compare_predictors.yaml --summary-json S.json
 #   tipcast sweep pipelines/thesis/compare_predictors.yaml --grid args.voltage=0.67,1.34,2.01,2.68,3.35 \
@@ -76,6 +78,15 @@ nodes:
       step_start: "${step_start}"
       step_duration: "${step_duration}"
     inputs: {estimate: fusion4/estimate}
+  modal:
+    kind: predict.modal
+    params:
+      horizon: "${horizon}"
+      voltage: "${voltage}"
+      payload: "${payload}"
+      step_start: "${step_start}"
+      step_duration: "${step_duration}"
+    inputs: {accel: accel/accel, position: odometry/position, camera: camera/deflection}
   eval_mbp:
     kind: eval.prediction_error
     params: {warmup: 0.5}
@@ -88,3 +99,7 @@ nodes:
     kind: eval.prediction_error
     params: {warmup: 0.5}
     inputs: {value: ekf4_mbp/prediction, reference: rig/truth}
+  eval_modal:
+    kind: eval.prediction_error
+    params: {warmup: 0.5}
+    inputs: {value: modal/prediction, reference: rig/truth}

@@ -11,11 +11,13 @@
 
 namespace tipcast::predict {
 
-/// Parameters every model-based predictor declares.
+/// Parameters every predictor declares: the horizon and the run's known input schedule
+/// and payload (the thesis's predictors know them in advance, Appendix D.16); `grid` only
+/// for the ones that run the thesis's model ahead (model_grid).
 struct ScheduleParams {
   Param<double> horizon, voltage, step_start, step_duration, payload, grid;
 
-  void declare(NodeSpec& spec) {
+  void declare(NodeSpec& spec, bool model_grid = true) {
     spec.param(horizon, "horizon", 0.15, "how far ahead to predict (the thesis's predict-ahead point, section 5.9)")
         .unit("s")
         .range(0.001, 2.0)
@@ -24,9 +26,10 @@ struct ScheduleParams {
     spec.param(step_start, "step_start", 1.0, "when the step starts (args.step_start)").unit("s").min(0);
     spec.param(step_duration, "step_duration", 10.0, "how long the step lasts (args.step_duration; negative: for ever)").unit("s");
     spec.param(payload, "payload", 0.0, "tip payload (args.payload)").unit("kg").range(0, 1);
-    spec.param(grid, "grid", 1e-3, "step of the model and of the horizon sum").unit("s").range(1e-5, 0.05);
+    if (model_grid) spec.param(grid, "grid", 1e-3, "step of the model and of the horizon sum").unit("s").range(1e-5, 0.05);
   }
 
+  /// The voltage at time t (s) by the schedule.
   ModelLookahead::Schedule schedule() const {
     const double v = voltage, t0 = step_start, d = step_duration;
     return [v, t0, d](double t) { return (t >= t0 && (d < 0 || t < t0 + d)) ? v : 0.0; };

@@ -1,0 +1,164 @@
+// The modal estimator-predictor behind predict.modal: one extended Kalman filter over the
+// beam's first mode AND the platform that drives it, with the parameters the thesis fixes
+// (frequency, damping, forcing gain) and the sensors' own errors (accelerometer bias,
+// camera time offset, extra friction) as states, and a prediction that runs the same
+// model ahead with the known (or held) motor voltage.
+//
+// Why this beats the thesis's predictors (sections 5.2-5.3, 6.5): they carry a fused
+// deflection ahead with a fixed D.12 beam and the thesis's platform model, whose
+// acceleration is wrong at the starts and stops where the vibration is made; their
+// accelerometer input carries its bias into the deflection, and the camera is used only as
+// "data" 0.1 s old. Here:
+//   - the accelerometer is a measurement of the whole tip acceleration (platform plus beam,
+//     with its gravity leak through the tip's tilt and a bias state), so the beam's phase is
+//     known now, not 0.1 s ago;
+//   - camera frames update the state at their capture time (the filter replays the steps
+//     since, as fusion.ekf does) with the camera's residual time offset as a state;
+//   - the encoder measures the platform's position; the platform's acceleration comes from
+//     a first-order motor model with Coulomb friction (static: the dead band, plus a
+//     friction state learning what the run adds: cable drag, gear losses);
+//   - omega^2, 2 zeta omega and the forcing gain (eq. 3.128's m/M) are states with D.12 and
+//     the payload as their prior, learned from the motion;
+//   - starts and stops (voltage steps, the platform starting or coming to rest) inflate the
+//     platform's uncertainty for `transient` seconds: the backlash and stiction there are
+//     what no model holds (section 6.5.2's error spikes).
+//
+// State x (N = 11):
+//   w, w'    tip deflection relative to the platform (m, w > 0: the tip lags) and its rate
+//   p, v, a  platform position, velocity and acceleration (m, m/s, m/s^2)
+//   f        friction beyond the dead band's (m/s^2, opposes motion)
+//   b        accelerometer bias (m/s^2)
+//   s        omega^2 (1/s^2)
+//   z        2 zeta omega (1/s)
+//   g        forcing gain: w'' + z w' + s w = g a
+//   d        camera time offset: a frame stamped t_c shows w(t_c + d) (s)
+// Dynamics over a step h, the platform's acceleration following the motor model's m with
+// the drive's lag tau_a (current rise, gear play):
+//   m  = (K u - v) / tau - (c + f) sgn v        (and 0 while stuck: |K u / tau| <= c + f)
+//   a += h (m - a) / tau_a;  v += h a;  p += h v + h^2 a / 2;  w' += h (g a - s w - z w');  w += h w'
+// (symplectic Euler: energy-preserving for the oscillator, unlike explicit Euler).
+// Measurements:
+//   accelerometer x, mean over the step:  a - w'' + k_tilt w + b  =  a (1 - g) + (s + k_tilt) w + z w' + b
+//   encoder position:                      p
+//   camera deflection captured at t_c:     w + (d + t_c - t_step) w'
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <vector>
+
+#include <Eigen/Dense>
+
+namespace tipcast::predict {
+
+/// The platform's first-order motor model: steady speed gain * (|u| - dead_band) sgn u,
+/// reached with `time_constant`.
+struct PlatformMotorModel {
+  double gain = 0.0518;         ///< m/s per volt above the dead band
+  double dead_band = 0.535;     ///< V below which the platform does not move (static friction)
+  double time_constant = 0.206; ///< s (mechanical)
+  double drive_lag = 0.01;      ///< s: how fast the acceleration follows the model (current, gear play)
+};
+
+struct ModalFilterParams {
+  double step = 1e-3;  ///< s, the filter's step (the accelerometer is averaged over it)
+  PlatformMotorModel motor;
+  // Priors.
+  double omega = 16.07, omega_sd = 0.1;  ///< rad/s; sd relative
+  double zeta = 0.0135, zeta_sd = 0.5;   ///< damping ratio; sd relative
+  double gain = 1.4, gain_sd = 0.2;      ///< forcing gain; sd absolute
+  double tilt_gain = 27.9;               ///< m/s^2 per m of w: gravity leaking through the tip's tilt
+  double initial_bias_sd = 0.3;          ///< m/s^2
+  double initial_friction_sd = 0.1;      ///< m/s^2
+  double delay_sd = 0.005;               ///< s
+  // Measurement noise (sd).
+  double accel_noise = 0.15;     ///< m/s^2, of a step's mean (sensor noise plus higher modes)
+  double encoder_noise = 1e-4;   ///< m
+  double camera_noise = 2e-4;    ///< m
+  // Process noise (sd per sqrt(s)).
+  double beam_noise = 0.5;         ///< m/s^2 on w'' (higher modes, softening)
+  double platform_noise = 0.3;     ///< m/s^2 on the platform acceleration
+  double transient_noise = 3.0;    ///< m/s^2 on it during a start or stop
+  double friction_walk = 0.02;     ///< m/s^2
+  double bias_walk = 0.05;         ///< m/s^2
+  double omega_walk = 1e-3;        ///< relative per sqrt(s), on omega^2
+  double damping_walk = 1e-3;      ///< 1/s, on 2 zeta omega
+  double gain_walk = 1e-3;
+  double delay_walk = 1e-4;        ///< s
+  double history = 0.5;            ///< s kept for frames that arrive late
+  double accel_limit = 14.7;       ///< m/s^2: beyond, the reading is saturated and skipped
+};
+
+/// The first mode's tip participation: how much tip deflection a unit platform acceleration
+/// forces, relative to the stiffness (w'' + 2 zeta omega w' + omega^2 w = g a). Mode shape
+/// phi = cosh bx - cos bx - sigma (sinh bx - sin bx), sigma from phi''(L) = 0, bL the root of
+/// the frequency equation with the tip mass.
+double cantilever_tip_participation(double beam_mass, double tip_mass);
+
+/// The voltage over time, for the motor model (a schedule known in advance, or the
+/// measured voltage held).
+using VoltageAt = std::function<double(double)>;
+
+enum class FrameResult { applied, duplicate, too_old };
+
+class ModalFilter {
+ public:
+  static constexpr int N = 11;
+  enum Index : int { W = 0, WD, PX, V, A, F, B, S, Z, G, D };
+  using State = Eigen::Matrix<double, N, 1>;
+  using Cov = Eigen::Matrix<double, N, N>;
+
+  explicit ModalFilter(const ModalFilterParams& p);
+
+  /// One step to time `t_end` (= previous + step) with the motor voltage over it, the mean
+  /// of the accelerometer's x over it (nullopt: none or saturated), the latest encoder
+  /// position. The first call starts the filter at t_end - step with p = encoder.
+  void step(double t_end, double voltage, const double* accel_mean, const double* encoder);
+  /// A camera deflection captured at t_capture (at most `history` old, not in the future).
+  FrameResult camera(double t_capture, double deflection);
+  /// Mark a start or stop: the platform's process noise is `transient_noise` until `until`.
+  void transient_until(double until) { transient_until_ = until; }
+
+  /// w at t() + horizon, running the model ahead with `voltage`; its variance in *variance.
+  double predict(double horizon, const VoltageAt& voltage, double* variance) const;
+
+  bool started() const { return !history_.empty(); }
+  double time() const { return history_.empty() ? 0.0 : history_.back().t; }
+  const State& state() const { return history_.back().x; }
+  const Cov& covariance() const { return history_.back().P; }
+  std::uint64_t rejected_accel() const { return rejected_accel_; }
+
+ private:
+  struct Frame {
+    double t_capture, value;
+  };
+  /// What a step took in and what it left: enough to redo it after a late frame.
+  struct Entry {
+    double t = 0.0, voltage = 0.0, accel = 0.0, encoder = 0.0;
+    bool has_accel = false, has_encoder = false;
+    std::vector<Frame> frames;
+    State x;
+    Cov P;
+  };
+  /// The motor model's acceleration; its derivatives by v and f when asked.
+  double motor(const State& x, double u, double* da_dv, double* da_df) const;
+  /// The Coulomb friction (dead band plus the friction state), m/s^2.
+  double friction(const State& x) const;
+  /// True when the drive of voltage u cannot overcome the friction from rest.
+  bool holds_at_rest(const State& x, double u) const;
+  /// The mean over one step with voltage u; the motor model's derivatives by v and f.
+  void advance_mean(State& x, double u, double* dm_dv, double* dm_df) const;
+  /// Advances (x, P) over one step into e.x, e.P and applies e's measurements.
+  void run_step(const State& x, const Cov& P, Entry& e) const;
+  void update(State& x, Cov& P, const Eigen::Matrix<double, 1, N>& H, double innovation, double r) const;
+
+  ModalFilterParams p_;
+  double h_;
+  std::deque<Entry> history_;
+  double transient_until_ = -1.0;
+  mutable std::uint64_t rejected_accel_ = 0;
+};
+
+}  // namespace tipcast::predict

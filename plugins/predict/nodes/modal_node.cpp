@@ -1,0 +1,260 @@
+// predict.modal: tipcast's own estimator-predictor, beyond the thesis (its section 6.5.2 and
+// future work): one EKF over the beam's first mode and the platform, with frequency,
+// damping, forcing gain, accelerometer bias, extra friction and the camera's time offset
+// as states, run ahead `horizon` seconds with the motor voltage (modal_filter.hpp has the
+// equations and why each part is there).
+//
+//   accel    (vector3, m/s^2) --+   calibrated accelerometer (x along the vibration), any rate
+//   position (scalar, m)      --+   platform position from the encoder (odometry.encoder)
+//   camera   (scalar, m)      --+-> [predict.modal] --> prediction (w at t + horizon)
+//   voltage  (scalar, V)      --+                   --> estimate   (w, w', var w now)
+//                                                   --> platform   (v, a, var v now)
+//                                                   --> frequency  (omega estimate, rad/s, 10 Hz)
+//   voltage is optional: without it the schedule (`voltage`, `step_start`, `step_duration`)
+//   gives the input now and over the horizon, as the thesis's predictors know it; with it the
+//   latest measured voltage is used and held over the horizon (a recording knows no schedule).
+//
+// The accelerometer is averaged over each `step`; one filter step per `step`, closed when the
+// first sample of the next one arrives. Priors: omega from D.12 for beam + payload, zeta 0.0135,
+// the forcing gain from the first mode of a cantilever with the tip mass (mode shape with the
+// frequency equation's root, models::cantilever_roots). A start or stop (the voltage changing,
+// or the platform starting or coming to rest by the estimate) is announced as an event and
+// widens the platform's process noise for `transient` seconds.
+//
+// Robustness: accelerometer samples out of order are dropped and counted; a saturated one
+// (beyond `accel_limit`) is left out of its step's mean, counted, with an event; camera
+// frames older than `history` or repeated are dropped and counted; frames captured after
+// the filter's time wait until it gets there.
+#include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "predictor_support.hpp"
+#include "tipcast/plugin.hpp"
+#include "tipcast/predict/modal_filter.hpp"
+
+namespace tipcast::predict {
+
+namespace {
+
+class Modal final : public Node {
+ public:
+  void setup(NodeSpec& spec) override {
+    accel_in_ = spec.input("accel", MessageType::vector3).describe("calibrated accelerometer, m/s^2; x along the vibration");
+    position_in_ = spec.input("position", MessageType::scalar).describe("platform position from the encoder, m");
+    camera_in_ = spec.input("camera", MessageType::scalar).optional().describe("camera deflection, m, t = capture time");
+    voltage_in_ = spec.input("voltage", MessageType::scalar).optional().describe("measured motor voltage, V: used now and held over the horizon instead of the schedule");
+    prediction_out_ = spec.output("prediction", MessageType::prediction, "tip deflection at t + horizon, m");
+    estimate_out_ = spec.output("estimate", MessageType::estimate, "tip deflection now (m), its rate (m/s), variance of w (m^2)");
+    platform_out_ = spec.output("platform", MessageType::estimate, "platform velocity (m/s), acceleration (m/s^2), variance of the velocity");
+    frequency_out_ = spec.output("frequency", MessageType::scalar, "estimated first-mode frequency, rad/s (10 Hz)");
+    schedule_.declare(spec, /*model_grid=*/false);
+    spec.param(step_, "step", 1e-3, "filter step; the accelerometer is averaged over it").unit("s").range(1e-4, 0.02);
+    spec.param(beam_mass_, "beam_mass", 0.107, "beam mass (D.12's 107 g)").unit("kg").range(1e-3, 10);
+    spec.param(tip_mass_, "tip_mass", 0.0075, "mass at the tip besides the payload (LED box, accelerometer)").unit("kg").range(0, 10);
+    spec.param(tilt_gain_, "tilt_gain", 27.9, "gravity leak into the accelerometer's x per metre of deflection (g x tilt / w)")
+        .unit("m/s^2/m")
+        .range(-1e3, 1e3);
+    spec.param(motor_gain_, "motor_gain", 0.0518, "platform steady speed per volt above the dead band").unit("m/s/V").range(1e-4, 10);
+    spec.param(dead_band_, "dead_band", 0.535, "voltage the platform's static friction holds").unit("V").range(0, 24);
+    spec.param(time_constant_, "time_constant", 0.206, "platform mechanical time constant").unit("s").range(1e-3, 10);
+    spec.param(drive_lag_, "drive_lag", 0.01, "how fast the platform's acceleration follows the motor model").unit("s").range(1e-4, 1);
+    spec.param(accel_noise_, "accel_noise", 0.3, "sd of a step's accelerometer mean (sensor noise, higher modes, walking bias within the step)").unit("m/s^2").range(1e-4, 100);
+    spec.param(camera_noise_, "camera_noise", 2e-5, "sd of a camera deflection (the LED tracker: about 5 um on the rig)").unit("m").range(1e-7, 1);
+    spec.param(encoder_noise_, "encoder_noise", 1e-4, "sd of the encoder position").unit("m").range(1e-7, 1);
+    spec.param(omega_sd_, "omega_sd", 0.05, "prior sd of the frequency, relative to D.12's").range(0, 1);
+    spec.param(gain_sd_, "gain_sd", 0.2, "prior sd of the forcing gain").range(0, 10);
+    spec.param(beam_noise_, "beam_noise", 0.01, "process noise on w'' (higher modes, softening)").unit("m/s^2/sqrt(s)").range(0, 100);
+    spec.param(platform_noise_, "platform_noise", 0.03, "process noise on the platform acceleration").unit("m/s^2/sqrt(s)").range(0, 100);
+    spec.param(transient_noise_, "transient_noise", 1.0, "platform process noise during a start or stop").unit("m/s^2/sqrt(s)").range(0, 1000);
+    spec.param(bias_walk_, "bias_walk", 0.11, "random walk of the accelerometer bias (the MMA7260Q's walking bias: 0.05 m/s^2 over 0.4 s)").unit("m/s^2/sqrt(s)").range(0, 100);
+    spec.param(transient_, "transient", 0.3, "how long a start or stop widens the platform's uncertainty").unit("s").range(0, 10);
+    spec.param(history_, "history", 0.5, "how late a camera frame may arrive and still be applied").unit("s").range(0.01, 10);
+    spec.param(accel_limit_, "accel_limit", 14.7, "accelerometer reading taken as saturated (MMA7260Q: 1.5 g)").unit("m/s^2").range(0.1, 1e4);
+  }
+
+  void configure(ConfigureContext&) override {
+    configure_filter();
+    schedule_fn_ = schedule_.schedule();
+  }
+
+  void configure_filter() {
+    ModalFilterParams p;
+    p.step = step_;
+    p.motor = PlatformMotorModel{motor_gain_, dead_band_, time_constant_, drive_lag_};
+    p.omega = d12_natural_frequency(beam_mass_ + schedule_.payload);
+    p.gain = cantilever_tip_participation(beam_mass_, tip_mass_ + schedule_.payload);
+    p.tilt_gain = tilt_gain_;
+    p.accel_noise = accel_noise_;
+    p.camera_noise = camera_noise_;
+    p.encoder_noise = encoder_noise_;
+    p.history = history_;
+    p.beam_noise = beam_noise_;
+    p.platform_noise = platform_noise_;
+    p.transient_noise = transient_noise_;
+    p.bias_walk = bias_walk_;
+    p.omega_sd = omega_sd_;
+    p.gain_sd = gain_sd_;
+    p.accel_limit = accel_limit_;
+    filter_.emplace(p);
+  }
+
+  void process(Context& ctx) override {
+    const Message& m = ctx.input();
+    if (ctx.is(accel_in_)) {
+      accel(ctx, m);
+    } else if (ctx.is(position_in_)) {
+      position_ = m.as<Scalar>().value;
+      position_fresh_ = true;
+    } else if (ctx.is(camera_in_)) {
+      camera(ctx, time_to_seconds(m.t), m.as<Scalar>().value);
+    } else if (ctx.is(voltage_in_)) {
+      measured_voltage_ = m.as<Scalar>().value;
+    }
+  }
+
+ private:
+  double voltage_at(double t) const { return measured_voltage_ ? *measured_voltage_ : schedule_fn_(t); }
+
+  void accel(Context& ctx, const Message& m) {
+    const double t = time_to_seconds(m.t);
+    if (last_accel_t_ && t <= *last_accel_t_) {
+      ctx.count_drop();
+      return;
+    }
+    last_accel_t_ = t;
+    const double h = step_;
+    const auto bin = static_cast<std::int64_t>(std::ceil(t / h - 1e-9));  // step (bin-1) h .. bin h
+    if (!bin_) bin_ = bin;
+    if (bin > *bin_) {
+      close_steps(ctx, bin);
+      bin_ = bin;
+    }
+    const double x = m.as<Vector3>().x;
+    if (std::abs(x) > accel_limit_) {
+      if (++saturated_ == 1 || saturated_ % 1000 == 0)
+        ctx.event(std::string("accelerometer saturated (").append(std::to_string(saturated_)).append(" samples so far)"));
+      return;
+    }
+    sum_ += x;
+    ++n_;
+  }
+
+  /// Closes the step ending at bin_ h (and empty steps up to the one before `next`).
+  void close_steps(Context& ctx, std::int64_t next) {
+    const double h = step_;
+    if (next - *bin_ > 10000) {  // 10^4 empty steps: nothing to carry over such a gap
+      ctx.event(std::string("accelerometer gap of ").append(std::to_string((next - *bin_) * h)).append(" s: filter restarted"));
+      configure_filter();
+      bin_ = next - 1;
+      sum_ = 0.0;
+      n_ = 0;
+    }
+    for (std::int64_t k = *bin_; k < next; ++k) {
+      const double t_end = static_cast<double>(k) * h;
+      const double u = voltage_at(t_end);
+      note_transients(ctx, t_end, u);
+      const double mean = n_ > 0 ? sum_ / n_ : 0.0;
+      filter_->step(t_end, u, n_ > 0 ? &mean : nullptr, position_fresh_ ? &position_ : nullptr);
+      sum_ = 0.0;
+      n_ = 0;
+      position_fresh_ = false;
+      apply_pending(ctx);
+      publish(ctx, t_end);
+    }
+  }
+
+  void note_transients(Context& ctx, double t, double u) {
+    if (last_u_ && u != *last_u_) {
+      filter_->transient_until(t + transient_);
+      ctx.event(std::string(std::abs(u) > std::abs(*last_u_) ? "start" : "stop")
+                    .append(": voltage ")
+                    .append(std::to_string(*last_u_))
+                    .append(" -> ")
+                    .append(std::to_string(u))
+                    .append(" V"));
+    }
+    last_u_ = u;
+    if (!filter_->started()) return;
+    // Hysteresis: the estimate's own jitter at rest must not read as starts and stops.
+    const double speed = std::abs(filter_->state()(ModalFilter::V));
+    const bool moving = moving_ ? speed > 1e-3 : speed > 5e-3;
+    if (moving != moving_) {
+      filter_->transient_until(t + transient_);
+      ctx.event(moving ? "platform started moving" : "platform came to rest");
+      moving_ = moving;
+    }
+  }
+
+  void camera(Context& ctx, double t_capture, double z) {
+    if (!filter_->started() || t_capture > filter_->time()) {
+      if (pending_.size() >= 64) {  // the accelerometer stalled: keep the newest frames only
+        pending_.erase(pending_.begin());
+        drop_frame(ctx, "no accelerometer to place it");
+      }
+      pending_.push_back({t_capture, z});
+      return;
+    }
+    const FrameResult r = filter_->camera(t_capture, z);
+    if (r != FrameResult::applied) drop_frame(ctx, r == FrameResult::duplicate ? "duplicate capture time" : "older than the history");
+  }
+
+  void apply_pending(Context& ctx) {
+    for (std::size_t i = 0; i < pending_.size();) {
+      if (pending_[i].first <= filter_->time()) {
+        const auto f = pending_[i];
+        pending_.erase(pending_.begin() + static_cast<std::ptrdiff_t>(i));
+        camera(ctx, f.first, f.second);
+      } else {
+        ++i;
+      }
+    }
+  }
+
+  void drop_frame(Context& ctx, const char* why) {
+    ctx.count_drop();
+    if (++dropped_frames_ == 1 || dropped_frames_ % 100 == 0)
+      ctx.event(std::string("camera frame dropped (").append(why).append("; ").append(std::to_string(dropped_frames_)).append(" so far)"));
+  }
+
+  void publish(Context& ctx, double t) {
+    const Time tt = seconds_to_time(t);
+    const auto& x = filter_->state();
+    ctx.publish(estimate_out_, tt, Estimate{x(ModalFilter::W), x(ModalFilter::WD), filter_->covariance()(0, 0)});
+    ctx.publish(platform_out_, tt, Estimate{x(ModalFilter::V), x(ModalFilter::A), filter_->covariance()(ModalFilter::V, ModalFilter::V)});
+    const double horizon = schedule_.horizon;
+    double variance = 0.0;
+    const double w = filter_->predict(horizon, [this](double s) { return voltage_at(s); }, &variance);
+    ctx.publish(prediction_out_, tt, Prediction{tt + seconds_to_time(horizon), w, variance});
+    if (t >= next_frequency_) {
+      ctx.publish(frequency_out_, tt, Scalar{std::sqrt(x(ModalFilter::S))});
+      next_frequency_ = t + 0.1;
+    }
+  }
+
+  InputPort accel_in_, position_in_, camera_in_, voltage_in_;
+  OutputPort prediction_out_, estimate_out_, platform_out_, frequency_out_;
+  ScheduleParams schedule_;
+  Param<double> step_, beam_mass_, tip_mass_, tilt_gain_, motor_gain_, dead_band_, time_constant_, drive_lag_, accel_noise_, camera_noise_,
+      encoder_noise_, omega_sd_, gain_sd_, beam_noise_, platform_noise_, transient_noise_, bias_walk_, transient_, history_, accel_limit_;
+
+  std::optional<ModalFilter> filter_;
+  ModelLookahead::Schedule schedule_fn_;
+  std::optional<double> measured_voltage_, last_accel_t_, last_u_;
+  std::optional<std::int64_t> bin_;
+  double sum_ = 0.0, position_ = 0.0, next_frequency_ = 0.0;
+  std::int64_t n_ = 0;
+  bool position_fresh_ = false, moving_ = false;
+  std::vector<std::pair<double, double>> pending_;
+  std::uint64_t saturated_ = 0, dropped_frames_ = 0;
+};
+
+}  // namespace
+
+KindDescriptor modal_kind() {
+  return kind<Modal>("predict.modal",
+                     "modal EKF over beam and platform (frequency, damping, gain, bias, camera offset online), run ahead with the motor model");
+}
+
+}  // namespace tipcast::predict

@@ -1,0 +1,242 @@
+#include "tipcast/predict/modal_filter.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "tipcast/models/beam.hpp"
+
+namespace tipcast::predict {
+
+namespace {
+using Row = Eigen::Matrix<double, 1, ModalFilter::N>;
+constexpr double kMoving = 1e-4;  // m/s: below, the platform counts as at rest (stiction)
+
+double sign(double v) { return v > 0 ? 1.0 : (v < 0 ? -1.0 : 0.0); }
+}  // namespace
+
+double cantilever_tip_participation(double beam_mass, double tip_mass) {
+  const double bl = models::cantilever_roots(1, tip_mass / beam_mass).front();
+  const double sigma = (std::cosh(bl) + std::cos(bl)) / (std::sinh(bl) + std::sin(bl));
+  auto phi = [&](double x) { return std::cosh(x) - std::cos(x) - sigma * (std::sinh(x) - std::sin(x)); };
+  const int n = 400;  // Simpson over x = b s in [0, bL]
+  double i1 = 0.0, i2 = 0.0;
+  for (int k = 0; k <= n; ++k) {
+    const double x = bl * k / n, wgt = (k == 0 || k == n) ? 1.0 : (k % 2 ? 4.0 : 2.0);
+    i1 += wgt * phi(x);
+    i2 += wgt * phi(x) * phi(x);
+  }
+  i1 *= 1.0 / (3.0 * n);  // mean over the length
+  i2 *= 1.0 / (3.0 * n);
+  const double tip = phi(bl);
+  return tip * (beam_mass * i1 + tip_mass * tip) / (beam_mass * i2 + tip_mass * tip * tip);
+}
+
+ModalFilter::ModalFilter(const ModalFilterParams& p) : p_(p), h_(p.step) {
+  if (!(h_ > 0) || !(p_.motor.time_constant > 0) || !(p_.motor.drive_lag >= h_) || !(p_.history > h_))
+    throw std::invalid_argument("modal filter: step, motor time constant and history must be positive, drive lag and history at least a step");
+}
+
+double ModalFilter::friction(const State& x) const {
+  return std::max(0.0, p_.motor.gain * p_.motor.dead_band / p_.motor.time_constant + x(F));
+}
+
+bool ModalFilter::holds_at_rest(const State& x, double u) const {
+  return std::abs(p_.motor.gain * u / p_.motor.time_constant) <= friction(x);
+}
+
+double ModalFilter::motor(const State& x, double u, double* da_dv, double* da_df) const {
+  const double tau = p_.motor.time_constant;
+  const double drive = p_.motor.gain * u / tau;
+  const double friction = this->friction(x);
+  const double v = x(V);
+  if (da_dv) *da_dv = 0.0;
+  if (da_df) *da_df = 0.0;
+  if (std::abs(v) < kMoving) {  // at rest: breaks away only when the drive beats the friction
+    if (holds_at_rest(x, u)) return 0.0;
+    if (da_df) *da_df = -sign(drive);
+    return drive - friction * sign(drive);
+  }
+  if (da_dv) *da_dv = -1.0 / tau;
+  if (da_df) *da_df = -sign(v);
+  return drive - v / tau - friction * sign(v);
+}
+
+void ModalFilter::update(State& x, Cov& P, const Row& H, double innovation, double r) const {
+  const Eigen::Matrix<double, N, 1> PHt = P * H.transpose();
+  const double s = H.dot(PHt) + r;
+  if (!(s > 0)) return;
+  const Eigen::Matrix<double, N, 1> K = PHt / s;
+  x += K * innovation;
+  P -= K * PHt.transpose();
+}
+
+void ModalFilter::advance_mean(State& x, double u, double* dm_dv, double* dm_df) const {
+  const double h = h_, k = h_ / p_.motor.drive_lag;
+  const double m = motor(x, u, dm_dv, dm_df);
+  const State x0 = x;
+  x(A) = x0(A) + k * (m - x0(A));
+  x(V) = x0(V) + h * x0(A);
+  if (holds_at_rest(x0, u) && (std::abs(x0(V)) < kMoving || sign(x(V)) != sign(x0(V)))) {
+    x(V) = 0.0;  // stuck, or came to rest within the step: static friction holds it
+    x(A) = (1.0 - k) * x0(A) * (std::abs(x0(V)) < kMoving ? 1.0 : 0.0);
+  }
+  x(PX) = x0(PX) + h * x0(V) + 0.5 * h * h * x0(A);
+  const double wdd = x0(G) * x0(A) - x0(S) * x0(W) - x0(Z) * x0(WD);
+  x(WD) = x0(WD) + h * wdd;
+  x(W) = x0(W) + h * x(WD);
+}
+
+void ModalFilter::run_step(const State& x0, const Cov& P0, Entry& e) const {
+  const double h = h_, k = h_ / p_.motor.drive_lag;
+  double dm_dv = 0.0, dm_df = 0.0;
+  State x = x0;
+  advance_mean(x, e.voltage, &dm_dv, &dm_df);
+
+  // Jacobian of the step.
+  Cov Fm = Cov::Identity();
+  Fm(A, A) = 1.0 - k;
+  Fm(A, V) = k * dm_dv;
+  Fm(A, F) = k * dm_df;
+  Fm(V, A) = h;
+  Fm(PX, V) = h;
+  Fm(PX, A) = 0.5 * h * h;
+  Row dwd = Row::Zero();
+  dwd(W) = -h * x0(S);
+  dwd(WD) = 1.0 - h * x0(Z);
+  dwd(S) = -h * x0(W);
+  dwd(Z) = -h * x0(WD);
+  dwd(G) = h * x0(A);
+  dwd(A) = h * x0(G);
+  Fm.row(WD) = dwd;
+  Fm.row(W) = Row::Unit(W) + h * dwd;
+
+  Cov P = Fm * P0 * Fm.transpose();
+  // Process noise: forces on the beam enter w'' (and w through the symplectic step), the
+  // platform's unmodelled forces its acceleration; the rest walk.
+  const double qb = p_.beam_noise * p_.beam_noise * h;
+  P(WD, WD) += qb;
+  P(W, W) += h * h * qb;
+  P(W, WD) += h * qb;
+  P(WD, W) += h * qb;
+  const double plat = e.t <= transient_until_ ? p_.transient_noise : p_.platform_noise;
+  P(A, A) += plat * plat * h;
+  P(F, F) += p_.friction_walk * p_.friction_walk * h;
+  P(B, B) += p_.bias_walk * p_.bias_walk * h;
+  const double s_walk = p_.omega_walk * x0(S);
+  P(S, S) += s_walk * s_walk * h;
+  P(Z, Z) += p_.damping_walk * p_.damping_walk * h;
+  P(G, G) += p_.gain_walk * p_.gain_walk * h;
+  P(D, D) += p_.delay_walk * p_.delay_walk * h;
+
+  // The accelerometer's mean over the step, taken at the step's end.
+  if (e.has_accel) {
+    const double a1 = x(A);
+    const double predicted = a1 * (1.0 - x(G)) + (x(S) + p_.tilt_gain) * x(W) + x(Z) * x(WD) + x(B);
+    Row H = Row::Zero();
+    H(W) = x(S) + p_.tilt_gain;
+    H(WD) = x(Z);
+    H(B) = 1.0;
+    H(S) = x(W);
+    H(Z) = x(WD);
+    H(G) = -a1;
+    H(A) = 1.0 - x(G);
+    update(x, P, H, e.accel - predicted, p_.accel_noise * p_.accel_noise);
+  }
+  if (e.has_encoder) {
+    update(x, P, Row::Unit(PX), e.encoder - x(PX), p_.encoder_noise * p_.encoder_noise);
+  }
+  for (const Frame& f : e.frames) {
+    const double offset = x(D) + (f.t_capture - e.t);
+    Row H = Row::Zero();
+    H(W) = 1.0;
+    H(WD) = offset;
+    H(D) = x(WD);
+    update(x, P, H, f.value - (x(W) + offset * x(WD)), p_.camera_noise * p_.camera_noise);
+  }
+  P = 0.5 * (P + P.transpose());
+  if (x(S) < 1e-3) x(S) = 1e-3;  // omega^2 stays positive whatever a bad stretch of data says
+  if (x(Z) < 0.0) x(Z) = 0.0;
+  e.x = x;
+  e.P = P;
+}
+
+void ModalFilter::step(double t_end, double voltage, const double* accel_mean, const double* encoder) {
+  Entry e;
+  e.t = t_end;
+  e.voltage = voltage;
+  if (accel_mean && std::abs(*accel_mean) <= p_.accel_limit) {
+    e.has_accel = true;
+    e.accel = *accel_mean;
+  } else if (accel_mean) {
+    ++rejected_accel_;
+  }
+  if (encoder) {
+    e.has_encoder = true;
+    e.encoder = *encoder;
+  }
+  if (history_.empty()) {
+    State x = State::Zero();
+    x(PX) = encoder ? *encoder : 0.0;
+    x(S) = p_.omega * p_.omega;
+    x(Z) = 2.0 * p_.zeta * p_.omega;
+    x(G) = p_.gain;
+    Cov P = Cov::Zero();
+    P(W, W) = 1e-6;
+    P(WD, WD) = 1e-4;
+    P(PX, PX) = p_.encoder_noise * p_.encoder_noise;
+    P(V, V) = 1e-6;
+    P(A, A) = 1e-4;
+    P(F, F) = p_.initial_friction_sd * p_.initial_friction_sd;
+    P(B, B) = p_.initial_bias_sd * p_.initial_bias_sd;
+    const double ds = 2.0 * p_.omega_sd * x(S);
+    P(S, S) = ds * ds;
+    P(Z, Z) = std::pow(p_.zeta_sd * x(Z), 2);
+    P(G, G) = p_.gain_sd * p_.gain_sd;
+    P(D, D) = p_.delay_sd * p_.delay_sd;
+    run_step(x, P, e);
+  } else {
+    run_step(history_.back().x, history_.back().P, e);
+  }
+  history_.push_back(std::move(e));
+  while (history_.size() > 2 && history_.front().t < t_end - p_.history) history_.pop_front();
+}
+
+FrameResult ModalFilter::camera(double t_capture, double deflection) {
+  // The step whose span (t - h, t] holds the capture time; the first entry is the oldest
+  // state kept, so a frame must fall after it.
+  if (history_.size() < 2 || t_capture <= history_.front().t) return FrameResult::too_old;
+  auto it = std::lower_bound(history_.begin(), history_.end(), t_capture, [](const Entry& e, double t) { return e.t < t; });
+  if (it == history_.end()) it = std::prev(history_.end());  // newer than the last step: applied at it (offset > 0)
+  for (const Frame& f : it->frames)
+    if (f.t_capture == t_capture) return FrameResult::duplicate;
+  it->frames.push_back(Frame{t_capture, deflection});
+  for (auto e = it; e != history_.end(); ++e) run_step(std::prev(e)->x, std::prev(e)->P, *e);
+  return FrameResult::applied;
+}
+
+double ModalFilter::predict(double horizon, const VoltageAt& voltage, double* variance) const {
+  const Entry& now = history_.back();
+  State x = now.x;
+  const int n = std::max(0, static_cast<int>(std::lround(horizon / h_)));
+  // The mean runs the whole model ahead; the variance carries the beam's 2x2 block with the
+  // frozen frequency and damping (what the horizon adds to the error of w now).
+  Eigen::Matrix2d Pb = now.P.block<2, 2>(W, W);
+  const double qb = p_.beam_noise * p_.beam_noise * h_;
+  for (int k = 0; k < n; ++k) {
+    advance_mean(x, voltage(now.t + k * h_), nullptr, nullptr);
+    if (variance) {
+      Eigen::Matrix2d Fb;
+      Fb << 1.0 - h_ * h_ * x(S), h_ * (1.0 - h_ * x(Z)), -h_ * x(S), 1.0 - h_ * x(Z);
+      Pb = Fb * Pb * Fb.transpose();
+      Pb(1, 1) += qb;
+      Pb(0, 0) += h_ * h_ * qb;
+      Pb(0, 1) += h_ * qb;
+      Pb(1, 0) += h_ * qb;
+    }
+  }
+  if (variance) *variance = Pb(0, 0);
+  return x(W);
+}
+
+}  // namespace tipcast::predict
