@@ -50,7 +50,7 @@ class Modal final : public Node {
     platform_out_ = spec.output("platform", MessageType::estimate, "platform velocity (m/s), acceleration (m/s^2), variance of the velocity");
     frequency_out_ = spec.output("frequency", MessageType::scalar, "estimated first-mode frequency, rad/s (10 Hz)");
     schedule_.declare(spec, /*model_grid=*/false);
-    spec.param(step_, "step", 1e-3, "filter step; the accelerometer is averaged over it").unit("s").range(1e-4, 0.02);
+    spec.param(step_, "step", 2e-3, "filter step; the accelerometer is averaged over it").unit("s").range(1e-4, 0.02);
     spec.param(beam_mass_, "beam_mass", 0.107, "beam mass (D.12's 107 g)").unit("kg").range(1e-3, 10);
     spec.param(tip_mass_, "tip_mass", 0.0075, "mass at the tip besides the payload (LED box, accelerometer)").unit("kg").range(0, 10);
     spec.param(tilt_gain_, "tilt_gain", 27.9, "gravity leak into the accelerometer's x per metre of deflection (g x tilt / w)")
