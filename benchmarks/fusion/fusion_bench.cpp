@@ -9,6 +9,7 @@
 
 #include "tipcast/fusion/tip_ekf.hpp"
 #include "tipcast/predict/horizon.hpp"
+#include "tipcast/predict/modal_filter.hpp"
 
 namespace {
 
@@ -53,6 +54,38 @@ void BM_FusionType5Only(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_FusionType5Only);
+
+// predict.modal per accelerometer sample: the sample summed into its 2 ms step; every 22nd
+// sample the step (11-state EKF) and the 0.15 s prediction; every 183rd a camera frame
+// 0.097 s late, replaying the steps since its capture.
+void BM_ModalPerAccelSample(benchmark::State& state) {
+  predict::ModalFilterParams p;
+  p.step = 2e-3;
+  predict::ModalFilter filter(p);
+  const auto voltage = [](double t) { return t > 1.0 ? 2.68 : 0.0; };
+  const double dt = 1.0 / 11000;
+  std::int64_t k = 0;
+  double sum = 0, sink = 0, variance = 0;
+  int n = 0, steps = 0;
+  for (auto _ : state) {
+    ++k;
+    const double t = static_cast<double>(k) * dt;
+    sum += 0.3 * std::sin(16.0 * t);
+    ++n;
+    if (k % 22 == 0) {
+      ++steps;
+      const double mean = sum / n, encoder = 0.05 * t;
+      filter.step(steps * p.step, voltage(t), &mean, &encoder);
+      sink += filter.predict(0.15, voltage, &variance);
+      sum = 0;
+      n = 0;
+    }
+    if (k % 183 == 0 && t > 0.2) filter.camera(t - 0.097, 0.002 * std::sin(16.0 * (t - 0.097)));
+  }
+  benchmark::DoNotOptimize(sink);
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ModalPerAccelSample);
 
 }  // namespace
 

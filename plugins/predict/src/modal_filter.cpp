@@ -111,7 +111,13 @@ void ModalFilter::run_step(const State& x0, const Cov& P0, Entry& e) const {
   Fm.row(WD) = dwd;
   Fm.row(W) = Row::Unit(W) + h * dwd;
 
-  Cov P = Fm * P0 * Fm.transpose();
+  // F P F' with F the identity but for the rows of w, w', p, v, a: 5 rows then 5 columns
+  // instead of two dense 11x11 products.
+  static constexpr int kMoved[] = {W, WD, PX, V, A};
+  Cov M = P0;
+  for (const int r : kMoved) M.row(r).noalias() = Fm.row(r) * P0;
+  Cov P = M;
+  for (const int c : kMoved) P.col(c).noalias() = M * Fm.row(c).transpose();
   // Process noise: forces on the beam enter w'' (and w through the symplectic step), the
   // platform's unmodelled forces its acceleration; the rest walk.
   const double qb = p_.beam_noise * p_.beam_noise * h;
@@ -219,23 +225,22 @@ double ModalFilter::predict(double horizon, const VoltageAt& voltage, double* va
   const Entry& now = history_.back();
   State x = now.x;
   const int n = std::max(0, static_cast<int>(std::lround(horizon / h_)));
-  // The mean runs the whole model ahead; the variance carries the beam's 2x2 block with the
-  // frozen frequency and damping (what the horizon adds to the error of w now).
-  Eigen::Matrix2d Pb = now.P.block<2, 2>(W, W);
-  const double qb = p_.beam_noise * p_.beam_noise * h_;
-  for (int k = 0; k < n; ++k) {
-    advance_mean(x, voltage(now.t + k * h_), nullptr, nullptr);
-    if (variance) {
-      Eigen::Matrix2d Fb;
-      Fb << 1.0 - h_ * h_ * x(S), h_ * (1.0 - h_ * x(Z)), -h_ * x(S), 1.0 - h_ * x(Z);
-      Pb = Fb * Pb * Fb.transpose();
-      Pb(1, 1) += qb;
-      Pb(0, 0) += h_ * h_ * qb;
-      Pb(0, 1) += h_ * qb;
-      Pb(1, 0) += h_ * qb;
+  for (int k = 0; k < n; ++k) advance_mean(x, voltage(now.t + k * h_), nullptr, nullptr);
+  if (variance) {
+    // The beam's 2x2 block carried with the frozen frequency and damping: what the horizon
+    // adds to the error of w now (the platform's share is left out).
+    const double s = now.x(S), z = now.x(Z), h = h_, qb = p_.beam_noise * p_.beam_noise * h_;
+    const double f00 = 1.0 - h * h * s, f01 = h * (1.0 - h * z), f10 = -h * s, f11 = 1.0 - h * z;
+    double p00 = now.P(W, W), p01 = now.P(W, WD), p11 = now.P(WD, WD);
+    for (int k = 0; k < n; ++k) {
+      const double a00 = f00 * p00 + f01 * p01, a01 = f00 * p01 + f01 * p11;
+      const double a10 = f10 * p00 + f11 * p01, a11 = f10 * p01 + f11 * p11;
+      p00 = a00 * f00 + a01 * f01 + h * h * qb;
+      p01 = a00 * f10 + a01 * f11 + h * qb;
+      p11 = a10 * f10 + a11 * f11 + qb;
     }
+    *variance = p00;
   }
-  if (variance) *variance = Pb(0, 0);
   return x(W);
 }
 
