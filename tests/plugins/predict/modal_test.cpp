@@ -84,13 +84,20 @@ TEST(PredictModal, AFrameArrivingLateEqualsOneAppliedAtItsCaptureStep) {
     const double t = k * h, a = beam.accel(t), enc = 0.0;
     on_time.step(t, 0.0, &a, &enc);
     late.step(t, 0.0, &a, &enc);
-    if (k % 17 == 0) ASSERT_EQ(on_time.camera(t - 0.5 * h, beam.w(t - 0.5 * h)), FrameResult::applied);
+    if (k % 17 == 0) {
+      ASSERT_EQ(on_time.camera(t - 0.5 * h, beam.w(t - 0.5 * h)), FrameResult::applied);
+    }
     const int j = k - 100;  // the late filter gets step j's frame now
-    if (j > 0 && j % 17 == 0) ASSERT_EQ(late.camera(j * h - 0.5 * h, beam.w(j * h - 0.5 * h)), FrameResult::applied);
+    if (j > 0 && j % 17 == 0) {
+      ASSERT_EQ(late.camera(j * h - 0.5 * h, beam.w(j * h - 0.5 * h)), FrameResult::applied);
+    }
   }
   // Frames the late filter has not been given yet are the last 100 steps' (k > 900).
-  for (int k = 901; k <= 1000; ++k)
-    if (k % 17 == 0) ASSERT_EQ(late.camera(k * h - 0.5 * h, beam.w(k * h - 0.5 * h)), FrameResult::applied);
+  for (int k = 901; k <= 1000; ++k) {
+    if (k % 17 == 0) {
+      ASSERT_EQ(late.camera(k * h - 0.5 * h, beam.w(k * h - 0.5 * h)), FrameResult::applied);
+    }
+  }
   for (int i = 0; i < ModalFilter::N; ++i) EXPECT_NEAR(late.state()(i), on_time.state()(i), 1e-9 * (1 + std::abs(on_time.state()(i)))) << i;
   EXPECT_EQ(late.camera(986 * h - 0.5 * h, 0.0), FrameResult::duplicate);
   EXPECT_EQ(late.camera(0.2, 0.0), FrameResult::too_old);
