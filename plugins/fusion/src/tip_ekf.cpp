@@ -11,41 +11,62 @@ TipEkf::TipEkf(TipEkfParams p) : params_(p) {
   p_(2, 2) = params_.initial_bias * params_.initial_bias;
 }
 
-void TipEkf::propagate(Vec3& x, Mat3& p, double dt, double u, double accel_noise, double bias_walk) {
+namespace {
+
+// The filter's bias state is optional (TipEkfParams::bias_walk); without it its row and
+// column of P stay zero, and the hot path at 11 kHz (and the replays of late frames) runs on
+// the 2x2 block alone: kN is 2 or 3.
+template <int kN>
+void propagate_n(Vec3& x, Mat3& p, double dt, double u, double accel_noise, double bias_walk) {
   const double dt2 = dt * dt;
   const double a = u + x(2);  // the bias-corrected relative acceleration
   x(0) += dt * x(1) + 0.5 * dt2 * a;
   x(1) += dt * a;
   // F P F' with F = I + N (n01 = dt, n02 = dt^2/2, n12 = dt), written out: rows of F P, then
-  // their products with F's rows (the hot path runs at 11 kHz).
+  // their products with F's rows.
   const double h = 0.5 * dt2;
   Mat3 r;
-  for (int j = 0; j < 3; ++j) {
-    r(0, j) = p(0, j) + dt * p(1, j) + h * p(2, j);
-    r(1, j) = p(1, j) + dt * p(2, j);
-    r(2, j) = p(2, j);
+  for (int j = 0; j < kN; ++j) {
+    r(0, j) = p(0, j) + dt * p(1, j) + (kN == 3 ? h * p(2, j) : 0.0);
+    r(1, j) = p(1, j) + (kN == 3 ? dt * p(2, j) : 0.0);
+    if constexpr (kN == 3) r(2, j) = p(2, j);
   }
-  for (int i = 0; i < 3; ++i) {
-    p(i, 0) = r(i, 0) + dt * r(i, 1) + h * r(i, 2);
-    p(i, 1) = r(i, 1) + dt * r(i, 2);
-    p(i, 2) = r(i, 2);
+  for (int i = 0; i < kN; ++i) {
+    p(i, 0) = r(i, 0) + dt * r(i, 1) + (kN == 3 ? h * r(i, 2) : 0.0);
+    p(i, 1) = r(i, 1) + (kN == 3 ? dt * r(i, 2) : 0.0);
+    if constexpr (kN == 3) p(i, 2) = r(i, 2);
   }
   const double s2 = accel_noise * accel_noise;
   p(0, 0) += s2 * 0.25 * dt2 * dt2;
   p(0, 1) += s2 * 0.5 * dt2 * dt;
   p(1, 0) = p(0, 1);
   p(1, 1) += s2 * dt2;
-  p(2, 2) += bias_walk * bias_walk * dt;
+  if constexpr (kN == 3) p(2, 2) += bias_walk * bias_walk * dt;
+}
+
+template <int kN>
+void update_n(Vec3& x, Mat3& p, double z, double r) {
+  const double s = p(0, 0) + r;
+  const Eigen::Matrix<double, kN, 1> p0 = p.col(0).head<kN>();
+  const Eigen::Matrix<double, kN, 1> k = p0 / s;
+  x.head<kN>() += k * (z - x(0));
+  // Joseph form (I - K H) P (I - K H)' + K r K', expanded for H = [1 0 0]:
+  // P - K p0' - p0 K' + K K' (p00 + r), p0 the first column of P.
+  p.topLeftCorner<kN, kN>() += (k * k.transpose()) * s - k * p0.transpose() - p0 * k.transpose();
+}
+
+bool has_bias(const Vec3& x, const Mat3& p) { return x(2) != 0.0 || p(2, 2) != 0.0 || p(0, 2) != 0.0 || p(1, 2) != 0.0; }
+
+}  // namespace
+
+void TipEkf::propagate(Vec3& x, Mat3& p, double dt, double u, double accel_noise, double bias_walk) {
+  if (bias_walk != 0.0 || has_bias(x, p)) propagate_n<3>(x, p, dt, u, accel_noise, bias_walk);
+  else propagate_n<2>(x, p, dt, u, accel_noise, bias_walk);
 }
 
 void TipEkf::update(Vec3& x, Mat3& p, double z, double r) {
-  const double s = p(0, 0) + r;
-  const Vec3 k = p.col(0) / s;
-  x += k * (z - x(0));
-  // Joseph form (I - K H) P (I - K H)' + K r K', expanded for H = [1 0 0]:
-  // P - K p0' - p0 K' + K K' (p00 + r), p0 the first column of P.
-  const Vec3 p0 = p.col(0);
-  p += (k * k.transpose()) * s - k * p0.transpose() - p0 * k.transpose();
+  if (has_bias(x, p)) update_n<3>(x, p, z, r);
+  else update_n<2>(x, p, z, r);
 }
 
 void TipEkf::step(Time t, double u, double fill_z, double fill_r) {
