@@ -64,7 +64,7 @@ class Modal final : public Node {
     spec.param(camera_noise_, "camera_noise", 2e-5, "sd of a camera deflection (the LED tracker: about 5 um on the rig)").unit("m").range(1e-7, 1);
     spec.param(encoder_noise_, "encoder_noise", 1e-4, "sd of the encoder position").unit("m").range(1e-7, 1);
     spec.param(omega_sd_, "omega_sd", 0.05, "prior sd of the frequency, relative to D.12's").range(0, 1);
-    spec.param(gain_sd_, "gain_sd", 0.2, "prior sd of the forcing gain").range(0, 10);
+    spec.param(gain_sd_, "gain_sd", 0.05, "prior sd of the forcing gain (the cantilever prior is within a few per cent)").range(0, 10);
     spec.param(beam_noise_, "beam_noise", 0.01, "process noise on w'' (higher modes, softening)").unit("m/s^2/sqrt(s)").range(0, 100);
     spec.param(platform_noise_, "platform_noise", 0.03, "process noise on the platform acceleration").unit("m/s^2/sqrt(s)").range(0, 100);
     spec.param(transient_noise_, "transient_noise", 1.0, "platform process noise during a start or stop").unit("m/s^2/sqrt(s)").range(0, 1000);
