@@ -42,7 +42,7 @@ nodes:
     inputs: {voltage: rig/voltage}
   fusion:
     kind: fusion.ekf
-    params: {type: 4}
+    params: {type: 4, recalculation: true, payload: "${payload}"}  # section 6.4.3's windowed recalculation
     inputs:
       accel: accel/accel
       camera: camera/deflection

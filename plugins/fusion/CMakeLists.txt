@@ -7,4 +7,4 @@ target_link_libraries(tipcast_fusion_library PUBLIC tipcast_core Eigen3::Eigen)
 set_target_properties(tipcast_fusion_library PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 file(GLOB fusion_node_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/nodes/*.cpp)
-tipcast_add_plugin(fusion SOURCES ${fusion_node_sources} LIBRARIES tipcast_fusion_library)
+tipcast_add_plugin(fusion SOURCES ${fusion_node_sources} LIBRARIES tipcast_fusion_library tipcast_model_library)

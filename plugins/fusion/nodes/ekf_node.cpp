@@ -31,6 +31,11 @@
 // would make the camera worthless; its camera data are LED columns, so the camera's 1.2 is
 // taken in pixels (0.46 mm at 26.02 px/cm) and the accelerometer's in m/s^2.
 //
+// Windowed recalculation (section 6.4.3, `recalculation: true`): the modelled deflection
+// types 2 and 4 use is the model input corrected, once per vibration cycle (D.12's frequency
+// for `payload`), by an offset and a sinusoid fitted to its error against the camera frames
+// of the last cycle (model_recalculation.hpp).
+//
 // Robustness: a camera frame older than `history`, or a second frame with the same capture
 // time, is dropped and counted; an accelerometer sample beyond `accel_limit` (saturated)
 // is replaced by the model's relative acceleration, or zero, with the process noise raised
@@ -48,6 +53,8 @@
 #include <string>
 
 #include "tipcast/fusion/fill_sources.hpp"
+#include "tipcast/fusion/model_recalculation.hpp"
+#include "tipcast/models/beam.hpp"
 #include "tipcast/fusion/tip_ekf.hpp"
 #include "tipcast/plugin.hpp"
 
@@ -97,9 +104,13 @@ class EkfNode final : public Node {
         .unit("m/s^2/sqrt(s)")
         .range(0, 100);
     spec.param(initial_bias_, "initial_bias", 0.0, "sd of the accelerometer bias at the start (with bias_walk)").unit("m/s^2").range(0, 100);
+    spec.param(recalculation_, "recalculation", false,
+               "correct the modelled vibration once per cycle by a fit to the last cycle's camera frames (section 6.4.3)");
+    spec.param(payload_, "payload", 0.0, "tip payload, for the beam frequency of the recalculation").unit("kg").range(0, 1);
   }
 
   void configure(ConfigureContext&) override {
+    if (recalculation_) recalculated_.emplace(models::d12_natural_frequency(0.107 + payload_));
     ekf_.emplace(TipEkfParams{accel_noise_, initial_variance_, history_, bias_walk_, initial_bias_});
     base_ = SlopeEstimator(base_window_);
     announced_type_ = type_;
@@ -120,6 +131,7 @@ class EkfNode final : public Node {
       have_velocity_ = true;
     } else if (ctx.is(model_in_)) {
       model_w_ = m.as<Scalar>().value;
+      if (recalculated_) recalculated_->add_model(m.t, *model_w_);
     } else if (ctx.is(model_accel_in_)) {
       model_a_ = m.as<Scalar>().value;
     } else if (ctx.is(delay_in_)) {
@@ -182,23 +194,29 @@ class EkfNode final : public Node {
     ctx.publish(estimate_out_, t, Estimate{x(0), x(1), ekf_->covariance()(0, 0)});
   }
 
+  /// The modelled deflection types 2 and 4 use: the model input, or its recalculation.
+  std::optional<double> modelled_deflection(Time t) const { return recalculated_ ? recalculated_->at(t) : model_w_; }
+
   std::optional<double> fill_value(Context& ctx, Time t) {
     switch (type_.get()) {
       case 1:
         return camera_history_.last();
       case 2: {
         const auto c = extrapolated_camera(t);
-        if (!model_w_) {
+        const auto model = modelled_deflection(t);
+        if (!model) {
           note_missing(ctx, "model");
           return c;
         }
-        return c ? std::optional<double>(0.5 * (*c + *model_w_)) : model_w_;
+        return c ? std::optional<double>(0.5 * (*c + *model)) : model;
       }
       case 3:
         return extrapolated_camera(t);
-      case 4:
-        if (!model_w_) note_missing(ctx, "model");
-        return model_w_;
+      case 4: {
+        const auto model = modelled_deflection(t);
+        if (!model) note_missing(ctx, "model");
+        return model;
+      }
       default:
         return std::nullopt;
     }
@@ -227,6 +245,7 @@ class EkfNode final : public Node {
       return;
     }
     camera_history_.add(t_capture, z);
+    if (recalculated_) recalculated_->add_camera(t_capture, z);
     newest_capture_ = std::max(newest_capture_, t_capture);
     fresh_camera_ = true;
     if (outage_reported_) {
@@ -245,9 +264,11 @@ class EkfNode final : public Node {
   OutputPort estimate_out_;
   Param<std::int64_t> type_;
   Param<double> accel_noise_, camera_noise_, fill_noise_, fill_rate_, history_, base_window_, accel_limit_, outage_,
-      extrapolate_, initial_variance_, bias_walk_, initial_bias_;
+      extrapolate_, initial_variance_, bias_walk_, initial_bias_, payload_;
+  Param<bool> recalculation_;
 
   std::optional<TipEkf> ekf_;
+  std::optional<ModelRecalculation> recalculated_;
   SlopeEstimator base_;
   CameraExtrapolator camera_history_;
   std::optional<double> model_w_, model_a_, delay_;

@@ -79,6 +79,16 @@ void BeamDynamics::advance(double base_accel, double h) {
   w_dot_ = v;
 }
 
+double d12_natural_frequency(double mass) {
+  static const double m[] = {0.107, 0.117, 0.127, 0.137, 0.147, 0.157, 0.167};
+  static const double w[] = {16.0719862410149994, 14.16, 12.8715, 11.789484150148837, 10.98, 10.26975310155627, 9.6843890106713};
+  std::size_t k = 0;
+  while (k + 2 < 7 && mass > m[k + 1]) ++k;
+  const double y0 = 1.0 / (w[k] * w[k]), y1 = 1.0 / (w[k + 1] * w[k + 1]);
+  const double y = y0 + (y1 - y0) * (mass - m[k]) / (m[k + 1] - m[k]);
+  return 1.0 / std::sqrt(y);
+}
+
 std::vector<double> cantilever_roots(int n, double tip_mass_ratio) {
   if (n < 1) throw std::invalid_argument("cantilever_roots: n must be >= 1");
   if (tip_mass_ratio < 0.0) throw std::invalid_argument("cantilever_roots: negative tip mass ratio");

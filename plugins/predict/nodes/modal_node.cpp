@@ -83,7 +83,7 @@ class Modal final : public Node {
     ModalFilterParams p;
     p.step = step_;
     p.motor = PlatformMotorModel{motor_gain_, dead_band_, time_constant_, drive_lag_};
-    p.omega = d12_natural_frequency(beam_mass_ + schedule_.payload);
+    p.omega = models::d12_natural_frequency(beam_mass_ + schedule_.payload);
     p.gain = cantilever_tip_participation(beam_mass_, tip_mass_ + schedule_.payload);
     p.tilt_gain = tilt_gain_;
     p.accel_noise = accel_noise_;

@@ -48,7 +48,7 @@ struct ScheduleParams {
     b.payload = payload;
     const auto eq = models::beam_equation(b);
     BeamHorizonParams h;
-    h.omega = d12_natural_frequency(0.107 + payload);
+    h.omega = models::d12_natural_frequency(0.107 + payload);
     h.zeta = 0.0135;
     h.kappa = eq.forcing_mass / eq.modal_mass;
     h.grid = grid;

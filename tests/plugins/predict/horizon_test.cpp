@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 
+#include "tipcast/models/beam.hpp"
 #include "tipcast/predict/horizon.hpp"
 
 namespace {
@@ -75,9 +76,9 @@ TEST(ModelLookahead, RunningAheadEqualsRunningStepByStep) {
 }
 
 TEST(D12Frequency, InterpolatesTheTable) {
-  EXPECT_NEAR(d12_natural_frequency(0.107), 16.0719862410149994, 1e-12);
-  EXPECT_NEAR(d12_natural_frequency(0.147), 10.98, 1e-12);
-  const double mid = d12_natural_frequency(0.112);
+  EXPECT_NEAR(tipcast::models::d12_natural_frequency(0.107), 16.0719862410149994, 1e-12);
+  EXPECT_NEAR(tipcast::models::d12_natural_frequency(0.147), 10.98, 1e-12);
+  const double mid = tipcast::models::d12_natural_frequency(0.112);
   EXPECT_LT(mid, 16.08);
   EXPECT_GT(mid, 14.16);
 }

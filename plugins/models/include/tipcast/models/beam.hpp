@@ -89,6 +89,10 @@ class BeamDynamics {
   double ad_[2][2] = {{1, 0}, {0, 1}}, bd_[2] = {0, 0};
 };
 
+/// D.12's first-mode natural frequency for beam + payload mass, rad/s (1/w^2 linear in
+/// mass between its points, extrapolated from the end segments).
+double d12_natural_frequency(double total_mass);
+
 /// The first n roots b_i L of the cantilever's characteristic equation; with a tip mass
 /// ratio r = m_p / m_b, of 1 + cos cosh + r bL (cos sinh - sin cosh) = 0.
 std::vector<double> cantilever_roots(int n, double tip_mass_ratio = 0.0);

@@ -91,8 +91,5 @@ class ModelLookahead {
   std::deque<models::MflmState> states_;
 };
 
-/// D.12's first-mode natural frequency for beam + payload mass, rad/s (1/w^2 linear in
-/// mass between its points, extrapolated from the end segments).
-double d12_natural_frequency(double total_mass);
 
 }  // namespace tipcast::predict
