@@ -73,36 +73,39 @@ void TipEkf::step(Time t, double u, double fill_z, double fill_r) {
   if (!started_) {
     started_ = true;
     t_ = t;
-    history_.push_back({t, 0.0, u, fill_z, fill_r, params_.accel_noise, x_, p_});
+    history_.push_back({t, 0.0, u, fill_z, fill_r, params_.accel_noise, {}, x_, p_});
     return;
   }
   const double dt = time_to_seconds(t - t_);
   propagate(x_, p_, dt, u, params_.accel_noise, params_.bias_walk);
   if (fill_r > 0) update(x_, p_, fill_z, fill_r);
   t_ = t;
-  history_.push_back({t, dt, u, fill_z, fill_r, params_.accel_noise, x_, p_});
+  history_.push_back({t, dt, u, fill_z, fill_r, params_.accel_noise, {}, x_, p_});
   trim();
 }
 
 CameraResult TipEkf::camera(Time t_capture, double z, double r) {
-  if (history_.empty() || t_capture < history_.front().t) return history_.empty() ? CameraResult::before_start : CameraResult::too_old;
-  if (t_capture == last_camera_t_) return CameraResult::duplicate;
-  last_camera_t_ = t_capture;
-  // The step nearest the capture time (steps are 91 us apart at 11 kHz).
+  if (history_.empty()) return CameraResult::before_start;
+  // The step nearest the capture time (steps are 91 us apart at 11 kHz); the oldest kept
+  // step has no state before it to replay from.
   auto it = std::lower_bound(history_.begin(), history_.end(), t_capture, [](const Entry& e, Time v) { return e.t < v; });
   if (it == history_.end()) {
     it = std::prev(history_.end());
   } else if (it != history_.begin() && (it->t - t_capture) > (t_capture - std::prev(it)->t)) {
     it = std::prev(it);
   }
-  Vec3 x = it->x;
-  Mat3 p = it->p;
-  update(x, p, z, r);
-  it->x = x;
-  it->p = p;
-  for (auto e = std::next(it); e != history_.end(); ++e) {
+  if (it == history_.begin()) return CameraResult::too_old;
+  for (const Frame& f : it->frames)
+    if (f.t_capture == t_capture) return CameraResult::duplicate;
+  it->frames.push_back({t_capture, z, r});
+  // Redo the steps from there on with every frame they hold: a frame older than one applied
+  // before it (out of order) keeps the newer one's information.
+  Vec3 x = std::prev(it)->x;
+  Mat3 p = std::prev(it)->p;
+  for (auto e = it; e != history_.end(); ++e) {
     propagate(x, p, e->dt, e->u, e->accel_noise, params_.bias_walk);
     if (e->fill_r > 0) update(x, p, e->fill_z, e->fill_r);
+    for (const Frame& f : e->frames) update(x, p, f.z, f.r);
     e->x = x;
     e->p = p;
   }

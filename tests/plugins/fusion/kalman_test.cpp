@@ -96,10 +96,33 @@ TEST(TipEkf, ALateFrameAppliedAtItsCaptureTimeEqualsTheSameFrameOnTime) {
     on_time.step(k * step, u);
     late.step(k * step, u);
     if (k == capture_k) on_time.camera(k * step, 0.004, 1e-6);
-    if (k == arrival_k) EXPECT_EQ(late.camera(capture_k * step, 0.004, 1e-6), CameraResult::applied);
+    if (k == arrival_k) {
+      EXPECT_EQ(late.camera(capture_k * step, 0.004, 1e-6), CameraResult::applied);
+    }
   }
   EXPECT_LT((on_time.state() - late.state()).norm(), 1e-15);
   EXPECT_LT((on_time.covariance() - late.covariance()).norm(), 1e-18);
+}
+
+TEST(TipEkf, FramesArrivingOutOfOrderEqualTheSameFramesInOrder) {
+  TipEkf in_order, reversed;
+  const Time step = 90'909;
+  in_order.step(0, 0.0);
+  reversed.step(0, 0.0);
+  for (int k = 1; k <= 4000; ++k) {
+    const double u = 2.0 * std::sin(0.003 * k);
+    in_order.step(k * step, u);
+    reversed.step(k * step, u);
+    if (k == 3100) {
+      EXPECT_EQ(in_order.camera(2000 * step, 0.004, 1e-6), CameraResult::applied);
+      EXPECT_EQ(in_order.camera(2183 * step, 0.003, 1e-6), CameraResult::applied);
+      EXPECT_EQ(reversed.camera(2183 * step, 0.003, 1e-6), CameraResult::applied);
+      EXPECT_EQ(reversed.camera(2000 * step, 0.004, 1e-6), CameraResult::applied);  // older than the one before
+      EXPECT_EQ(reversed.camera(2183 * step, 0.003, 1e-6), CameraResult::duplicate);  // not the last, still caught
+    }
+  }
+  EXPECT_LT((in_order.state() - reversed.state()).norm(), 1e-15);
+  EXPECT_LT((in_order.covariance() - reversed.covariance()).norm(), 1e-18);
 }
 
 TEST(TipEkf, FramesTooOldOrRepeatedAreRefused) {

@@ -32,6 +32,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <vector>
 
 #include <Eigen/Dense>
 
@@ -81,9 +82,14 @@ class TipEkf {
   static void update(Vec3& x, Mat3& p, double z, double r);
 
  private:
+  struct Frame {
+    Time t_capture;
+    double z, r;
+  };
   struct Entry {
     Time t;
     double dt, u, fill_z, fill_r, accel_noise;
+    std::vector<Frame> frames;  ///< camera frames applied at this step (kept for replays)
     Vec3 x;  ///< posterior after this step (and its fill)
     Mat3 p;
   };
@@ -94,7 +100,6 @@ class TipEkf {
   Mat3 p_;
   Time t_ = 0;
   bool started_ = false;
-  Time last_camera_t_ = -1;
   std::deque<Entry> history_;
 };
 
