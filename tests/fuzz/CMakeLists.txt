@@ -1,4 +1,4 @@
-# The fuzz targets of tests/fuzz (docs/reliability_fuzzing.md), one per input boundary.
+# The fuzz targets of tests/fuzz (docs/reliability.md), one per input boundary.
 #
 # With TIPCAST_FUZZ (clang; see the top-level CMakeLists.txt and `make fuzz-build`) each
 # becomes a libFuzzer binary BUILD/fuzz/fuzz_<target>; target tipcast_fuzzers builds them
