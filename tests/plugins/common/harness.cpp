@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <sstream>
 #include <vector>
 
 #include <memory>
@@ -101,6 +102,15 @@ std::vector<Time> delivery_times(const std::vector<Message>& messages) {
   std::vector<Time> out;
   for (const auto& m : messages) out.push_back(m.t_avail);
   return out;
+}
+
+std::string yaml_list(int n, const std::function<double(int)>& f) {
+  std::ostringstream s;
+  s.precision(17);
+  s << '[';
+  for (int i = 0; i < n; ++i) s << (i ? ", " : "") << f(i);
+  s << ']';
+  return s.str();
 }
 
 }  // namespace tipcast_test

@@ -47,6 +47,9 @@ std::vector<double> scalar_values(const std::vector<tipcast::Message>& messages)
 std::vector<tipcast::Time> capture_times(const std::vector<tipcast::Message>& messages);
 std::vector<tipcast::Time> delivery_times(const std::vector<tipcast::Message>& messages);
 
+/// "[f(0), f(1), ...]" for i in [0, n), to 17 digits: a test.sequence parameter list.
+std::string yaml_list(int n, const std::function<double(int)>& f);
+
 /// Seconds to nanoseconds, for readable expectations.
 inline tipcast::Time ns(double seconds) { return tipcast::seconds_to_time(seconds); }
 

@@ -14,15 +14,7 @@ namespace {
 using namespace tipcast;
 using tipcast_test::Observed;
 using tipcast_test::run_pipeline;
-
-std::string list(int n, const std::function<double(int)>& f) {
-  std::ostringstream s;
-  s.precision(17);
-  s << '[';
-  for (int i = 0; i < n; ++i) s << (i ? ", " : "") << f(i);
-  s << ']';
-  return s.str();
-}
+const auto list = tipcast_test::yaml_list;
 
 /// 100 scalar "frames" at 100 Hz (value = index), 0.1 s late, through faults.camera.
 std::string camera_pipeline(const std::string& params, int seed = 1) {

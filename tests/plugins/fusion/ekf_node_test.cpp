@@ -16,16 +16,7 @@ namespace {
 using namespace tipcast;
 using tipcast_test::Observed;
 using tipcast_test::run_pipeline;
-
-/// "[a, b, ...]" of f(i) for i in [0, n).
-std::string list(int n, const std::function<double(int)>& f) {
-  std::ostringstream s;
-  s.precision(17);
-  s << '[';
-  for (int i = 0; i < n; ++i) s << (i ? ", " : "") << f(i);
-  s << ']';
-  return s.str();
-}
+const auto list = tipcast_test::yaml_list;
 
 struct Scenario {
   double duration = 2.0;
