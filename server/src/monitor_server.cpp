@@ -46,7 +46,6 @@ constexpr std::size_t kMaxControlQueue = 4096;  // replies a client has not read
 // (TCP then holds the client back), and the level below which it reads again.
 constexpr std::size_t kPauseReadingAt = 256, kResumeReadingBelow = 64;
 
-std::string_view sv(beast::string_view s) { return {s.data(), s.size()}; }
 beast::string_view bsv(std::string_view s) { return {s.data(), s.size()}; }
 
 std::string random_session_id() {
