@@ -273,6 +273,11 @@ RecordingMeta read_recording_meta(const std::string& dir) {
     }
     for (const auto& other : meta.topics) {
       if (other.topic == rt.topic) throw std::runtime_error(where(t) + ": topic '" + rt.topic + "' is listed twice");
+      // One file per topic: two readers of one file would each read the other's rows as its own.
+      if (fs::path(other.file).lexically_normal() == fs::path(rt.file).lexically_normal()) {
+        throw std::runtime_error(where(t) + ": file '" + rt.file + "' of topic '" + rt.topic +
+                                 "' is already the file of topic '" + other.topic + "'");
+      }
     }
     meta.topics.push_back(std::move(rt));
   }

@@ -365,6 +365,9 @@ TEST(CoreRecording, BadMetaIsRefusedWithItsPlace) {
   EXPECT_THAT(meta_error("format: tipcast-recording/1\ntopics:\n  - {topic: a/b}\n"), HasSubstr("needs 'topic' and 'type'"));
   EXPECT_THAT(meta_error("format: tipcast-recording/1\ntopics:\n  - {topic: a/b, type: scalar}\n  - {topic: a/b, type: count}\n"),
               HasSubstr("meta.yaml:4: topic 'a/b' is listed twice"));
+  EXPECT_THAT(meta_error("format: tipcast-recording/1\ntopics:\n  - {topic: a/b, type: scalar, file: x.csv}\n"
+                         "  - {topic: c/d, type: scalar, file: ./x.csv}\n"),
+              HasSubstr("meta.yaml:4: file './x.csv' of topic 'c/d' is already the file of topic 'a/b'"));
   EXPECT_THAT(meta_error("format: tipcast-recording/1\nseed: -1\ntopics: []\n"), HasSubstr("meta.yaml:2: seed"));
   EXPECT_THAT(meta_error("format: [unclosed\n"), HasSubstr("meta.yaml:"));
   TempDir empty;

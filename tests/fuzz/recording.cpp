@@ -11,7 +11,7 @@
 //   - a bad meta.yaml, header or row gives std::runtime_error and nothing else, naming the
 //     file (and, for rows, a line number inside the file);
 //   - an accepted meta.yaml lists distinct topics of real types (not `any`) whose files are
-//     paths inside the recording;
+//     distinct paths inside the recording;
 //   - every message read has its topic's type, t_avail == t (t_avail >= t for images), and
 //     writing it back as a CSV row (what a recording of the replay writes) reads back to
 //     the same message, bit for bit; a finished stream stays finished.
@@ -19,6 +19,7 @@
 #include <bit>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -83,8 +84,17 @@ void write_file(const fs::path& p, std::string_view text) {
   out.write(text.data(), static_cast<std::streamsize>(text.size()));
 }
 
-void read_topic(const fs::path& dir, const RecordedTopic& topic, std::string_view csv) {
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void read_topic(const fs::path& dir, const RecordedTopic& topic) {
   const std::string path = (dir / topic.file).string();
+  // The lines of the file as it is on disk: a topic without a part of its own may name a
+  // file that is there anyway (img.png).
+  std::error_code ec;
+  const std::string csv = fs::is_regular_file(path, ec) ? read_file(path) : std::string();
   const std::size_t lines = static_cast<std::size_t>(std::count(csv.begin(), csv.end(), '\n')) + 1;
   std::unique_ptr<RecordingTopicReader> reader;
   try {
@@ -157,14 +167,17 @@ int recording(const std::uint8_t* data, std::size_t size) {
     const RecordedTopic& t = meta.topics[i];
     FUZZ_CHECK(t.type != MessageType::any && !t.file.empty() && !fs::path(t.file).is_absolute());
     for (const auto& part : fs::path(t.file)) FUZZ_CHECK(part != "..");
-    for (std::size_t j = 0; j < i; ++j) FUZZ_CHECK(meta.topics[j].topic != t.topic);
+    for (std::size_t j = 0; j < i; ++j) {
+      FUZZ_CHECK(meta.topics[j].topic != t.topic);
+      FUZZ_CHECK(fs::path(meta.topics[j].file).lexically_normal() != fs::path(t.file).lexically_normal());
+    }
   }
   for (std::size_t i = 0; i < meta.topics.size() && i < 4; ++i) {
     const RecordedTopic& t = meta.topics[i];
     const fs::path file = dir / t.file;
     fs::create_directories(file.parent_path(), ec);
     if (i + 1 < parts.size() && !fs::is_directory(file, ec)) write_file(file, parts[i + 1]);
-    read_topic(dir, t, i + 1 < parts.size() ? parts[i + 1] : std::string_view{});
+    read_topic(dir, t);
   }
   return 0;
 }
