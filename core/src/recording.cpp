@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <algorithm>
 #include <exception>
 #include <filesystem>
 #include <stdexcept>
@@ -113,6 +114,43 @@ bool is_safe_relative(const std::string& p) {
     if (part == "..") return false;
   }
   return true;
+}
+
+// A recorded frame (kMaxFrameBytes, kMaxFramePixels): the PNG signature and the IHDR chunk's
+// width and height (PNG spec 11.2.2: the first chunk, big-endian) are checked before OpenCV
+// decodes anything.
+cv::Mat read_frame_file(const std::string& path, const std::string& rel) {
+  std::error_code ec;
+  std::ifstream in(path, std::ios::binary);
+  if (!fs::is_regular_file(path, ec) || !in) throw std::invalid_argument("frame file '" + rel + "' is missing");
+  in.seekg(0, std::ios::end);
+  const auto size = static_cast<std::size_t>(std::max<std::streamoff>(in.tellg(), 0));
+  if (size > kMaxFrameBytes) {
+    throw std::invalid_argument("frame file '" + rel + "' has " + std::to_string(size) + " bytes (at most " +
+                                std::to_string(kMaxFrameBytes) + ")");
+  }
+  std::vector<unsigned char> bytes(size);
+  in.seekg(0);
+  in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size));
+  static constexpr unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  static constexpr unsigned char kIhdr[8] = {0, 0, 0, 13, 'I', 'H', 'D', 'R'};
+  if (!in || size < 24 || !std::equal(kSignature, kSignature + 8, bytes.begin()) ||
+      !std::equal(kIhdr, kIhdr + 8, bytes.begin() + 8)) {
+    throw std::invalid_argument("frame file '" + rel + "' is not a PNG file");
+  }
+  const auto be32 = [&](std::size_t at) {
+    return std::uint32_t{bytes[at]} << 24 | std::uint32_t{bytes[at + 1]} << 16 | std::uint32_t{bytes[at + 2]} << 8 |
+           std::uint32_t{bytes[at + 3]};
+  };
+  const std::uint64_t width = be32(16), height = be32(20);
+  if (width * height > kMaxFramePixels) {
+    throw std::invalid_argument("frame file '" + rel + "' declares " + std::to_string(width) + " x " +
+                                std::to_string(height) + " pixels (at most " + std::to_string(kMaxFramePixels) + ")");
+  }
+  cv::Mat mat = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
+  if (mat.empty()) throw std::invalid_argument("frame file '" + rel + "' is not a readable PNG image");
+  if (mat.type() != CV_8UC1) throw std::invalid_argument("frame file '" + rel + "' is not 8-bit grayscale");
+  return mat;
 }
 
 std::string frame_dir_of(const std::string& csv_file) {
@@ -325,10 +363,7 @@ std::optional<Message> RecordingTopicReader::next() {
       ImageReader reader = [&](std::string_view file) {
         const std::string rel(file);
         if (!is_safe_relative(rel)) throw std::invalid_argument("frame file '" + rel + "' is outside the recording");
-        cv::Mat mat = cv::imread((fs::path(dir_) / rel).string(), cv::IMREAD_UNCHANGED);
-        if (mat.empty()) throw std::invalid_argument("frame file '" + rel + "' is missing or not an image");
-        if (mat.type() != CV_8UC1) throw std::invalid_argument("frame file '" + rel + "' is not 8-bit grayscale");
-        return Image{mat};
+        return Image{read_frame_file((fs::path(dir_) / rel).string(), rel)};
       };
       return parse_csv_row(topic_.type, fields, reader);
     } catch (const std::exception& e) {

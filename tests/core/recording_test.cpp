@@ -349,6 +349,49 @@ TEST(CoreRecording, MissingOrBrokenFrameIsAnError) {
   EXPECT_THAT(error_of([&] { reader.next(); }), HasSubstr("rig.camera.csv:3: frame file 'rig.camera/000001.png' is missing"));
 }
 
+// A recording is untrusted input: frames are PNG only, and their size is checked before
+// anything is decoded (kMaxFrameBytes, kMaxFramePixels).
+TEST(CoreRecording, FramesMustBePngsOfBoundedSize) {
+  TempDir tmp;
+  const std::string dir = (tmp / "rec").string();
+  {
+    RecordingMeta meta;
+    meta.topics = {{"rig/camera", MessageType::image, ""}};
+    RecordingWriter w(dir, meta);
+    w.write(0, msg(0, Image{frame(0)}));
+  }
+  const fs::path png = fs::path(dir) / "rig.camera" / "000000.png";
+  const auto first_error = [&] {
+    return error_of([&] { read_all(dir, read_recording_meta(dir).topics[0]); });
+  };
+  ASSERT_EQ(first_error(), "");
+  std::string bytes;
+  {
+    std::ifstream in(png, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+
+  // OpenCV would decode a PGM (or a BMP, a TIFF...) under the .png name; a recording never holds one.
+  std::vector<unsigned char> pgm;
+  ASSERT_TRUE(cv::imencode(".pgm", frame(0), pgm));
+  write_file(png, std::string(pgm.begin(), pgm.end()));
+  EXPECT_THAT(first_error(), HasSubstr("rig.camera.csv:2: frame file 'rig.camera/000000.png' is not a PNG file"));
+
+  // The header of a small file declaring 65536 x 65536 pixels (4 GiB once decoded).
+  std::string bomb = bytes;
+  for (const std::size_t at : {16u, 20u}) bomb.replace(at, 4, std::string("\x00\x01\x00\x00", 4));
+  write_file(png, bomb);
+  EXPECT_THAT(first_error(), HasSubstr("frame file 'rig.camera/000000.png' declares 65536 x 65536 pixels (at most 16777216)"));
+
+  std::string big = bytes;
+  big.resize(kMaxFrameBytes + 1, '\0');
+  write_file(png, big);
+  EXPECT_THAT(first_error(), HasSubstr("frame file 'rig.camera/000000.png' has 67108865 bytes (at most 67108864)"));
+
+  write_file(png, bytes.substr(0, bytes.size() / 2));
+  EXPECT_THAT(first_error(), HasSubstr("frame file 'rig.camera/000000.png' is not a readable PNG image"));
+}
+
 TEST(CoreRecording, BadMetaIsRefusedWithItsPlace) {
   const auto meta_error = [](const std::string& text) {
     TempDir tmp;

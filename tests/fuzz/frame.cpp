@@ -7,7 +7,8 @@
 // Input: the frame file's bytes (PNG, or anything else a corrupted recording could hold).
 //
 // Properties beyond "no crash":
-//   - the reader gives an 8-bit single-channel image or std::runtime_error naming the row;
+//   - the reader gives an 8-bit single-channel PNG image within kMaxFramePixels and
+//     kMaxFrameBytes, or std::runtime_error naming the row;
 //   - a fix lies inside the frame, with an area in [min_area, max_area], a threshold of at
 //     least min_contrast and a finite, non-negative streak length; the tracker's counters
 //     add up (frames = found + misses + bad images).
@@ -65,6 +66,7 @@ int frame(const std::uint8_t* data, std::size_t size) {
   FUZZ_CHECK(m && m->type() == MessageType::image);
   const cv::Mat& img = m->as<Image>().mat;
   FUZZ_CHECK(!img.empty() && img.type() == CV_8UC1 && img.dims == 2);
+  FUZZ_CHECK(static_cast<std::uint64_t>(img.total()) <= kMaxFramePixels && size <= kMaxFrameBytes);
 
   const vision::LedTrackerParams params;
   vision::LedTracker tracker(params);

@@ -66,6 +66,13 @@ class RecordingWriter {
 /// Reads meta.yaml; throws std::runtime_error naming the file and the problem.
 RecordingMeta read_recording_meta(const std::string& dir);
 
+/// Limits on a recorded frame file: a PNG (by its signature) of at most kMaxFrameBytes whose
+/// header declares at most kMaxFramePixels, checked before anything is decoded (a recording is
+/// untrusted input: a small PNG can declare an image of gigabytes). The rig's frames are
+/// 430 x 64 and a webcam's 640 x 480; 4096 x 4096 leaves room for any real camera.
+inline constexpr std::size_t kMaxFrameBytes = 64u << 20;
+inline constexpr std::uint64_t kMaxFramePixels = 4096u * 4096u;
+
 /// Streams one topic's rows in file order.
 class RecordingTopicReader {
  public:
