@@ -254,11 +254,12 @@ class Hub : public std::enable_shared_from_this<Hub> {
     s.handover_drops = link_->drops.load();
     s.http_requests = http_requests_.load();
     s.accept_errors = accept_errors_.load();
+    s.connections_refused = connections_refused_.load();
     return s;
   }
 
   std::atomic<std::uint64_t> clients_total_{0}, clients_refused_{0}, messages_sent_{0}, client_drops_{0},
-      http_requests_{0}, accept_errors_{0};
+      http_requests_{0}, accept_errors_{0}, connections_refused_{0};
 
   /// Logs a parameter write by a client, at most one a second (a flood of writes would
   /// otherwise be a flood of log lines); the ones left out are counted in the next.
@@ -758,6 +759,23 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 
   void start() { do_read(); }
 
+  /// Answers 503 and closes, without waiting for anything: the 130-byte answer fits the new
+  /// socket's empty send buffer, so the non-blocking write is whole. What the client already
+  /// sent is read first (closing with unread data would reset the connection and could lose
+  /// the answer); a request arriving later may still see a reset.
+  void refuse_at_once() {
+    static constexpr std::string_view kAnswer =
+        "HTTP/1.1 503 Service Unavailable\r\nServer: tipcast\r\nContent-Type: text/plain\r\n"
+        "Content-Length: 26\r\nConnection: close\r\n\r\ntoo many open connections\n";
+    beast::error_code ec;
+    auto& socket = stream_.socket();
+    socket.non_blocking(true, ec);
+    net::write(socket, net::buffer(kAnswer.data(), kAnswer.size()), ec);
+    socket.read_some(net::buffer(discard_), ec);
+    socket.shutdown(tcp::socket::shutdown_both, ec);
+    socket.close(ec);
+  }
+
   /// Any thread: closes the connection at once (server shutdown).
   void abort() {
     net::post(stream_.get_executor(), [self = shared_from_this()] {
@@ -965,12 +983,22 @@ class MonitorServerImpl final : public MonitorServer {
       {
         socket.set_option(tcp::no_delay(true), ec);
         auto session = std::make_shared<HttpSession>(std::move(socket), hub_);
+        bool room = false;
         {
           std::lock_guard lock(http_mutex_);
           std::erase_if(http_sessions_, [](const auto& w) { return w.expired(); });
-          http_sessions_.push_back(session);
+          room = http_sessions_.size() < hub_->options().max_connections;
+          if (room) http_sessions_.push_back(session);
         }
-        session->start();
+        // Idle or half-sent connections each hold a descriptor until request_timeout: past
+        // max_connections, a new one is answered 503 and closed at once (WebSocket clients
+        // have their own limit, max_clients).
+        if (room) {
+          session->start();
+        } else {
+          hub_->connections_refused_.fetch_add(1, std::memory_order_relaxed);
+          session->refuse_at_once();
+        }
       }
       do_accept();
     });
@@ -1003,12 +1031,14 @@ void apply_server_block(const YAML::Node& block, ServerOptions& o) {
   };
   get("listen", o.listen);
   get("max_clients", o.max_clients);
+  get("max_connections", o.max_connections);
   get("max_message_bytes", o.max_message_bytes);
   get("idle_timeout", o.idle_timeout_s);
   get("request_timeout", o.request_timeout_s);
   get("queue_size", o.queue_size);
   get("threads", o.threads);
   if (o.max_clients < 1) throw std::runtime_error("server.max_clients: must be at least 1");
+  if (o.max_connections < 1) throw std::runtime_error("server.max_connections: must be at least 1");
   if (o.max_message_bytes < 1024) throw std::runtime_error("server.max_message_bytes: must be at least 1024");
   if (!(o.idle_timeout_s >= 1.0)) throw std::runtime_error("server.idle_timeout: must be at least 1 s");
   if (!(o.request_timeout_s >= 0.1)) throw std::runtime_error("server.request_timeout: must be at least 0.1 s");

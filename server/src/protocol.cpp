@@ -304,7 +304,8 @@ json graph_json(const Runtime& runtime, const ServerStats& stats, const std::str
             {"messages_sent", stats.messages_sent},
             {"client_drops", stats.client_drops},
             {"handover_drops", stats.handover_drops},
-            {"http_requests", stats.http_requests}}}};
+            {"http_requests", stats.http_requests},
+            {"connections_refused", stats.connections_refused}}}};
 }
 
 }  // namespace tipcast::server::protocol

@@ -426,6 +426,50 @@ TEST(ServerAbuse, SlowlorisRequestsAreCutOffAtTheRequestTimeout) {
   abuse.check();
 }
 
+TEST(ServerAbuse, ConnectionsPastTheLimitAreRefusedAtOnce) {
+  ServerOptions o = abuse_options();  // request_timeout 2 s
+  o.max_connections = 8;
+  Served s(o, kAbusePipeline);
+  Watcher w(s.port());  // a WebSocket client: not an HTTP connection any more
+  Abuse abuse(s, w, "connections past the limit");
+  std::vector<std::unique_ptr<Raw>> idle;
+  for (int i = 0; i < 8; ++i) idle.push_back(std::make_unique<Raw>(s.port()));
+  // The 8 are accepted (and idle) once a request sent after them is refused.
+  const auto give_up = Clock::now() + std::chrono::seconds(1);
+  while (s.server().stats().connections_refused == 0 && Clock::now() < give_up) {
+    Raw probe(s.port());
+    if (probe.status() == 503) break;
+  }
+  const auto refused_before = s.server().stats().connections_refused;
+  ASSERT_GE(refused_before, 1u);
+  // For 1 s (half the request timeout, so the 8 stay open), one connection after another.
+  const auto start = Clock::now();
+  int attempts = 0, refused = 0;
+  double slowest = 0;
+  while (Clock::now() - start < std::chrono::seconds(1)) {
+    const auto t0 = Clock::now();
+    Raw extra(s.port());
+    refused += extra.status() == 503;
+    ++attempts;
+    slowest = std::max(slowest, std::chrono::duration<double>(Clock::now() - t0).count());
+  }
+  std::printf("%d connections past 8 idle ones in 1 s: %d answered 503, the slowest in %.1f ms\n", attempts, refused,
+              slowest * 1e3);
+  EXPECT_GE(attempts, 100);
+  EXPECT_EQ(refused, attempts);
+  EXPECT_EQ(s.server().stats().connections_refused, refused_before + static_cast<std::uint64_t>(attempts));
+  EXPECT_LT(slowest, 0.5) << "a refusal must not wait for the request timeout";
+  // The WebSocket client kept its stream meanwhile; once the idle ones go, HTTP is served again.
+  idle.clear();
+  const auto again = Clock::now() + std::chrono::seconds(2);
+  int status = 0;
+  while (Clock::now() < again && (status = http_get(s.port(), "/healthz").result_int()) != 200) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_EQ(status, 200);
+  abuse.check();
+}
+
 TEST(ServerAbuse, AClientSubscribedToEverythingThatNeverReads) {
   Served s(abuse_options(), kAbusePipeline);
   Watcher w(s.port());

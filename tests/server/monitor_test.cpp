@@ -388,10 +388,12 @@ nodes:
 TEST(MonitorServerOptions, ServerBlockAndBadAddresses) {
   ServerOptions o;
   tipcast::server::apply_server_block(YAML::Load("{listen: '127.0.0.1:9000', max_clients: 3, queue_size: 10, "
-                                                 "idle_timeout: 5, max_message_bytes: 2048}"),
+                                                 "idle_timeout: 5, max_message_bytes: 2048, max_connections: 7}"),
                                       o);
   EXPECT_EQ(o.listen, "127.0.0.1:9000");
   EXPECT_EQ(o.max_clients, 3u);
+  EXPECT_EQ(o.max_connections, 7u);
+  EXPECT_THROW(tipcast::server::apply_server_block(YAML::Load("{max_connections: 0}"), o), std::runtime_error);
   EXPECT_EQ(o.queue_size, 10u);
   EXPECT_EQ(o.idle_timeout_s, 5.0);
   EXPECT_EQ(o.max_message_bytes, 2048u);

@@ -38,6 +38,7 @@ struct ServerOptions {
   std::string listen = "127.0.0.1:8765";  ///< HOST:PORT; port 0 picks a free port
   std::string token;                      ///< empty: writes are off
   std::size_t max_clients = 32;           ///< WebSocket clients at once; more get HTTP 503
+  std::size_t max_connections = 128;      ///< HTTP connections open at once (not yet WebSocket); more get 503
   std::size_t max_message_bytes = 1 << 16;  ///< largest incoming WebSocket message or HTTP request
   double idle_timeout_s = 30.0;           ///< close a client silent this long (pings at half of it)
   double request_timeout_s = 10.0;        ///< a whole HTTP request (headers and body) must arrive within this
@@ -46,7 +47,7 @@ struct ServerOptions {
   int threads = 2;                        ///< network threads
 };
 
-/// Reads the pipeline's `server:` block into `options`: listen, max_clients,
+/// Reads the pipeline's `server:` block into `options`: listen, max_clients, max_connections,
 /// max_message_bytes, idle_timeout (s), request_timeout (s), queue_size, threads. Throws std::runtime_error
 /// naming the key for a bad value.
 void apply_server_block(const YAML::Node& block, ServerOptions& options);
@@ -61,6 +62,7 @@ struct ServerStats {
   std::uint64_t handover_drops = 0;   ///< messages dropped before the server could take them
   std::uint64_t http_requests = 0;
   std::uint64_t accept_errors = 0;    ///< failed accepts (out of file descriptors), retried after 100 ms
+  std::uint64_t connections_refused = 0;  ///< HTTP connections closed at once: max_connections were open
 };
 
 class MonitorServer {
