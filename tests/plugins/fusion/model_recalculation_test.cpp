@@ -23,7 +23,9 @@ TEST(FusionModelRecalculation, AnErrorOfOneCycleIsFittedAndCarriedOn) {
   int frames = 0;
   for (double t = 0.5; t < 1.5; t += 1.0 / 60) {
     r.add_camera(seconds_to_time(t), camera(t));
-    if (++frames == 3) EXPECT_NEAR(*r.at(seconds_to_time(t)), 0.001, 1e-15);  // three frames fit nothing yet
+    if (++frames == 3) {
+      EXPECT_NEAR(*r.at(seconds_to_time(t)), 0.001, 1e-15);  // three frames fit nothing yet
+    }
   }
   // A cycle past the newest fit, the corrected model is the camera's vibration.
   for (double t : {1.5, 1.6, 1.9}) EXPECT_NEAR(*r.at(seconds_to_time(t)), camera(t), 1e-9) << t;

@@ -235,7 +235,9 @@ TEST(ReplayRecording, HalfWrittenLastRowEndsTheTopicWithAWarning) {
   EXPECT_EQ(scalar_values(o.topic("rig/voltage")), (std::vector<double>{1, 2}));
   EXPECT_TRUE(contains(o.events, "rig.voltage.csv:4: half-written last row ignored"));
   for (const auto& n : o.result.nodes) {
-    if (n.name == "replay") EXPECT_EQ(n.dropped, 1u);  // the half row, counted
+    if (n.name == "replay") {
+      EXPECT_EQ(n.dropped, 1u);  // the half row, counted
+    }
   }
 }
 
