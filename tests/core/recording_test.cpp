@@ -44,6 +44,14 @@ cv::Mat frame(int k) {
   return m;
 }
 
+/// A recording of one image topic, rig/camera, holding `frames` frames (frame(0), frame(1), ...).
+void write_camera_recording(const std::string& dir, int frames) {
+  RecordingMeta meta;
+  meta.topics = {{"rig/camera", MessageType::image, ""}};
+  RecordingWriter w(dir, meta);
+  for (int k = 0; k < frames; ++k) w.write(0, msg(k, Image{frame(k)}));
+}
+
 bool pixel_equal(const cv::Mat& a, const cv::Mat& b) {
   return a.size() == b.size() && a.type() == b.type() && cv::countNonZero(a != b) == 0;
 }
@@ -321,11 +329,7 @@ TEST(CoreRecording, UnsafeMetaIsRefused) {
 TEST(CoreRecording, UnsafeFramePathIsRefused) {
   TempDir tmp;
   const std::string dir = (tmp / "rec").string();
-  {
-    RecordingMeta meta;
-    meta.topics = {{"rig/camera", MessageType::image, ""}};
-    RecordingWriter w(dir, meta);
-  }
+  write_camera_recording(dir, 0);
   cv::imwrite((tmp / "secret.png").string(), frame(1));
   std::ofstream(fs::path(dir) / "rig.camera.csv", std::ios::app) << "0.000000000,0.000000000,../secret.png\n";
   const std::string e = error_of([&] { read_all(dir, read_recording_meta(dir).topics[0]); });
@@ -336,13 +340,7 @@ TEST(CoreRecording, UnsafeFramePathIsRefused) {
 TEST(CoreRecording, MissingOrBrokenFrameIsAnError) {
   TempDir tmp;
   const std::string dir = (tmp / "rec").string();
-  {
-    RecordingMeta meta;
-    meta.topics = {{"rig/camera", MessageType::image, ""}};
-    RecordingWriter w(dir, meta);
-    w.write(0, msg(0, Image{frame(0)}));
-    w.write(0, msg(1, Image{frame(1)}));
-  }
+  write_camera_recording(dir, 2);
   fs::remove(fs::path(dir) / "rig.camera" / "000001.png");
   RecordingTopicReader reader(dir, read_recording_meta(dir).topics[0]);
   ASSERT_TRUE(reader.next().has_value());
@@ -354,12 +352,7 @@ TEST(CoreRecording, MissingOrBrokenFrameIsAnError) {
 TEST(CoreRecording, FramesMustBePngsOfBoundedSize) {
   TempDir tmp;
   const std::string dir = (tmp / "rec").string();
-  {
-    RecordingMeta meta;
-    meta.topics = {{"rig/camera", MessageType::image, ""}};
-    RecordingWriter w(dir, meta);
-    w.write(0, msg(0, Image{frame(0)}));
-  }
+  write_camera_recording(dir, 1);
   const fs::path png = fs::path(dir) / "rig.camera" / "000000.png";
   const auto first_error = [&] {
     return error_of([&] { read_all(dir, read_recording_meta(dir).topics[0]); });
