@@ -12,6 +12,7 @@
 #include <random>
 #include <set>
 #include <stdexcept>
+#include <system_error>
 #include <thread>
 
 #include <boost/asio/ip/tcp.hpp>
@@ -927,19 +928,37 @@ class MonitorServerImpl final : public MonitorServer {
     do_accept();
     const int n = std::max(1, options.threads);
     for (int i = 0; i < n; ++i) {
-      threads_.emplace_back([this] {
-        // Signals are the application's business (tipcast run takes SIGINT and SIGTERM on a
-        // thread of its own): never let one land on a network thread.
-        sigset_t set;
-        sigemptyset(&set);
-        for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2, SIGPIPE, SIGALRM, SIGCHLD}) sigaddset(&set, sig);
-        pthread_sigmask(SIG_BLOCK, &set, nullptr);
-        ioc_.run();
-      });
+      try {
+        start_network_thread();
+      } catch (const std::system_error& e) {
+        // Out of threads (the process's or the machine's limit): the ones started are
+        // joinable, and leaving the constructor with them would std::terminate.
+        shut_down();
+        throw std::runtime_error("monitor: cannot start network thread " + std::to_string(i + 1) + " of " +
+                                 std::to_string(n) + ": " + e.what());
+      }
     }
   }
 
-  ~MonitorServerImpl() override {
+  ~MonitorServerImpl() override { shut_down(); }
+
+  std::string address() const override { return address_; }
+  ServerStats stats() const override { return hub_->stats(); }
+
+ private:
+  void start_network_thread() {
+    threads_.emplace_back([this] {
+      // Signals are the application's business (tipcast run takes SIGINT and SIGTERM on a
+      // thread of its own): never let one land on a network thread.
+      sigset_t set;
+      sigemptyset(&set);
+      for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2, SIGPIPE, SIGALRM, SIGCHLD}) sigaddset(&set, sig);
+      pthread_sigmask(SIG_BLOCK, &set, nullptr);
+      ioc_.run();
+    });
+  }
+
+  void shut_down() {
     hub_->stop();
     net::post(acceptor_.get_executor(), [this] {
       beast::error_code ec;
@@ -955,12 +974,9 @@ class MonitorServerImpl final : public MonitorServer {
     }
     work_.reset();
     for (auto& t : threads_) t.join();
+    threads_.clear();
   }
 
-  std::string address() const override { return address_; }
-  ServerStats stats() const override { return hub_->stats(); }
-
- private:
   void do_accept() {
     acceptor_.async_accept(net::make_strand(ioc_), [this](beast::error_code ec, tcp::socket socket) {
       if (ec == net::error::operation_aborted || !acceptor_.is_open()) return;

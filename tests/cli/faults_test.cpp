@@ -13,12 +13,7 @@ namespace {
 const std::map<std::string, std::string> kCoretestEnv = {
     {"TIPCAST_PLUGIN_PATH", fs::path(TIPCAST_CORETEST_PLUGIN).parent_path().string()}};
 
-constexpr bool kSanitized =
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-    true;
-#else
-    false;
-#endif
+using tipcast_test::kSanitized;
 
 /// Every event text recorded in DIR/runtime.events.csv (column 2, quotes removed).
 std::vector<std::string> recorded_events(const fs::path& dir) {

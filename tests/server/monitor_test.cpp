@@ -2,7 +2,14 @@
 // Foxglove WebSocket handshake, advertise/subscribe and the MessageData frame layout,
 // parameters with and without the token, every error path, limits, and a client that
 // never reads. Each test runs a small pipeline in-process on its own free port.
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fstream>
+
 #include "served.hpp"
+#include "test_support.hpp"
 
 namespace {
 
@@ -383,6 +390,38 @@ nodes:
   const json st = sleeper.read_status();
   EXPECT_EQ(st["level"], 1);
   EXPECT_NE(st["message"].get<std::string>().find("dropped"), std::string::npos);
+}
+
+// Starting the network threads can fail (the process is out of threads or of address space
+// for their stacks): the server then stops the threads it started and throws, where it used
+// to leave the constructor with joinable threads (std::terminate). Run in a child process
+// whose address space is limited to what it has plus 24 MiB: three 8 MiB stacks at most.
+TEST(MonitorServerOptions, NetworkThreadsThatCannotStartAreAnError) {
+  if (tipcast_test::kSanitized) GTEST_SKIP() << "RLIMIT_AS cannot be used with AddressSanitizer or ThreadSanitizer";
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    auto runtime = std::make_unique<tipcast::Runtime>(tipcast_test::build_pipeline(kPipeline), tipcast::RunOptions{});
+    ServerOptions o = Served::make_options();
+    o.threads = 16;
+    std::size_t pages = 0;
+    std::ifstream("/proc/self/statm") >> pages;
+    const rlim_t limit = static_cast<rlim_t>(pages) * static_cast<rlim_t>(sysconf(_SC_PAGESIZE)) + (24u << 20);
+    const rlimit as{limit, limit};
+    if (setrlimit(RLIMIT_AS, &as) != 0) _exit(3);
+    try {
+      auto server = tipcast::server::start_monitor(*runtime, o);
+      _exit(4);  // 16 stacks of 8 MiB fitted: the limit did not bite
+    } catch (const std::runtime_error& e) {
+      _exit(std::string(e.what()).find("monitor: cannot start network thread") == 0 ? 0 : 5);
+    } catch (...) {
+      _exit(6);
+    }
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status)) << "the child died of signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "3: setrlimit failed, 4: no failure, 5: another message, 6: another exception";
 }
 
 TEST(MonitorServerOptions, ServerBlockAndBadAddresses) {

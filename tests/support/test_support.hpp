@@ -7,6 +7,15 @@
 
 namespace tipcast_test {
 
+/// True in an AddressSanitizer or ThreadSanitizer build: tests that limit the address space
+/// (RLIMIT_AS) skip themselves there, the sanitizers' shadow memory needs terabytes of it.
+inline constexpr bool kSanitized =
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+    true;
+#else
+    false;
+#endif
+
 struct CommandResult {
   int exit_code = -1;  ///< exit status, or 128 + signal when killed by one
   std::string out;     ///< stdout
