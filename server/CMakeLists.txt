@@ -32,7 +32,16 @@ add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp
   DEPENDS ${tipcast_web_files} ${CMAKE_CURRENT_SOURCE_DIR}/embed_web.cmake
   COMMENT "Embedding the dashboard" VERBATIM)
 
-add_library(tipcast_server STATIC src/monitor_server.cpp src/protocol.cpp src/http_routes.cpp ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp)
+# The Foxglove message parsing and the HTTP routing (with the embedded dashboard) apart from
+# the server itself: the fuzz targets (tests/fuzz) need only these, and monitor_server.cpp
+# is the slowest source of the tree to compile under ASan.
+add_library(tipcast_server_protocol STATIC src/protocol.cpp src/http_routes.cpp ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp)
+target_include_directories(tipcast_server_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(tipcast_server_protocol PUBLIC tipcast_core Boost::headers)
+
+add_library(tipcast_server STATIC src/monitor_server.cpp)
 target_include_directories(tipcast_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(tipcast_server PUBLIC tipcast_core PRIVATE Boost::headers Threads::Threads spdlog::spdlog)
+target_link_libraries(tipcast_server PUBLIC tipcast_core tipcast_server_protocol
+  PRIVATE Boost::headers Threads::Threads spdlog::spdlog)

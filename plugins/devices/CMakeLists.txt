@@ -2,10 +2,18 @@
 # Boost.Asio serial ports, cameras through OpenCV VideoCapture. The protocol code (frames,
 # decoding, clock mapping, the serial link) is a static library the tests link directly;
 # the `devices` plugin exposes node kinds devices.*.
+# The serial decoders (ADC frames, the Arduino's lines) have no dependencies: a library of
+# their own, which the serial fuzz target (tests/fuzz) links without building the rest.
+set(devices_protocol_sources ${CMAKE_CURRENT_SOURCE_DIR}/src/adc_frame.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/arduino_protocol.cpp)
+add_library(tipcast_devices_protocol STATIC ${devices_protocol_sources})
+target_include_directories(tipcast_devices_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+set_target_properties(tipcast_devices_protocol PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
 file(GLOB devices_library_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+list(REMOVE_ITEM devices_library_sources ${devices_protocol_sources})
 add_library(tipcast_devices_library STATIC ${devices_library_sources})
 target_include_directories(tipcast_devices_library PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(tipcast_devices_library PUBLIC tipcast_core Boost::headers Threads::Threads
+target_link_libraries(tipcast_devices_library PUBLIC tipcast_devices_protocol tipcast_core Boost::headers Threads::Threads
   opencv_core opencv_imgproc opencv_videoio)
 set_target_properties(tipcast_devices_library PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

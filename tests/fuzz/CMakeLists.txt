@@ -8,9 +8,9 @@ set(tipcast_fuzz_targets pipeline recording frame foxglove serial http)
 set(tipcast_fuzz_libs_pipeline tipcast_core)
 set(tipcast_fuzz_libs_recording tipcast_core opencv_imgcodecs)
 set(tipcast_fuzz_libs_frame tipcast_core tipcast_vision_library)
-set(tipcast_fuzz_libs_serial tipcast_devices_library)
-set(tipcast_fuzz_libs_foxglove tipcast_server)
-set(tipcast_fuzz_libs_http tipcast_server Boost::headers)
+set(tipcast_fuzz_libs_serial tipcast_devices_protocol)
+set(tipcast_fuzz_libs_foxglove tipcast_server_protocol)
+set(tipcast_fuzz_libs_http tipcast_server_protocol Boost::headers)
 
 set(tipcast_fuzz_defs TIPCAST_FUZZ_BASIC_PLUGIN="$<TARGET_FILE:tipcast_basic>")
 
