@@ -52,6 +52,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 
 include(cmake/tipcast_add_plugin.cmake)
+include(cmake/tipcast_pch.cmake)
 
 add_subdirectory(core)
 add_subdirectory(server)
@@ -71,6 +72,8 @@ if(TIPCAST_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(benchmarks)
 endif()
+# Every target above reuses the precompiled header of its kind (cmake/tipcast_pch.cmake).
+tipcast_pch_apply(${CMAKE_CURRENT_SOURCE_DIR})
 
 # --- CMake package: find_package(tipcast) from an install or from this build tree ---
 include(CMakePackageConfigHelpers)
