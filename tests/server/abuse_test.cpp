@@ -25,6 +25,7 @@
 #include <random>
 
 #include "served.hpp"
+#include "test_support.hpp"
 
 namespace {
 
@@ -142,8 +143,14 @@ class Abuse {
     EXPECT_LT(health_s, 2.0) << what_;
     const std::size_t rss_after = rss_bytes();
     const long long grown = static_cast<long long>(rss_after) - static_cast<long long>(rss_before_);
-    EXPECT_LE(grown, static_cast<long long>(kRssBound)) << what_ << ": resident memory grew that much";
-    EXPECT_LE(abused, base + kLatenessSlack) << what_ << ": mean lateness before " << base << " s, during " << abused;
+    // Both bounds are Release figures: under ASan the freed-memory quarantine (256 MiB) and
+    // under TSan the shadow memory grow the resident set, and either slows the pipeline
+    // several-fold. There the abuse still runs, for the sanitizers' sake, and the figures
+    // are printed below.
+    if (!tipcast_test::kSanitized) {
+      EXPECT_LE(grown, static_cast<long long>(kRssBound)) << what_ << ": resident memory grew that much";
+      EXPECT_LE(abused, base + kLatenessSlack) << what_ << ": mean lateness before " << base << " s, during " << abused;
+    }
     EXPECT_TRUE(s_.runtime().running()) << what_;
     w_.expect_served(what_);
     const auto st = s_.server().stats();
@@ -626,6 +633,10 @@ TEST(ServerAbuse, ASetParametersFloodDoesNotHoldUpThePipeline) {
 // server retries every 100 ms instead of at once (which spun a network thread at 100 %),
 // and accepts the waiting connections once descriptors are free again.
 TEST(ServerAbuse, RunningOutOfFileDescriptorsDoesNotSpinTheAcceptLoop) {
+  // UBSan's vptr check probes memory through a pipe (sanitizer_common's
+  // IsAccessibleMemoryRange): with no descriptor left it fails and reports every virtual
+  // call as "invalid vptr" (seen in spdlog's logger under make test-asan).
+  if (tipcast_test::kSanitized) GTEST_SKIP() << "the sanitizers' runtime needs free file descriptors, which this test takes away";
   Served s(abuse_options(), kAbusePipeline);
   Watcher w(s.port());
   Abuse abuse(s, w, "out of file descriptors");

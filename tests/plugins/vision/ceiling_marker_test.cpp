@@ -182,7 +182,11 @@ TEST(CeilingMarker, AMarkerCutByTheFramesEdgeIsAMiss) {
   for (double x = 1.37; x < 1.5; x += 0.01) {
     const double u = cam.marker_pixel(x).x;
     const MarkerFix fix = finder.find(frame_at(cam, x));
-    if (u < 6) EXPECT_EQ(fix.status, MarkerStatus::no_marker) << x;
-    if (fix.status == MarkerStatus::found) EXPECT_NEAR(fix.column, u, 0.25) << x;
+    if (u < 6) {
+      EXPECT_EQ(fix.status, MarkerStatus::no_marker) << x;
+    }
+    if (fix.status == MarkerStatus::found) {
+      EXPECT_NEAR(fix.column, u, 0.25) << x;
+    }
   }
 }
