@@ -760,6 +760,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 
   void start() { do_read(); }
 
+  /// True once the connection has been answered for the last time (it only drains, for at
+  /// most 2 s): it no longer counts against max_connections.
+  bool closing() const { return closing_.load(std::memory_order_relaxed); }
+
   /// Answers 503 and closes, without waiting for anything: the 130-byte answer fits the new
   /// socket's empty send buffer, so the non-blocking write is whole. What the client already
   /// sent is read first (closing with unread data would reset the connection and could lose
@@ -874,6 +878,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   }
 
   void reply_and_close(http::status status, std::string text) {
+    closing_.store(true, std::memory_order_relaxed);
     auto res = std::make_shared<http::response<http::string_body>>(status, 11);
     res->set(http::field::server, "tipcast");
     res->set(http::field::content_type, "text/plain");
@@ -908,6 +913,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   http::request<http::string_body> request_;
   std::array<char, 4096> discard_{};
   std::size_t discarded_ = 0;
+  std::atomic<bool> closing_{false};
 };
 
 class MonitorServerImpl final : public MonitorServer {
@@ -1003,7 +1009,11 @@ class MonitorServerImpl final : public MonitorServer {
         {
           std::lock_guard lock(http_mutex_);
           std::erase_if(http_sessions_, [](const auto& w) { return w.expired(); });
-          room = http_sessions_.size() < hub_->options().max_connections;
+          const auto open = std::count_if(http_sessions_.begin(), http_sessions_.end(), [](const auto& w) {
+            const auto p = w.lock();
+            return p && !p->closing();
+          });
+          room = static_cast<std::size_t>(open) < hub_->options().max_connections;
           if (room) http_sessions_.push_back(session);
         }
         // Idle or half-sent connections each hold a descriptor until request_timeout: past

@@ -392,11 +392,12 @@ TEST(ServerAbuse, SlowlorisRequestsAreCutOffAtTheRequestTimeout) {
   Abuse abuse(s, w, "slowloris");
   // 60 connections: 20 send half a request line, 20 trickle one header byte every 100 ms
   // (forever, if the server let them), 20 send nothing at all.
+  // The deadline runs from each accept, so the clock starts before the first connect.
+  const auto start = Clock::now();
   std::vector<std::unique_ptr<Raw>> conns;
   for (int i = 0; i < 60; ++i) conns.push_back(std::make_unique<Raw>(s.port()));
   for (int i = 0; i < 20; ++i) conns[i]->write("GET /heal");
   for (int i = 20; i < 40; ++i) conns[i]->write("GET /healthz HTTP/1.1\r\nHost: x\r\n");
-  const auto start = Clock::now();
   std::vector<double> closed_at(60, -1);
   const std::string trickle = "X-Slow: aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa";
   std::size_t pos = 0;
