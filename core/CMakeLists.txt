@@ -13,6 +13,7 @@ add_library(tipcast_core SHARED
   src/summary.cpp
   src/loader.cpp
   src/sweep.cpp
+  src/opencv_threads.cpp
 )
 add_library(tipcast::core ALIAS tipcast_core)
 # The public headers are C++20: say so in the package, so a plugin project built with

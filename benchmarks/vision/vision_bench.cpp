@@ -1,6 +1,6 @@
 // Per-frame cost of the vision nodes' work (issue 5's goals: a 640 x 480 full search in 1 ms
 // or less, window tracking in 50 us or less, one core; the thesis took 116 ms per image).
-// OpenCV is held to one thread so the figures are one core's.
+// OpenCV runs sequentially, as in the nodes (tipcast/opencv_threads.hpp): one core's figures.
 //
 //   LedFullSearch/640x480    whole-frame search (the fallback), spot at a random place
 //   LedFullSearch/430x64     the same on the rig camera's frame
@@ -38,7 +38,6 @@ cv::Mat spot_frame(int width, int height, double x, double y, std::uint64_t seed
 }
 
 void LedFullSearch(benchmark::State& state) {
-  cv::setNumThreads(1);
   const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
   std::vector<cv::Mat> frames;
   cv::RNG rng(1);
@@ -56,7 +55,6 @@ void LedFullSearch(benchmark::State& state) {
 BENCHMARK(LedFullSearch)->Args({640, 480})->Args({430, 64})->Unit(benchmark::kMicrosecond);
 
 void LedWindowTracking(benchmark::State& state) {
-  cv::setNumThreads(1);
   const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
   // One 1.5 Hz cycle of a 150 px swing at 60 fps, the spot sharp (the window's work is the same).
   std::vector<cv::Mat> frames;
@@ -77,7 +75,6 @@ void LedWindowTracking(benchmark::State& state) {
 BENCHMARK(LedWindowTracking)->Args({640, 480})->Args({430, 64})->Unit(benchmark::kMicrosecond);
 
 void CeilingMarker(benchmark::State& state) {
-  cv::setNumThreads(1);
   tipcast::rig::Webcam cam(tipcast::rig::WebcamParams{}, 1);
   std::vector<cv::Mat> frames;
   for (int i = 0; i < 8; ++i) {

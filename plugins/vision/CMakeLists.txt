@@ -4,7 +4,7 @@
 file(GLOB vision_library_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(tipcast_vision_library STATIC ${vision_library_sources})
 target_include_directories(tipcast_vision_library PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(tipcast_vision_library PUBLIC opencv_core opencv_imgproc)
+target_link_libraries(tipcast_vision_library PUBLIC tipcast_core opencv_core opencv_imgproc)
 set_target_properties(tipcast_vision_library PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 file(GLOB vision_node_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/nodes/*.cpp)

@@ -43,6 +43,7 @@
 
 #include "tipcast/devices/device_thread.hpp"
 #include "tipcast/node.hpp"
+#include "tipcast/opencv_threads.hpp"
 #include "tipcast/plugin.hpp"
 
 #include "reconnect_params.hpp"
@@ -279,6 +280,7 @@ class CameraNode final : public Node {
 
   void configure(ConfigureContext&) override {
     reconnect_.check();
+    keep_opencv_on_calling_thread();  // the capture thread converts colour frames
   }
 
   void process(Context& ctx) override {

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "tipcast/opencv_threads.hpp"
+
 namespace tipcast::rig {
 
 namespace {
@@ -47,6 +49,7 @@ Webcam::Webcam(const WebcamParams& p, std::uint64_t seed, Time first_start)
       choose_(sensor_seed(seed, 0x3EBCA3)),
       drop_(sensor_seed(seed, 0x3EBCA5)) {
   validate(p_);
+  keep_opencv_on_calling_thread();
   Gaussian pattern(sensor_seed(seed, 0x3EBCA4));
   illumination_ = cv::Mat(p_.height, p_.width, CV_32F);
   pattern_ = cv::Mat(p_.height, p_.width, CV_32F);

@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "tipcast/opencv_threads.hpp"
+
 namespace tipcast::vision {
 
 void validate(const CeilingMarkerParams& p) {
@@ -24,6 +26,7 @@ void validate(const CeilingMarkerParams& p) {
 
 CeilingMarkerFinder::CeilingMarkerFinder(const CeilingMarkerParams& p) : p_(p) {
   validate(p_);
+  keep_opencv_on_calling_thread();
   level_kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {p_.background_kernel, p_.background_kernel});
   const int k = std::max(3, (p_.background_kernel + 3) / 4);
   small_kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {k, k});

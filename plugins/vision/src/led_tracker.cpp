@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "tipcast/opencv_threads.hpp"
+
 namespace tipcast::vision {
 
 void validate(const LedTrackerParams& p) {
@@ -33,6 +35,7 @@ struct LedTracker::Found {
 
 LedTracker::LedTracker(const LedTrackerParams& p) : p_(p) {
   validate(p_);
+  keep_opencv_on_calling_thread();
   kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {p_.background_kernel, p_.background_kernel});
   const int ck = std::max(3, (p_.background_kernel + p_.coarse_factor - 1) / p_.coarse_factor);
   coarse_kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {ck, ck});
