@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,10 @@ struct Target {
   const char* name;
   int (*entry)(const std::uint8_t*, std::size_t);
 };
+
+// How gtest (and so ctest's test list) shows a target: its name, not the struct's bytes,
+// which held two pointers and so changed from build to build.
+void PrintTo(const Target& t, std::ostream* os) { *os << t.name; }
 
 const Target kTargets[] = {
 #include "fuzz_target_table.inc"
