@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <mutex>
 #include <queue>
+#include <tuple>
 #include <thread>
 
 namespace tipcast {
@@ -76,7 +77,7 @@ struct InputState {
 };
 
 struct NodeState {
-  Counter in, out, dropped, rejected, errors, wakeups;
+  Counter in, out, dropped, rejected, errors, wakeups, warnings;
   std::uint64_t calls = 0;  ///< process() calls, for the timing sample choice
   TimingHistogram timing;
   std::vector<InputState> inputs;
@@ -89,6 +90,15 @@ struct Entry {
   std::int32_t topic;   ///< -1 for a wake-up
   std::int32_t target;  ///< slab slot for a delivery, node index for a wake-up
   bool operator>(const Entry& o) const { return time != o.time ? time > o.time : order > o.order; }
+};
+
+/// A line the console saw once (a warning, or a skipped fault), and how often it came.
+struct LoggedLine {
+  int node;
+  bool warning;      ///< Context::warn (else a fault skipped under on_error: skip)
+  std::string text;  ///< the warning's text, or the fault's what()
+  std::string line;  ///< what was logged the first time
+  std::uint64_t count = 1;
 };
 
 struct PendingChange {
@@ -117,6 +127,7 @@ class RunContext final : public Context {
   void wake_at(Time t) override;
   std::uint64_t seed() const override;
   void event(std::string text) override;
+  void warn(std::string text) override;
   const std::string& node_name() const override;
   void count_drop(std::uint64_t n) override;
   std::function<void()> waker() override;
@@ -169,6 +180,10 @@ struct RuntimeImpl {
   std::vector<int> async_nodes;
   std::shared_ptr<AsyncWakeTarget> async_target = std::make_shared<AsyncWakeTarget>();
   SteadyClock::time_point async_wall_start{};
+  // What went to the console once (run thread only): the lines in order, indexed by
+  // (node, warning?, text).
+  std::vector<LoggedLine> logged;
+  std::map<std::tuple<int, bool, std::string>, std::size_t> logged_index;
 
   RunContext ctx{*this};
 
@@ -250,6 +265,35 @@ struct RuntimeImpl {
     queue.push(Entry{at, order++, topic_index, store(std::move(m))});
   }
 
+  /// Logs `line` the first time `node` reports `text` (a warning, or a skipped fault's
+  /// what()); later repeats are only counted, and reported by log_repeats().
+  void log_once(int node, bool warning, const std::string& text, const std::string& line) {
+    const auto [it, fresh] = logged_index.try_emplace({node, warning, text}, logged.size());
+    if (!fresh) {
+      ++logged[it->second].count;
+      return;
+    }
+    logged.push_back(LoggedLine{node, warning, text, line});
+    if (options.log_warning) options.log_warning(line);
+  }
+
+  /// At the end of the run: one line per logged text that came again, with its count.
+  void log_repeats() const {
+    if (!options.log_warning) return;
+    for (const LoggedLine& l : logged) {
+      if (l.count < 2) continue;
+      const GraphNode& g = graph.nodes[l.node];
+      const std::string times = std::to_string(l.count - 1) + " more time" + (l.count == 2 ? "" : "s") + ", " +
+                                std::to_string(l.count) + " in all";
+      if (l.warning) {
+        options.log_warning(g.name + ": " + l.text + " (repeated " + times + ")");
+      } else {
+        options.log_warning("node '" + g.name + "' (" + g.kind->descriptor->kind + ") failed again: " + l.text +
+                            " (skipped; " + times + ")");
+      }
+    }
+  }
+
   void publish_event(int producer, std::string text) {
     Message m;
     m.t = m.t_avail = now.load(std::memory_order_relaxed);
@@ -290,6 +334,7 @@ struct RuntimeImpl {
     const std::string msg = "node '" + g.name + "' (" + g.kind->descriptor->kind + ") failed at t=" +
                             format_time(now.load(std::memory_order_relaxed)) + ": " + what;
     if (g.on_error == ErrorPolicy::skip) {
+      log_once(node, false, what, msg + " (skipped)");
       publish_event(node, msg + " (skipped)");
       return true;
     }
@@ -466,11 +511,20 @@ struct RuntimeImpl {
         }
       }
     }
+    log_repeats();
     if (options.progress) options.progress(now.load(), end);
     result.sim_end = now.load();
     result.wall_s = std::chrono::duration<double>(SteadyClock::now() - wall_start).count();
     result.mean_lateness_s = lateness_n ? lateness_sum / static_cast<double>(lateness_n) : 0.0;
     result.nodes = snapshot();
+    for (const NodeStats& s : result.nodes) result.warnings += s.warnings;
+    for (const LoggedLine& l : logged) {
+      if (l.warning) {
+        result.warning_texts.push_back(WarningCount{graph.nodes[l.node].name, l.text, l.count});
+      } else {
+        result.skipped_faults += l.count;
+      }
+    }
     {
       double ns = 0.0;
       const int n = busiest(busy_ns(), {}, ns);
@@ -521,6 +575,7 @@ struct RuntimeImpl {
       st.rejected_nonfinite = s.rejected.get();
       st.errors = s.errors.get();
       st.wakeups = s.wakeups.get();
+      st.warnings = s.warnings.get();
       st.mean_ns = s.timing.mean();
       st.p99_ns = s.timing.quantile(0.99);
       out.push_back(std::move(st));
@@ -577,6 +632,13 @@ std::uint64_t RunContext::seed() const { return rt_.graph.nodes[node_].seed; }
 void RunContext::event(std::string text) {
   if (finishing_) return;
   rt_.publish_event(node_, rt_.graph.nodes[node_].name + ": " + text);
+}
+
+void RunContext::warn(std::string text) {
+  rt_.states[node_].warnings.add();
+  const std::string line = rt_.graph.nodes[node_].name + ": " + text;
+  rt_.log_once(node_, true, text, line);
+  if (!finishing_) rt_.publish_event(node_, line);
 }
 
 const std::string& RunContext::node_name() const { return rt_.graph.nodes[node_].name; }

@@ -14,7 +14,8 @@ nlohmann::json run_summary_json(const Graph& graph, const RunResult& result) {
                      {"mean_ns", s.mean_ns},
                      {"p99_ns", s.p99_ns},
                      {"rejected_nonfinite", s.rejected_nonfinite},
-                     {"wakeups", s.wakeups}};
+                     {"wakeups", s.wakeups},
+                     {"warnings", s.warnings}};
   }
   nlohmann::json metrics = nlohmann::json::object();
   for (const auto& [name, m] : result.metrics) {
@@ -33,7 +34,9 @@ nlohmann::json run_summary_json(const Graph& graph, const RunResult& result) {
           {"mean_lateness_s", result.mean_lateness_s},
           {"late_events", result.late_events},
           {"busiest_node", result.busiest_node},
-          {"busiest_share", result.busiest_share}};
+          {"busiest_share", result.busiest_share},
+          {"warnings", result.warnings},
+          {"skipped_faults", result.skipped_faults}};
 }
 
 }  // namespace tipcast

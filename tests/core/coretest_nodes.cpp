@@ -11,6 +11,9 @@
 //   coretest.hog      in (scalar) --> out (scalar)
 //       allocates `chunk_mb` MiB per message, writes to it and keeps it: memory without
 //       bound, until an allocation fails (std::bad_alloc out of process()).
+//   coretest.warner   (source, no ports)
+//       at t = k * period (k < count) warns `text`; at t = 0 it also warns `other` (unless
+//       empty), and in finish() `at_finish` (unless empty).
 #include <chrono>
 #include <cstring>
 #include <limits>
@@ -101,10 +104,38 @@ class Hog final : public Node {
   std::vector<std::unique_ptr<char[]>> kept_;
 };
 
+class Warner final : public Node {
+ public:
+  void setup(NodeSpec& spec) override {
+    spec.source();
+    spec.param(count_, "count", 3, "wake-ups that warn `text`").min(0);
+    spec.param(period_, "period", 0.001, "time between wake-ups").unit("s").range(1e-9, 1e6);
+    spec.param(text_, "text", std::string("input ignored: voltage below zero"), "warned on every wake-up");
+    spec.param(other_, "other", std::string("rest column not learned"), "warned once at t = 0 (empty: never)");
+    spec.param(at_finish_, "at_finish", std::string(), "warned in finish() (empty: never)");
+  }
+  void process(Context& ctx) override {
+    if (k_ >= count_) return;
+    ctx.warn(text_);
+    if (k_ == 0 && !other_.get().empty()) ctx.warn(other_);
+    if (++k_ < count_) ctx.wake_at(static_cast<Time>(k_) * seconds_to_time(period_));
+  }
+  void finish(Context& ctx) override {
+    if (!at_finish_.get().empty()) ctx.warn(at_finish_);
+  }
+
+ private:
+  Param<std::int64_t> count_;
+  Param<double> period_;
+  Param<std::string> text_, other_, at_finish_;
+  std::int64_t k_ = 0;
+};
+
 const KindDescriptor kKinds[] = {
     kind<Pattern>("coretest.pattern", "test source: counted values, bursts, NaN and inf on request"),
     kind<Busy>("coretest.busy", "test node: spins for a while per message"),
     kind<Hog>("coretest.hog", "test node: keeps chunk_mb MiB per message, without bound"),
+    kind<Warner>("coretest.warner", "test node: warns the same text on every wake-up, another once"),
 };
 
 }  // namespace

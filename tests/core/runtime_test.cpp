@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "core_helpers.hpp"
+#include "tipcast/summary.hpp"
 
 using namespace tipcast;
 using namespace tipcast_core_test;
@@ -472,4 +473,73 @@ TEST(CoreRuntime, ProgressIsReportedWithTheEnd) {
     EXPECT_LE(now, end);
     EXPECT_EQ(end, seconds_to_time(2));
   }
+}
+
+TEST(CoreRuntime, WarningsArePublishedCountedAndLoggedOncePerText) {
+  RunOptions options = fast(1);
+  std::vector<std::string> log;
+  options.log_warning = [&](const std::string& line) { log.push_back(line); };
+  Runtime rt(build("nodes:\n"
+                   "  w: {kind: coretest.warner, params: {count: 3, at_finish: 'never saw the LED'}}\n"
+                   "  quiet: {kind: coretest.warner, params: {count: 0}}\n"),
+             options);
+  std::vector<Seen> seen;
+  attach(rt, seen);
+  const RunResult r = rt.run();
+  ASSERT_TRUE(r.ok) << r.error;
+
+  // Every warning is an event attributed to the node, as event() makes it (not the one
+  // from finish(), as events are not published there).
+  std::vector<std::string> events;
+  for (const auto& e : only(seen, kEventsTopic)) events.push_back(e.text);
+  EXPECT_THAT(events, ::testing::ElementsAre("w: input ignored: voltage below zero", "w: rest column not learned",
+                                             "w: input ignored: voltage below zero",
+                                             "w: input ignored: voltage below zero"));
+
+  // The console has each text once as it first comes, then the repeat count at the end.
+  EXPECT_THAT(log, ::testing::ElementsAre("w: input ignored: voltage below zero", "w: rest column not learned",
+                                          "w: never saw the LED",
+                                          "w: input ignored: voltage below zero (repeated 2 more times, 3 in all)"));
+
+  // Counted per node, in the result and in the summary.
+  EXPECT_EQ(stats_of(r, "w").warnings, 5u);
+  EXPECT_EQ(stats_of(r, "quiet").warnings, 0u);
+  EXPECT_EQ(r.warnings, 5u);
+  ASSERT_EQ(r.warning_texts.size(), 3u);
+  EXPECT_EQ(r.warning_texts[0].node, "w");
+  EXPECT_EQ(r.warning_texts[0].text, "input ignored: voltage below zero");
+  EXPECT_EQ(r.warning_texts[0].count, 3u);
+  EXPECT_EQ(r.warning_texts[1].text, "rest column not learned");
+  EXPECT_EQ(r.warning_texts[1].count, 1u);
+  EXPECT_EQ(r.warning_texts[2].text, "never saw the LED");
+  const auto j = run_summary_json(rt.graph(), r);
+  EXPECT_EQ(j.at("nodes").at("w").at("warnings"), 5);
+  EXPECT_EQ(j.at("nodes").at("quiet").at("warnings"), 0);
+  EXPECT_EQ(j.at("warnings"), 5);
+  // The thread-safe snapshot (what the monitor reads) has the counter too.
+  EXPECT_EQ(rt.stats()[static_cast<std::size_t>(rt.graph().find_node("w"))].warnings, 5u);
+}
+
+TEST(CoreRuntime, SkippedFaultsGoToTheLogOncePerCause) {
+  RunOptions options = fast(1);
+  std::vector<std::string> log;
+  options.log_warning = [&](const std::string& line) { log.push_back(line); };
+  // Every one of the 101 messages (100 Hz, 0 to 1 s) is above the probe's max: the same fault.
+  Runtime rt(build("nodes:\n"
+                   "  sig: {kind: basic.signal, params: {shape: constant, amplitude: 1, rate: 100}}\n"
+                   "  probe: {kind: basic.probe, params: {max: 0.5}, inputs: {in: sig/out}, on_error: skip}\n"),
+             options);
+  std::vector<Seen> seen;
+  attach(rt, seen);
+  const RunResult r = rt.run();
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(only(seen, kEventsTopic).size(), 101u);  // the events keep every fault, with its time
+  ASSERT_EQ(log.size(), 2u);
+  EXPECT_EQ(log[0], "node 'probe' (basic.probe) failed at t=0.000000000: probe: value 1 is above max 0.5 (skipped)");
+  EXPECT_EQ(log[1], "node 'probe' (basic.probe) failed again: probe: value 1 is above max 0.5 (skipped; 100 more "
+                    "times, 101 in all)");
+  EXPECT_EQ(stats_of(r, "probe").errors, 101u);
+  EXPECT_EQ(r.skipped_faults, 101u);
+  EXPECT_EQ(r.warnings, 0u);
+  EXPECT_EQ(run_summary_json(rt.graph(), r).at("skipped_faults"), 101);
 }

@@ -227,6 +227,17 @@ class Context {
   /// so a node waiting for its thread keeps a wake-up of its own pending (wake_at).
   /// Empty when the runtime offers no such thing.
   virtual std::function<void()> waker() { return {}; }
+  /// Something the user must hear about (ABI minor 2; added after waker() so the vtable
+  /// of minor 1 keeps its layout): input the node waits for, drops or cannot use, a
+  /// device it cannot open. Publishes `text` on the event topic as event() does (so it is
+  /// on runtime/events and in recordings), counts it in the node's `warnings`, and logs
+  /// "NODE: text" on the console (RunOptions::log_warning) the first time this node warns
+  /// this exact text; later repeats are counted, not logged, and the run reports them once
+  /// at its end ("NODE: text (repeated 2 more times, 3 in all)"). So keep the text the same
+  /// for the same cause: no times or running counts in it. From finish() the warning is
+  /// counted and logged but not published (as event() publishes nothing there).
+  /// The default publishes the event only, for contexts that keep no counters.
+  virtual void warn(std::string text) { event(std::move(text)); }
 };
 
 class Node {

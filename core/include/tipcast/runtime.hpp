@@ -40,6 +40,13 @@ struct RunOptions {
   /// `late_event_interval_s` of wall time); 0 turns the events off.
   double late_event_s = 0.5;
   double late_event_interval_s = 5.0;
+  /// The console line of what a user at a terminal must see, called on the run thread: the
+  /// first time a node warns a text (Context::warn, as "NODE: text"), the first time a node's
+  /// fault is skipped under `on_error: skip` (the fault's event text), and, after finish(),
+  /// once per such text that came again, with its count. Unset, nothing is logged (the
+  /// events and counters are the same). The library has no console of its own: the command
+  /// line sets this to spdlog::warn.
+  std::function<void(const std::string&)> log_warning;
 };
 
 struct NodeStats {
@@ -53,6 +60,14 @@ struct NodeStats {
   std::uint64_t wakeups = 0;
   double mean_ns = 0.0;        ///< processing time per call
   double p99_ns = 0.0;
+  std::uint64_t warnings = 0;  ///< Context::warn() calls, repeats included
+};
+
+/// One distinct warning of a run (Context::warn): which node, its text, how often.
+struct WarningCount {
+  std::string node;
+  std::string text;
+  std::uint64_t count = 0;
 };
 
 struct RunResult {
@@ -70,6 +85,12 @@ struct RunResult {
   double busiest_share = 0.0;
   std::vector<NodeStats> nodes;
   std::map<std::string, EvalMetrics> metrics;
+  /// Every node's warnings, repeats included (the sum of NodeStats::warnings), and the
+  /// distinct ones in the order they first came.
+  std::uint64_t warnings = 0;
+  std::vector<WarningCount> warning_texts;
+  /// process() calls that threw and were skipped under `on_error: skip`.
+  std::uint64_t skipped_faults = 0;
 };
 
 /// Realtime lateness so far: how late deliveries were against the wall clock.

@@ -10,7 +10,10 @@
 namespace tipcast {
 
 /// {"pipeline", "sim_duration_s", "wall_s", "realtime_factor", "nodes": {...}, "metrics": {...}}
-/// plus "ok", "error", "interrupted", "max_lateness_s" and "mean_lateness_s".
+/// plus "ok", "error", "interrupted", "max_lateness_s", "mean_lateness_s", "late_events",
+/// "busiest_node", "busiest_share", "warnings" (every node's Context::warn() calls) and
+/// "skipped_faults" (faults skipped under `on_error: skip`). Each node also has
+/// "rejected_nonfinite", "wakeups" and "warnings".
 nlohmann::json run_summary_json(const Graph& graph, const RunResult& result);
 
 }  // namespace tipcast

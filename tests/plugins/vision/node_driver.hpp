@@ -1,6 +1,6 @@
 // Drives one node outside a runtime, for tests of what a node does with inputs no real
 // source would send (empty frames, wrong image types): a Context that records what the node
-// publishes, the events it raises and the drops it counts.
+// publishes, the events and warnings it raises and the drops it counts.
 #pragma once
 
 #include <memory>
@@ -32,12 +32,18 @@ class RecordingContext final : public tipcast::Context {
   void wake_at(tipcast::Time) override {}
   std::uint64_t seed() const override { return 1; }
   void event(std::string text) override { events.push_back(std::move(text)); }
+  /// A warning is an event as well (as in the runtime), and is kept apart in `warnings`.
+  void warn(std::string text) override {
+    warnings.push_back(text);
+    events.push_back(std::move(text));
+  }
   const std::string& node_name() const override { return name_; }
   void count_drop(std::uint64_t n) override { drops += n; }
 
   void set_input(const tipcast::Message* m) { input_ = m; }
   std::vector<Published> published;
   std::vector<std::string> events;
+  std::vector<std::string> warnings;
   std::uint64_t drops = 0;
 
  private:
