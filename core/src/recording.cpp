@@ -1,12 +1,14 @@
 #include "tipcast/recording.hpp"
 
 #include <fcntl.h>
+#include <pthread.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <algorithm>
+#include <csignal>
 #include <exception>
 #include <filesystem>
 #include <stdexcept>
@@ -48,6 +50,7 @@ class RowFile {
   RowFile& operator=(const RowFile&) = delete;
   std::string& buffer() { return buf_; }
   bool failed() const { return failed_; }
+  std::uint64_t writes() const { return writes_; }
   void maybe_flush() {
     if (buf_.size() >= kFlushBytes) flush();
   }
@@ -59,6 +62,7 @@ class RowFile {
     std::size_t done = 0;
     while (done < buf_.size()) {
       const ssize_t n = ::write(fd_, buf_.data() + done, buf_.size() - done);
+      ++writes_;
       if (n < 0) {
         if (errno == EINTR) continue;
         const int err = errno;
@@ -76,6 +80,7 @@ class RowFile {
   std::string path_;
   int fd_ = -1;
   bool failed_ = false;
+  std::uint64_t writes_ = 0;
   std::string buf_;
 };
 
@@ -175,10 +180,56 @@ struct RecordingWriter::TopicFile {
   TopicFile(RecordedTopic t, const std::string& path) : topic(std::move(t)), file(path) {}
 };
 
-RecordingWriter::RecordingWriter(std::string dir, RecordingMeta meta) : dir_(std::move(dir)), meta_(std::move(meta)) {
+namespace {
+
+/// True when `dir` holds a meta.yaml whose format is a tipcast recording's.
+bool holds_tipcast_recording(const fs::path& dir) {
+  try {
+    const YAML::Node root = YAML::LoadFile((dir / "meta.yaml").string());
+    return root.IsMap() && root["format"] && root["format"].IsScalar() &&
+           root["format"].Scalar().starts_with("tipcast-recording/");
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+}  // namespace
+
+void prepare_recording_dir(const std::string& dir, bool overwrite) {
+  const fs::path path(dir);
+  if (dir.empty()) throw std::runtime_error("recording directory: empty path");
   std::error_code ec;
-  fs::create_directories(dir_, ec);
-  if (ec || !fs::is_directory(dir_)) throw std::runtime_error(dir_ + ": cannot create recording directory");
+  const auto status = fs::status(path, ec);
+  if (ec || !fs::exists(status)) {  // missing, or its path cannot be followed: creating it says why
+    fs::create_directories(path, ec);
+    if (ec) throw std::runtime_error(dir + ": cannot create recording directory: " + ec.message());
+    return;
+  }
+  if (!fs::is_directory(status)) throw std::runtime_error(dir + ": exists and is not a directory");
+  std::vector<fs::path> entries;
+  for (fs::directory_iterator it(path, ec), end; !ec && it != end; it.increment(ec)) entries.push_back(it->path());
+  if (ec) throw std::runtime_error(dir + ": cannot read recording directory: " + ec.message());
+  if (entries.empty()) return;
+  if (!holds_tipcast_recording(path)) {
+    throw std::runtime_error(dir + ": is not empty and is not a tipcast recording (no meta.yaml); refusing to " +
+                             (overwrite ? "empty it" : "write into it"));
+  }
+  if (!overwrite) {
+    throw std::runtime_error(dir + ": already holds a recording (meta.yaml); refusing to overwrite it without --overwrite");
+  }
+  // meta.yaml goes last: a directory emptied halfway (a kill, a file that cannot be
+  // removed) still says it is a recording, so that overwriting it again is allowed.
+  std::stable_partition(entries.begin(), entries.end(), [](const fs::path& p) { return p.filename() != "meta.yaml"; });
+  for (const auto& entry : entries) {
+    fs::remove_all(entry, ec);  // a symbolic link is removed, not what it points to
+    if (ec) throw std::runtime_error(dir + ": cannot empty: " + entry.string() + ": " + ec.message());
+  }
+}
+
+RecordingWriter::RecordingWriter(std::string dir, RecordingMeta meta, RecordingOptions options)
+    : dir_(std::move(dir)), meta_(std::move(meta)), options_(options) {
+  prepare_recording_dir(dir_, options_.overwrite);
+  std::error_code ec;
   for (auto& t : meta_.topics) {
     if (t.file.empty()) t.file = topic_file_name(t.topic);
     auto tf = std::make_unique<TopicFile>(t, (fs::path(dir_) / t.file).string());
@@ -188,12 +239,13 @@ RecordingWriter::RecordingWriter(std::string dir, RecordingMeta meta) : dir_(std
     if (t.type == MessageType::image) {
       tf->frame_dir = frame_dir_of(t.file);
       fs::create_directories(fs::path(dir_) / tf->frame_dir, ec);
-      if (ec) throw std::runtime_error(dir_ + "/" + tf->frame_dir + ": cannot create frame directory");
+      if (ec) throw std::runtime_error(dir_ + "/" + tf->frame_dir + ": cannot create frame directory: " + ec.message());
     }
     tf->file.flush();
     files_.push_back(std::move(tf));
   }
   write_file_atomically((fs::path(dir_) / "meta.yaml").string(), meta_text(meta_));
+  if (options_.flush_interval.count() > 0) flusher_ = std::thread([this] { flusher_loop(); });
 }
 
 RecordingWriter::~RecordingWriter() {
@@ -211,12 +263,27 @@ int RecordingWriter::topic_index(const std::string& topic) const {
   return -1;
 }
 
+std::uint64_t RecordingWriter::file_writes(int topic_index) const {
+  std::lock_guard lock(mutex_);
+  if (topic_index < 0 || topic_index >= static_cast<int>(files_.size())) return 0;
+  return files_[topic_index]->file.writes();
+}
+
 void RecordingWriter::write(int topic_index, const Message& msg) {
   if (closed_ || topic_index < 0 || topic_index >= static_cast<int>(files_.size())) return;
   TopicFile& tf = *files_[topic_index];
-  if (tf.file.failed()) return;
-  std::string& out = tf.file.buffer();
-  const std::size_t row_start = out.size();
+  {
+    std::lock_guard lock(mutex_);
+    if (!flusher_error_.empty()) {
+      const std::string error = std::move(flusher_error_);
+      flusher_error_.clear();
+      throw std::runtime_error(error);
+    }
+    if (tf.file.failed()) return;
+  }
+  // The row is formatted, and a frame encoded and written, outside the lock: the flusher
+  // never waits for a PNG. The frame's file is whole and closed before its row exists.
+  row_.clear();
   ImageWriter image_writer;
   if (tf.topic.type == MessageType::image) {
     image_writer = [&](const Image& img) {
@@ -229,18 +296,15 @@ void RecordingWriter::write(int topic_index, const Message& msg) {
       return rel;
     };
   }
-  try {
-    append_csv_row(msg, out, image_writer);
-  } catch (...) {
-    out.resize(row_start);  // no half row from a frame that could not be written
-    throw;
-  }
-  out += '\n';
+  append_csv_row(msg, row_, image_writer);  // throws before anything is buffered
+  row_ += '\n';
+  std::lock_guard lock(mutex_);
+  tf.file.buffer() += row_;
   ++rows_;
   tf.file.maybe_flush();
 }
 
-void RecordingWriter::flush() {
+void RecordingWriter::flush_locked() {
   // Every file is flushed even when one fails; the first failure is reported.
   std::exception_ptr first;
   for (auto& f : files_) {
@@ -253,9 +317,42 @@ void RecordingWriter::flush() {
   if (first) std::rethrow_exception(first);
 }
 
+void RecordingWriter::flusher_loop() {
+  // Signals are for the threads that wait for them, never for this one.
+  sigset_t all;
+  sigfillset(&all);
+  pthread_sigmask(SIG_BLOCK, &all, nullptr);
+  std::unique_lock lock(mutex_);
+  while (!stopping_) {
+    wake_.wait_for(lock, options_.flush_interval, [this] { return stopping_; });
+    if (stopping_) break;
+    try {
+      flush_locked();
+    } catch (const std::exception& e) {
+      if (flusher_error_.empty()) flusher_error_ = e.what();
+    }
+  }
+}
+
+void RecordingWriter::flush() {
+  std::lock_guard lock(mutex_);
+  if (!flusher_error_.empty()) {
+    const std::string error = std::move(flusher_error_);
+    flusher_error_.clear();
+    throw std::runtime_error(error);
+  }
+  flush_locked();
+}
+
 void RecordingWriter::close() {
   if (closed_) return;
   closed_ = true;
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+  }
+  wake_.notify_all();
+  if (flusher_.joinable()) flusher_.join();
   try {
     flush();
   } catch (...) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <bit>
@@ -11,6 +12,7 @@
 #include <fstream>
 #include <functional>
 #include <set>
+#include <thread>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -426,12 +428,126 @@ TEST(CoreRecording, WritesAfterCloseAreIgnoredAndFlushIsSafe) {
   EXPECT_EQ(w.rows_written(), 1u);
 }
 
-TEST(CoreRecording, UncreatableDirectoryIsAnError) {
+// The output directory's problems are refused with the system's reason, before anything
+// is written (prepare_recording_dir, which the writer's constructor calls too).
+TEST(CoreRecording, UncreatableDirectoryIsAnErrorWithTheSystemsReason) {
   TempDir tmp;
   write_file(tmp / "file", "x");
   RecordingMeta meta;
   meta.topics = {{"a/b", MessageType::scalar, ""}};
-  EXPECT_THROW(RecordingWriter((tmp / "file" / "rec").string(), meta), std::runtime_error);
+  const std::string under_file = (tmp / "file" / "rec").string();
+  EXPECT_EQ(error_of([&] { RecordingWriter w(under_file, meta); }),
+            under_file + ": cannot create recording directory: Not a directory");
+  EXPECT_EQ(error_of([&] { prepare_recording_dir("/proc/x", false); }),
+            "/proc/x: cannot create recording directory: No such file or directory");
+  EXPECT_EQ(error_of([&] { prepare_recording_dir((tmp / "file").string(), true); }),
+            (tmp / "file").string() + ": exists and is not a directory");
+  EXPECT_EQ(error_of([&] { prepare_recording_dir("", false); }), "recording directory: empty path");
+  if (geteuid() != 0) {  // root may write anywhere
+    fs::create_directories(tmp / "ro");
+    fs::permissions(tmp / "ro", fs::perms::owner_read | fs::perms::owner_exec);
+    EXPECT_EQ(error_of([&] { prepare_recording_dir((tmp / "ro" / "rec").string(), false); }),
+              (tmp / "ro" / "rec").string() + ": cannot create recording directory: Permission denied");
+    fs::permissions(tmp / "ro", fs::perms::owner_all);
+  }
+}
+
+// Issue 16, item 7: a 0.5 s run recorded into a 2 s run's directory used to overwrite it
+// silently and leave the 2 s run's extra frames. Pass: without overwrite the second
+// recording is refused before anything in the directory changes; with overwrite the
+// directory holds the second recording alone (no stale frame, no stale file).
+TEST(CoreRecording, ExistingRecordingIsRefusedUnlessOverwriteWhichEmptiesItFirst) {
+  TempDir tmp;
+  const std::string dir = (tmp / "rec").string();
+  write_camera_recording(dir, 12);
+  write_file(fs::path(dir) / "notes.txt", "from the first run\n");
+  const auto before = tipcast_test::read_tree(dir);
+  RecordingMeta meta;
+  meta.topics = {{"rig/camera", MessageType::image, ""}};
+  const std::string refused = dir + ": already holds a recording (meta.yaml); refusing to overwrite it without --overwrite";
+  EXPECT_EQ(error_of([&] { prepare_recording_dir(dir, false); }), refused);
+  EXPECT_EQ(error_of([&] { RecordingWriter w(dir, meta); }), refused);
+  EXPECT_TRUE(tipcast_test::read_tree(dir) == before) << "a refused recording changed the directory";
+
+  prepare_recording_dir(dir, true);
+  EXPECT_TRUE(fs::is_directory(dir));
+  EXPECT_TRUE(fs::is_empty(dir));
+  write_camera_recording(dir, 12);
+  {
+    RecordingWriter w(dir, meta, RecordingOptions{.overwrite = true});
+    for (int k = 0; k < 3; ++k) w.write(0, msg(k, Image{frame(100 + k)}));
+  }
+  std::set<std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) files.insert(fs::relative(e.path(), dir).string());
+  EXPECT_EQ(files, (std::set<std::string>{"meta.yaml", "rig.camera.csv", "rig.camera", "rig.camera/000000.png",
+                                          "rig.camera/000001.png", "rig.camera/000002.png"}));
+  const auto back = read_all(dir, read_recording_meta(dir).topics.at(0));
+  ASSERT_EQ(back.size(), 3u);
+  EXPECT_TRUE(pixel_equal(std::get<Image>(back[2].payload).mat, frame(102)));
+}
+
+// An empty directory is as good as a new one; a directory that is not a recording is never
+// written into, and never emptied even when asked to overwrite (`--record ~ --overwrite`).
+TEST(CoreRecording, OverwriteNeverEmptiesADirectoryThatIsNotARecording) {
+  TempDir tmp;
+  RecordingMeta meta;
+  meta.topics = {{"a/b", MessageType::scalar, ""}};
+  fs::create_directories(tmp / "empty");
+  EXPECT_NO_THROW(RecordingWriter((tmp / "empty").string(), meta));
+  EXPECT_TRUE(fs::exists(tmp / "empty" / "meta.yaml"));
+
+  const fs::path home = tmp / "home";
+  write_file(home / "thesis.tex", "years of work\n");
+  fs::create_directories(home / "photos");
+  for (const bool overwrite : {false, true}) {
+    EXPECT_EQ(error_of([&] { prepare_recording_dir(home.string(), overwrite); }),
+              home.string() + ": is not empty and is not a tipcast recording (no meta.yaml); refusing to " +
+                  (overwrite ? "empty it" : "write into it"));
+  }
+  // A meta.yaml of something else is not a recording's either.
+  write_file(home / "meta.yaml", "format: jekyll-site\n");
+  EXPECT_THAT(error_of([&] { RecordingWriter w(home.string(), meta, RecordingOptions{.overwrite = true}); }),
+              HasSubstr("refusing to empty it"));
+  write_file(home / "meta.yaml", "format: [unclosed\n");
+  EXPECT_THAT(error_of([&] { prepare_recording_dir(home.string(), true); }), HasSubstr("refusing to empty it"));
+  EXPECT_EQ(read_file(home / "thesis.tex"), "years of work\n");
+  EXPECT_TRUE(fs::is_directory(home / "photos"));
+}
+
+// Issue 16, item 6: a slow topic's rows waited in their 64 KiB buffer for minutes. Pass: a
+// row of a slow topic reaches the file within the flush interval without flush() being
+// called, while a fast topic's rows still go in blocks (write(2) calls: the header, one per
+// 64 KiB, at most one per flush interval; never one per row).
+TEST(CoreRecording, EveryTopicReachesTheFileWithinTheFlushIntervalFastTopicsInBlocks) {
+  TempDir tmp;
+  const std::string dir = (tmp / "rec").string();
+  RecordingMeta meta;
+  meta.topics = {{"slow/status", MessageType::scalar, ""}, {"fast/accel", MessageType::vector3, ""}};
+  const RecordingOptions options{.flush_interval = std::chrono::milliseconds(100)};
+  RecordingWriter w(dir, meta, options);
+  const fs::path slow = fs::path(dir) / "slow.status.csv";
+  const auto start = std::chrono::steady_clock::now();
+  w.write(0, msg(1'000'000'000, Scalar{0.5}));
+  // Wait for the row (up to 5 s: a loaded machine may schedule the flusher late).
+  while (read_file(slow) == "t,value\n" && std::chrono::steady_clock::now() - start < std::chrono::seconds(5)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const double waited_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(read_file(slow), "t,value\n1.000000000,0.5\n");
+  EXPECT_LT(waited_s, 1.0) << "the slow topic's row took " << waited_s << " s to reach its file";
+
+  const auto fast_start = std::chrono::steady_clock::now();
+  constexpr int kRows = 20000;
+  for (int i = 0; i < kRows; ++i) w.write(1, msg(i * 90'909LL, Vector3{0.1 * i, 1.65, 2.0}));
+  const double fast_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - fast_start).count();
+  w.flush();
+  const auto bytes = fs::file_size(fs::path(dir) / "fast.accel.csv");
+  const auto writes = w.file_writes(1);
+  const double bound = 1 + static_cast<double>(bytes) / (64 * 1024) + 1 + fast_s / 0.1 + 1;
+  EXPECT_LE(static_cast<double>(writes), bound) << bytes << " bytes in " << fast_s << " s";
+  EXPECT_LT(writes, kRows / 100u);
+  w.close();
+  EXPECT_EQ(read_all(dir, read_recording_meta(dir).topics.at(1)).size(), static_cast<std::size_t>(kRows));
 }
 
 // A full disk in the middle of a recording, made with a 32 KiB file-size limit (write(2)
@@ -482,16 +598,28 @@ TEST(CoreRecording, FullDiskStopsTheFileAndKeepsItsWholeRows) {
   EXPECT_EQ(read_all(dir, topics.at(1)).size(), 1u);
 }
 
-// A disk already full when the recording starts (a topic file that is /dev/full: write(2)
-// fails with ENOSPC). Pass: the writer refuses to start, naming the file and the cause.
+// A disk already full when the recording starts (a file-size limit of 0: the first
+// write(2), of the first topic's header, fails with EFBIG, SIGXFSZ ignored, as a full disk
+// makes it fail with ENOSPC). Pass: the writer refuses to start, naming the file and the
+// cause, and leaves no meta.yaml.
 TEST(CoreRecording, FullDiskAtTheStartIsAClearError) {
   TempDir tmp;
   const fs::path dir = tmp / "rec";
-  fs::create_directories(dir);
-  fs::create_symlink("/dev/full", dir / "a.x.csv");
   RecordingMeta meta;
   meta.topics = {{"a/x", MessageType::scalar, ""}};
-  const std::string error = error_of([&] { RecordingWriter w(dir.string(), meta); });
+  std::string error;
+  {
+    struct rlimit old {};
+    ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &old), 0);
+    const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
+    struct rlimit none = old;
+    none.rlim_cur = 0;
+    ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &none), 0);
+    error = error_of([&] { RecordingWriter w(dir.string(), meta); });
+    setrlimit(RLIMIT_FSIZE, &old);
+    std::signal(SIGXFSZ, old_handler);
+  }
   EXPECT_EQ(error, (dir / "a.x.csv").string() +
-                       ": write failed (No space left on device); the recording keeps the rows written before");
+                       ": write failed (File too large); the recording keeps the rows written before");
+  EXPECT_FALSE(fs::exists(dir / "meta.yaml"));
 }
