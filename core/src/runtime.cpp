@@ -79,6 +79,7 @@ struct InputState {
 struct NodeState {
   Counter in, out, dropped, rejected, errors, wakeups, warnings;
   std::uint64_t calls = 0;  ///< process() calls, for the timing sample choice
+  std::atomic<bool> device_opened{false};  ///< Context::device_opened() was called
   TimingHistogram timing;
   std::vector<InputState> inputs;
 };
@@ -128,6 +129,7 @@ class RunContext final : public Context {
   std::uint64_t seed() const override;
   void event(std::string text) override;
   void warn(std::string text) override;
+  void device_opened() override;
   const std::string& node_name() const override;
   void count_drop(std::uint64_t n) override;
   std::function<void()> waker() override;
@@ -399,6 +401,12 @@ struct RuntimeImpl {
 
   RunResult run() {
     RunResult result;
+    if (const Diagnostics refused = check_run(graph, options); !refused.empty()) {
+      result.ok = false;
+      result.error = refused.items().front().message;
+      result.nodes = snapshot();
+      return result;
+    }
     running.store(true);
     const auto wall_start = SteadyClock::now();
     async_wall_start = wall_start;
@@ -517,7 +525,14 @@ struct RuntimeImpl {
     result.wall_s = std::chrono::duration<double>(SteadyClock::now() - wall_start).count();
     result.mean_lateness_s = lateness_n ? lateness_sum / static_cast<double>(lateness_n) : 0.0;
     result.nodes = snapshot();
-    for (const NodeStats& s : result.nodes) result.warnings += s.warnings;
+    for (const NodeStats& s : result.nodes) {
+      result.warnings += s.warnings;
+      if (s.device && !s.device_opened) result.devices_never_opened.push_back(s.name);
+    }
+    if (!result.devices_never_opened.empty() && !options.allow_missing_devices && result.ok && !result.interrupted) {
+      result.ok = false;
+      result.error = missing_devices_error(result.devices_never_opened);
+    }
     for (const LoggedLine& l : logged) {
       if (l.warning) {
         result.warning_texts.push_back(WarningCount{graph.nodes[l.node].name, l.text, l.count});
@@ -538,6 +553,19 @@ struct RuntimeImpl {
     }
     running.store(false);
     return result;
+  }
+
+  /// "device nodes never opened their device: motor (devices.arduino_motor), ...".
+  std::string missing_devices_error(const std::vector<std::string>& names) const {
+    std::string list;
+    for (const auto& name : names) {
+      const GraphNode& g = graph.nodes[graph.find_node(name)];
+      list += (list.empty() ? "" : ", ") + g.name + " (" + g.kind->descriptor->kind + ")";
+    }
+    return std::string(names.size() == 1 ? "a device node never opened its device: "
+                                          : "device nodes never opened their devices: ") +
+           list + " (the reasons are in the warnings above and on " + kEventsTopic +
+           "); --allow-missing-devices runs without them";
   }
 
   /// Estimated wall time (ns) spent in each node's process() so far: the sampled mean
@@ -576,6 +604,8 @@ struct RuntimeImpl {
       st.errors = s.errors.get();
       st.wakeups = s.wakeups.get();
       st.warnings = s.warnings.get();
+      st.device = graph.nodes[i].spec.is_device();
+      st.device_opened = s.device_opened.load(std::memory_order_relaxed);
       st.mean_ns = s.timing.mean();
       st.p99_ns = s.timing.quantile(0.99);
       out.push_back(std::move(st));
@@ -641,6 +671,8 @@ void RunContext::warn(std::string text) {
   if (!finishing_) rt_.publish_event(node_, line);
 }
 
+void RunContext::device_opened() { rt_.states[node_].device_opened.store(true, std::memory_order_relaxed); }
+
 const std::string& RunContext::node_name() const { return rt_.graph.nodes[node_].name; }
 
 void RunContext::count_drop(std::uint64_t n) { rt_.states[node_].dropped.add(n); }
@@ -653,6 +685,23 @@ std::function<void()> RunContext::waker() {
 }
 
 }  // namespace
+
+Diagnostics check_run(const Graph& graph, const RunOptions& options) {
+  Diagnostics out;
+  if (options.clock != ClockMode::fast) return out;
+  for (std::size_t i = 0; i < graph.nodes.size(); ++i) {
+    const GraphNode& g = graph.nodes[i];
+    if (!g.spec.is_device()) continue;
+    SourcePos pos{graph.config.file, 0, 0};
+    for (const NodeConfig& n : graph.config.nodes) {
+      if (n.name == g.name) pos = n.kind_pos.line > 0 ? n.kind_pos : n.pos;
+    }
+    out.error(pos, "node '" + g.name + "' (" + g.kind->descriptor->kind +
+                       ") talks to real hardware and needs the realtime clock, but this run is on the fast clock "
+                       "(--fast, or clock: fast); use --realtime or clock: realtime");
+  }
+  return out;
+}
 
 Runtime::Runtime(Graph graph, RunOptions options) : impl_(std::make_unique<detail::RuntimeImpl>(std::move(graph), std::move(options))) {}
 Runtime::~Runtime() = default;

@@ -36,7 +36,8 @@ nlohmann::json run_summary_json(const Graph& graph, const RunResult& result) {
           {"busiest_node", result.busiest_node},
           {"busiest_share", result.busiest_share},
           {"warnings", result.warnings},
-          {"skipped_faults", result.skipped_faults}};
+          {"skipped_faults", result.skipped_faults},
+          {"devices_never_opened", result.devices_never_opened}};
 }
 
 }  // namespace tipcast

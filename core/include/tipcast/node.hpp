@@ -110,6 +110,11 @@ class NodeSpec {
 
   /// Marks a source: the node is woken at t = 0 with no input.
   void source(bool value = true) { source_ = value; }
+  /// Marks a device node, one that talks to real hardware (ABI minor 2). The runtime refuses
+  /// to run it on the fast clock (check_run(), a configuration error at its `kind:`), and a
+  /// run in which it never called Context::device_opened() fails (exit 1) unless
+  /// RunOptions::allow_missing_devices, so "ran" and "ran with nothing connected" differ.
+  void device(bool value = true) { device_ = value; }
 
   const std::vector<InputSpec>& inputs() const { return inputs_; }
   const std::vector<OutputSpec>& outputs() const { return outputs_; }
@@ -120,6 +125,7 @@ class NodeSpec {
   int find_input(std::string_view name) const;
   int find_output(std::string_view name) const;
   bool is_source() const { return source_; }
+  bool is_device() const { return device_; }
 
  private:
   ParamSpec& add_param(std::string name, ParamType type, ParamValue default_value, std::string description);
@@ -128,6 +134,7 @@ class NodeSpec {
   std::vector<OutputSpec> outputs_;
   std::vector<ParamSpec> params_;
   bool source_ = false;
+  bool device_ = false;
 };
 
 /// Raised by configure() (or a factory) for a parameter combination that cannot work.
@@ -238,6 +245,10 @@ class Context {
   /// counted and logged but not published (as event() publishes nothing there).
   /// The default publishes the event only, for contexts that keep no counters.
   virtual void warn(std::string text) { event(std::move(text)); }
+  /// A device node (NodeSpec::device) says it has its device open (ABI minor 2): the first
+  /// call counts, later ones (a reconnect) change nothing. Call it from process(), on the
+  /// run thread, not from the device's own thread.
+  virtual void device_opened() {}
 };
 
 class Node {

@@ -47,6 +47,11 @@ struct RunOptions {
   /// events and counters are the same). The library has no console of its own: the command
   /// line sets this to spdlog::warn.
   std::function<void(const std::string&)> log_warning;
+  /// A device node (NodeSpec::device) that never opened its device during the run fails
+  /// the run (ok false, naming the devices; exit 1) unless this is set (the command line's
+  /// --allow-missing-devices). The devices are listed in RunResult::devices_never_opened
+  /// either way.
+  bool allow_missing_devices = false;
 };
 
 struct NodeStats {
@@ -61,6 +66,8 @@ struct NodeStats {
   double mean_ns = 0.0;        ///< processing time per call
   double p99_ns = 0.0;
   std::uint64_t warnings = 0;  ///< Context::warn() calls, repeats included
+  bool device = false;         ///< a device node (NodeSpec::device)
+  bool device_opened = false;  ///< a device node that called Context::device_opened()
 };
 
 /// One distinct warning of a run (Context::warn): which node, its text, how often.
@@ -91,6 +98,9 @@ struct RunResult {
   std::vector<WarningCount> warning_texts;
   /// process() calls that threw and were skipped under `on_error: skip`.
   std::uint64_t skipped_faults = 0;
+  /// Device nodes that never opened their device, in pipeline order (see
+  /// RunOptions::allow_missing_devices).
+  std::vector<std::string> devices_never_opened;
 };
 
 /// Realtime lateness so far: how late deliveries were against the wall clock.
@@ -99,6 +109,12 @@ struct LatenessStats {
   double max_s = 0.0;
   std::uint64_t n = 0;  ///< deliveries measured (zero in fast mode)
 };
+
+/// What keeps `graph` from running under `options`, found before anything starts: a device
+/// node (NodeSpec::device) on the fast clock, reported at its `kind:` in the pipeline file.
+/// Empty: it may run. run() refuses such a run too (ok false with the first message), for
+/// callers that did not check.
+Diagnostics check_run(const Graph& graph, const RunOptions& options);
 
 /// Sees every published message (and every event), on the run thread. Must not block.
 using TopicObserver = std::function<void(int topic_index, const Topic&, const Message&)>;

@@ -12,7 +12,8 @@ namespace tipcast {
 /// {"pipeline", "sim_duration_s", "wall_s", "realtime_factor", "nodes": {...}, "metrics": {...}}
 /// plus "ok", "error", "interrupted", "max_lateness_s", "mean_lateness_s", "late_events",
 /// "busiest_node", "busiest_share", "warnings" (every node's Context::warn() calls) and
-/// "skipped_faults" (faults skipped under `on_error: skip`). Each node also has
+/// "skipped_faults" (faults skipped under `on_error: skip`) and "devices_never_opened" (the
+/// names of device nodes that never opened their device). Each node also has
 /// "rejected_nonfinite", "wakeups" and "warnings".
 nlohmann::json run_summary_json(const Graph& graph, const RunResult& result);
 

@@ -81,7 +81,7 @@ struct EncoderSample {
 /// request() is used on that thread only.
 class ArduinoDriver {
  public:
-  ArduinoDriver(ArduinoSettings s, Handoff<EncoderSample>& samples, Handoff<std::string>& events)
+  ArduinoDriver(ArduinoSettings s, Handoff<EncoderSample>& samples, Handoff<DeviceNote>& events)
       : s_(std::move(s)), samples_(samples), events_(events), decoder_(s_.decoding) {
     link_ = std::make_unique<SerialLink>(
         s_.link, SerialLink::Handlers{[this](std::span<const std::uint8_t> bytes, SteadyClock::time_point at) { on_data(bytes, at); },
@@ -114,7 +114,7 @@ class ArduinoDriver {
   }
 
   void on_status(LinkStatus st, const std::string& text) {
-    events_.push(text);
+    events_.push(DeviceNote{st == LinkStatus::connected ? DeviceNote::Kind::opened : DeviceNote::Kind::warning, text});
     if (st == LinkStatus::connected) {
       connected_at_ = SteadyClock::now();
       ready_ = false;
@@ -165,12 +165,13 @@ class ArduinoDriver {
       for (char& ch : shown) {
         if (static_cast<unsigned char>(ch) < 32 || static_cast<unsigned char>(ch) > 126) ch = '?';
       }
-      events_.push("garbage line from the Arduino, skipped; it read \"" + shown + "\"");
+      events_.push(DeviceNote{DeviceNote::Kind::warning, "garbage line from the Arduino, skipped; it read \"" + shown + "\""});
     } else {
       if (decoder_.feed(*levels) == QuadratureDecoder::Step::skipped) {
         skipped_.fetch_add(1);
-        events_.push("encoder state skipped (A and B changed between two lines: the wheel turned faster than the "
-                     "line rate can follow); count unchanged");
+        events_.push(DeviceNote{DeviceNote::Kind::warning,
+                                "encoder state skipped (A and B changed between two lines: the wheel turned faster than "
+                                "the line rate can follow); count unchanged"});
       }
       samples_.push(EncoderSample{at, decoder_.count(), v, false});
     }
@@ -212,15 +213,18 @@ class ArduinoDriver {
       if (link_->connected() && ready_) {
         const bool silent = seconds(now - last_line_) > s_.idle_timeout_s;
         if (burst_ && silent) {
-          events_.push("the Arduino stopped printing " + std::to_string(burst_->lines) + " lines into a burst of " +
-                       std::to_string(s_.burst_samples) + "; taking the motor as stopped");
+          events_.push(DeviceNote{DeviceNote::Kind::warning, "the Arduino stopped printing " + std::to_string(burst_->lines) +
+                                                                  " lines into a burst of " + std::to_string(s_.burst_samples) +
+                                                                  "; taking the motor as stopped"});
           samples_.push(EncoderSample{now, decoder_.count(), 0.0, true});
           burst_.reset();
         }
         if (outstanding_ && !burst_ && seconds(now - outstanding_->sent) > s_.idle_timeout_s && silent) {
           resent_.fetch_add(1);
-          events_.push("no encoder lines after command '" + std::string(1, static_cast<char>('0' + outstanding_->command.digit)) +
-                       "'; sending it again");
+          events_.push(DeviceNote{DeviceNote::Kind::warning,
+                                  "no encoder lines after command '" +
+                                      std::string(1, static_cast<char>('0' + outstanding_->command.digit)) +
+                                      "'; sending it again"});
           outstanding_.reset();
           dir_known_ = false;
         }
@@ -244,7 +248,7 @@ class ArduinoDriver {
 
   ArduinoSettings s_;
   Handoff<EncoderSample>& samples_;
-  Handoff<std::string>& events_;
+  Handoff<DeviceNote>& events_;
   QuadratureDecoder decoder_;
   std::unique_ptr<SerialLink> link_;
   Command desired_{};
@@ -262,6 +266,7 @@ class ArduinoMotorNode final : public Node {
  public:
   void setup(NodeSpec& spec) override {
     spec.source();
+    spec.device();
     voltage_in_ = spec.input("voltage", MessageType::scalar)
                       .optional()
                       .describe("requested motor voltage, V (sign: direction); overrides the parameter when it arrives");
@@ -298,9 +303,7 @@ class ArduinoMotorNode final : public Node {
     clock_.observe(ctx.now(), "devices.arduino_motor");
     if (!driver_) start(ctx);
     if (ctx.is(voltage_in_)) request(ctx.input().as<Scalar>().value);
-    for (auto& text : events_.take()) {
-      if (auto shown = dedup_.filter(text); !shown.empty()) ctx.event(shown);
-    }
+    reporter_.say(ctx, events_.take());
     gate_.publish(ctx, samples_, [&](const EncoderSample& s) { return clock_.to_run(s.arrival); },
                   [&](const EncoderSample& s) {
                     const Time t = std::clamp(clock_.to_run(s.arrival), last_t_, ctx.now());
@@ -324,7 +327,11 @@ class ArduinoMotorNode final : public Node {
     if (name == "voltage" && driver_) request(voltage_);
   }
 
-  void finish(Context&) override { driver_.reset(); }
+  void finish(Context& ctx) override {
+    driver_.reset();
+    reporter_.say(ctx, events_.take());
+    reporter_.finish(ctx);
+  }
 
  private:
   void start(Context& ctx) {
@@ -388,10 +395,10 @@ class ArduinoMotorNode final : public Node {
 
   Handoff<EncoderSample> samples_;
   ArrivalGate<EncoderSample> gate_;
-  Handoff<std::string> events_{4096};
+  Handoff<DeviceNote> events_{4096};
   std::unique_ptr<ArduinoDriver> driver_;
   RunClock clock_;
-  EventDeduper dedup_;
+  DeviceReporter reporter_;
   Time last_t_ = 0;
   Time next_status_ = 0;
   Time next_heartbeat_ = 0;

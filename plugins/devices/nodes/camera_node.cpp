@@ -76,7 +76,7 @@ struct CameraSettings {
 /// The capture thread: opens, reads, converts, timestamps and hands over frames.
 class CaptureThread {
  public:
-  CaptureThread(CameraSettings s, Handoff<Frame>& frames, Handoff<std::string>& events)
+  CaptureThread(CameraSettings s, Handoff<Frame>& frames, Handoff<DeviceNote>& events)
       : s_(std::move(s)), frames_(frames), events_(events) {}
   ~CaptureThread() { stop(); }
   void start() { thread_ = std::thread([this] { run(); }); }
@@ -150,7 +150,7 @@ class CaptureThread {
       text.append(" at ").append(std::to_string(s_.fps).substr(0, 6)).append(" fps");
     }
     if (s_.exposure > 0) text.append(", exposure reads ").append(std::to_string(cap.get(cv::CAP_PROP_EXPOSURE)));
-    events_.push(text);
+    events_.push(DeviceNote{DeviceNote::Kind::opened, text});
     return true;
   }
 
@@ -176,7 +176,8 @@ class CaptureThread {
       cv::VideoCapture cap;
       if (!open(cap)) {
         opens_failed_ += 1;
-        events_.push(why_not_open() + "; retrying in " + std::to_string(backoff_s_).substr(0, 4) + " s");
+        events_.push(DeviceNote{DeviceNote::Kind::warning,
+                                why_not_open() + "; retrying in " + std::to_string(backoff_s_).substr(0, 4) + " s"});
         if (!sleep_backoff()) return;
         continue;
       }
@@ -202,14 +203,15 @@ class CaptureThread {
               break;
             }
           } else if (file) {
-            events_.push("end of " + s_.source);
+            events_.push(DeviceNote{DeviceNote::Kind::event, "end of " + s_.source});
             sleep_until(SteadyClock::time_point::max());
             return;
           } else if (++misses < 10) {
             continue;
           } else {
-            events_.push("camera " + s_.source + " stopped delivering frames; reopening in " +
-                         std::to_string(backoff_s_).substr(0, 4) + " s");
+            events_.push(DeviceNote{DeviceNote::Kind::warning, "camera " + s_.source +
+                                                                    " stopped delivering frames; reopening in " +
+                                                                    std::to_string(backoff_s_).substr(0, 4) + " s"});
             break;
           }
         }
@@ -218,7 +220,7 @@ class CaptureThread {
         cv::Mat gray = to_gray(frame);
         if (gray.empty()) {
           bad_.fetch_add(1);
-          events_.push("unusable frame (empty or of an unsupported type) dropped");
+          events_.push(DeviceNote{DeviceNote::Kind::warning, "unusable frame (empty or of an unsupported type) dropped"});
           continue;
         }
         delivered = true;
@@ -245,7 +247,7 @@ class CaptureThread {
 
   CameraSettings s_;
   Handoff<Frame>& frames_;
-  Handoff<std::string>& events_;
+  Handoff<DeviceNote>& events_;
   std::thread thread_;
   std::mutex mutex_;
   std::condition_variable cv_;
@@ -260,6 +262,7 @@ class CameraNode final : public Node {
  public:
   void setup(NodeSpec& spec) override {
     spec.source();
+    spec.device();
     image_out_ = spec.output("image", MessageType::image, "8-bit grey frame; t capture (mid-exposure), t_avail arrival");
     spec.param(source_, "device", "0", "camera index (0 is /dev/video0), device path, video file or URL");
     spec.param(api_, "api", "auto", "OpenCV backend: auto, v4l2, ffmpeg or gstreamer").choices({"auto", "v4l2", "ffmpeg", "gstreamer"});
@@ -286,9 +289,7 @@ class CameraNode final : public Node {
   void process(Context& ctx) override {
     clock_.observe(ctx.now(), "devices.camera");
     if (!capture_) start(ctx);
-    for (auto& text : events_.take()) {
-      if (auto shown = dedup_.filter(text); !shown.empty()) ctx.event(shown);
-    }
+    reporter_.say(ctx, events_.take());
     gate_.publish(ctx, frames_, [&](const Frame& f) { return clock_.to_run_seconds(f.arrival_s); },
                   [&](const Frame& f) {
                     Time t = clock_.to_run_seconds(f.capture_s);
@@ -311,7 +312,11 @@ class CameraNode final : public Node {
     }
   }
 
-  void finish(Context&) override { capture_.reset(); }
+  void finish(Context& ctx) override {
+    capture_.reset();
+    reporter_.say(ctx, events_.take());
+    reporter_.finish(ctx);
+  }
 
  private:
   void start(Context& ctx) {
@@ -347,10 +352,10 @@ class CameraNode final : public Node {
 
   Handoff<Frame> frames_{4};
   ArrivalGate<Frame> gate_;
-  Handoff<std::string> events_{4096};
+  Handoff<DeviceNote> events_{4096};
   std::unique_ptr<CaptureThread> capture_;
   RunClock clock_;
-  EventDeduper dedup_;
+  DeviceReporter reporter_;
   Time next_heartbeat_ = 0;
   std::optional<Time> anchor_;
   std::uint64_t counted_ = 0;

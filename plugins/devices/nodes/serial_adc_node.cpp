@@ -65,7 +65,7 @@ struct AdcSettings {
 /// Parses frames and maps their clock on the serial link's thread.
 class AdcDriver {
  public:
-  AdcDriver(AdcSettings s, Handoff<AdcSample>& samples, Handoff<std::string>& events)
+  AdcDriver(AdcSettings s, Handoff<AdcSample>& samples, Handoff<DeviceNote>& events)
       : s_(std::move(s)), samples_(samples), events_(events), parser_(s_.format), clock_(s_.clock) {
     link_ = std::make_unique<SerialLink>(
         s_.link, SerialLink::Handlers{[this](std::span<const std::uint8_t> b, SteadyClock::time_point at) { on_data(b, at); },
@@ -84,7 +84,7 @@ class AdcDriver {
 
  private:
   void on_status(LinkStatus st, const std::string& text) {
-    events_.push(text);
+    events_.push(DeviceNote{st == LinkStatus::connected ? DeviceNote::Kind::opened : DeviceNote::Kind::warning, text});
     if (st == LinkStatus::connected) parser_.reset();
   }
 
@@ -96,13 +96,15 @@ class AdcDriver {
     const AdcParseCounts& after = parser_.counts();
     if (after.crc_errors > before.crc_errors) {
       crc_errors_.fetch_add(after.crc_errors - before.crc_errors);
-      events_.push("frame with a wrong CRC rejected; " + std::to_string(after.crc_errors) + " so far");
+      events_.push(DeviceNote{DeviceNote::Kind::warning,
+                              "frame with a wrong CRC rejected; " + std::to_string(after.crc_errors) + " so far"});
     }
     if (after.garbage > before.garbage) {
       garbage_.fetch_add(after.garbage - before.garbage);
-      events_.push(std::string(s_.format == AdcStreamParser::Format::binary ? "bytes outside frames skipped"
-                                                                             : "garbage lines skipped") +
-                   "; " + std::to_string(after.garbage) + " so far");
+      events_.push(DeviceNote{DeviceNote::Kind::warning,
+                              std::string(s_.format == AdcStreamParser::Format::binary ? "bytes outside frames skipped"
+                                                                                       : "garbage lines skipped") +
+                                  "; " + std::to_string(after.garbage) + " so far"});
     }
     for (const AdcFrame& f : frames_buf_) on_frame(f, arrival_s);
   }
@@ -112,12 +114,12 @@ class AdcDriver {
     AdcSample out;
     if (seq.kind == SequenceTracker::Kind::duplicate) {
       duplicates_.fetch_add(1);
-      events_.push("duplicated frame (same sequence number) dropped");
+      events_.push(DeviceNote{DeviceNote::Kind::warning, "duplicated frame (same sequence number) dropped"});
       return;
     }
     if (seq.kind == SequenceTracker::Kind::reset) {
       restarts_.fetch_add(1);
-      events_.push("sequence number jumped: the device restarted; clock fit starts over");
+      events_.push(DeviceNote{DeviceNote::Kind::warning, "sequence number jumped: the device restarted; clock fit starts over"});
       device_time_.reset();
       clock_.reset();
     }
@@ -139,7 +141,7 @@ class AdcDriver {
 
   AdcSettings s_;
   Handoff<AdcSample>& samples_;
-  Handoff<std::string>& events_;
+  Handoff<DeviceNote>& events_;
   AdcStreamParser parser_;
   std::vector<AdcFrame> frames_buf_;
   SequenceTracker sequence_;
@@ -153,6 +155,7 @@ class SerialAdcNode final : public Node {
  public:
   void setup(NodeSpec& spec) override {
     spec.source();
+    spec.device();
     accel_out_ = spec.output("accel", MessageType::vector3, "ADC channels 0, 1, 2 (accelerometer x, y, z) in volts, device-timed");
     lost_out_ = spec.output("lost", MessageType::count, "frames lost so far, from the sequence numbers");
     drift_out_ = spec.output("clock_drift", MessageType::scalar,
@@ -178,9 +181,7 @@ class SerialAdcNode final : public Node {
   void process(Context& ctx) override {
     clock_.observe(ctx.now(), "devices.serial_adc");
     if (!driver_) start(ctx);
-    for (auto& text : events_.take()) {
-      if (auto shown = dedup_.filter(text); !shown.empty()) ctx.event(shown);
-    }
+    reporter_.say(ctx, events_.take());
     const double full_scale = std::ldexp(1.0, static_cast<int>(adc_bits_.get())) - 1.0;
     gate_.publish(ctx, samples_, [&](const AdcSample& s) { return clock_.to_run_seconds(s.arrival_s); },
                   [&](const AdcSample& s) {
@@ -189,9 +190,8 @@ class SerialAdcNode final : public Node {
                     if (s.drift) ctx.publish(drift_out_, arrived, Scalar{*s.drift});
                     if (std::any_of(s.counts.begin(), s.counts.end(), [&](std::uint16_t c) { return c > full_scale; })) {
                       ctx.count_drop();
-                      const auto shown = dedup_.filter("sample above the " + std::to_string(adc_bits_.get()) +
-                                                       "-bit full scale, frame dropped");
-                      if (!shown.empty()) ctx.event(shown);
+                      reporter_.say(ctx, DeviceNote::Kind::warning,
+                                    "sample above the " + std::to_string(adc_bits_.get()) + "-bit full scale, frame dropped");
                       return;
                     }
                     const Time t = std::clamp(clock_.to_run_seconds(s.host_s), last_t_, ctx.now());
@@ -211,7 +211,11 @@ class SerialAdcNode final : public Node {
     }
   }
 
-  void finish(Context&) override { driver_.reset(); }
+  void finish(Context& ctx) override {
+    driver_.reset();
+    reporter_.say(ctx, events_.take());
+    reporter_.finish(ctx);
+  }
 
  private:
   void start(Context& ctx) {
@@ -251,10 +255,10 @@ class SerialAdcNode final : public Node {
 
   Handoff<AdcSample> samples_;
   ArrivalGate<AdcSample> gate_;
-  Handoff<std::string> events_{4096};
+  Handoff<DeviceNote> events_{4096};
   std::unique_ptr<AdcDriver> driver_;
   RunClock clock_;
-  EventDeduper dedup_;
+  DeviceReporter reporter_;
   Time last_t_ = 0, next_status_ = 0, next_heartbeat_ = 0;
   std::string last_status_;
   std::uint64_t counted_ = 0;

@@ -5,6 +5,7 @@
 // the timeout); what is checked is exact.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -202,6 +203,21 @@ TEST(DevicesArduinoMotorFaults, MissingDeviceGarbageAndPulledCable) {
   EXPECT_TRUE(run.seen.any_event_contains("is the device plugged in?"));
   EXPECT_TRUE(run.seen.any_event_contains("garbage line from the Arduino, skipped"));
   EXPECT_TRUE(run.seen.any_event_contains("lost " + link.string()));
+  // The device opened (twice): nothing is missing. Its faults went to the console, each
+  // reason once, and are counted.
+  EXPECT_TRUE(run.result.devices_never_opened.empty());
+  EXPECT_TRUE(run.result.nodes.at(0).device_opened);
+  std::size_t open_failures = 0, losses = 0, garbage = 0;
+  for (const auto& line : run.log) {
+    open_failures += line.rfind("motor: cannot open " + link.string(), 0) == 0;
+    losses += line.rfind("motor: lost " + link.string(), 0) == 0;
+    garbage += line.rfind("motor: garbage line from the Arduino, skipped", 0) == 0;
+  }
+  EXPECT_GE(open_failures, 1u);
+  EXPECT_EQ(losses, 1u);
+  EXPECT_GE(garbage, 1u);
+  EXPECT_GE(run.result.nodes.at(0).warnings, 3u);
+  for (const auto& line : run.log) EXPECT_EQ(line.find("connected to"), std::string::npos) << "an event, not a warning";
   std::size_t connected = 0;
   for (const auto& e : run.seen.events()) connected += e.find("connected to") != std::string::npos ? 1 : 0;
   EXPECT_EQ(connected, 2u);
@@ -235,14 +251,35 @@ TEST(DevicesArduinoMotorFaults, NotASerialPortIsSaidAndRetried) {
 }
 
 TEST(DevicesArduinoMotorFaults, RefusesTheFastClock) {
-  auto graph = devices_test::build(pipeline("/dev/null", "x2", 0.0, 10, 100));
+  const std::string yaml = pipeline("/dev/null", "x2", 0.0, 10, 100);
+  auto graph = devices_test::build(yaml);
   tipcast::RunOptions options;
   options.clock = tipcast::ClockMode::fast;
   options.duration = tipcast::seconds_to_time(100);
+  // Before anything starts, as a configuration error at the node's `kind:`.
+  const auto diags = tipcast::check_run(graph, options);
+  ASSERT_EQ(diags.items().size(), 1u) << diags.str();
+  const auto& d = diags.items()[0];
+  const auto kind_at = yaml.find("devices.arduino_motor");
+  ASSERT_NE(kind_at, std::string::npos);
+  const auto line_start = yaml.rfind('\n', kind_at) + 1;
+  EXPECT_EQ(d.pos.file, "devices_test.yaml");
+  EXPECT_EQ(d.pos.line, 1 + std::count(yaml.begin(), yaml.begin() + static_cast<std::ptrdiff_t>(kind_at), '\n'));
+  EXPECT_EQ(d.pos.column, static_cast<int>(kind_at - line_start) + 1);
+  EXPECT_NE(d.message.find("node 'motor' (devices.arduino_motor) talks to real hardware and needs the realtime clock"),
+            std::string::npos)
+      << d.message;
+  // The realtime clock is fine.
+  options.clock = tipcast::ClockMode::realtime;
+  EXPECT_TRUE(tipcast::check_run(graph, options).empty());
+  // A caller that did not check is refused by run() itself, before the device is touched.
+  options.clock = tipcast::ClockMode::fast;
   tipcast::Runtime runtime(std::move(graph), options);
   const auto result = runtime.run();
   EXPECT_FALSE(result.ok);
   EXPECT_NE(result.error.find("needs the realtime clock"), std::string::npos) << result.error;
+  EXPECT_EQ(result.nodes.at(0).wakeups, 0u);
+  EXPECT_EQ(result.sim_end, 0);
 }
 
 }  // namespace

@@ -101,18 +101,48 @@ TEST(DevicesCamera, VideoFileFramesTimesAndTheSpotEndToEnd) {
   EXPECT_NEAR(deflection[10].as<tipcast::Scalar>().value, (215.0 - spot_column(10)) / 2602.0, 0.2 / 2602.0);
 }
 
+const char* kMissingCamera =
+    "name: camera_missing\nclock: realtime\nduration: 1.5\nnodes:\n"
+    "  camera:\n    kind: devices.camera\n    params: {device: /dev/video97, reconnect_min: 0.05, reconnect_max: 0.1}\n";
+
+void run_missing_camera(LiveRun& run) {
+  devices_test::run_live(kMissingCamera, run, [&](tipcast::Runtime&, const Seen&, const std::atomic<bool>& cancel) {
+    devices_test::wait_for([] { return false; }, cancel);  // the whole 1.5 s: several retries
+  });
+}
+
 TEST(DevicesCamera, MissingCameraIsReportedAndRetried) {
   LiveRun run;
-  devices_test::run_live(
-      "name: camera_missing\nclock: realtime\nduration: 1.5\nnodes:\n"
-      "  camera:\n    kind: devices.camera\n    params: {device: /dev/video97, reconnect_min: 0.05, reconnect_max: 0.1}\n",
-      run, [&](tipcast::Runtime&, const Seen& seen, const std::atomic<bool>& cancel) {
-        (void)seen;
-        devices_test::wait_for([] { return false; }, cancel);  // the whole 1.5 s: several retries
-      });
-  ASSERT_TRUE(run.result.ok) << run.result.error;
-  EXPECT_TRUE(run.seen.any_event_contains("cannot open /dev/video97: no such device or file"));
+  run_missing_camera(run);
+  // A run whose device never opened fails, naming it.
+  EXPECT_FALSE(run.result.ok);
+  EXPECT_FALSE(run.result.interrupted);
+  EXPECT_NE(run.result.error.find("a device node never opened its device: camera (devices.camera)"), std::string::npos)
+      << run.result.error;
+  EXPECT_EQ(run.result.devices_never_opened, std::vector<std::string>{"camera"});
+  EXPECT_TRUE(run.seen.any_event_contains("camera: cannot open /dev/video97: no such device or file"));
   EXPECT_TRUE(run.seen.topic("camera/image").empty());
+  // The reason is on the console once, although it was retried many times, and how often it
+  // repeated is said at the end; it is counted in the node's warnings.
+  ASSERT_GE(run.log.size(), 2u);
+  std::size_t reasons = 0;
+  for (const auto& line : run.log) reasons += line.rfind("camera: cannot open /dev/video97: no such device or file", 0) == 0;
+  EXPECT_EQ(reasons, 2u) << "the first time and the repeat count";
+  EXPECT_EQ(run.log.front().rfind("camera: cannot open /dev/video97: no such device or file", 0), 0u) << run.log.front();
+  EXPECT_NE(run.log.back().find(" more times until the end of the run)"), std::string::npos) << run.log.back();
+  EXPECT_EQ(run.result.nodes.at(0).warnings, 2u);
+  EXPECT_EQ(run.result.warnings, 2u);
+  EXPECT_TRUE(run.result.nodes.at(0).device);
+  EXPECT_FALSE(run.result.nodes.at(0).device_opened);
+}
+
+TEST(DevicesCamera, MissingCameraIsAllowedWhenAsked) {
+  LiveRun run;
+  run.allow_missing_devices = true;
+  run_missing_camera(run);
+  EXPECT_TRUE(run.result.ok) << run.result.error;
+  EXPECT_EQ(run.result.devices_never_opened, std::vector<std::string>{"camera"});
+  EXPECT_GE(run.result.warnings, 1u);
 }
 
 }  // namespace

@@ -69,6 +69,8 @@ void run_live(const std::string& yaml, LiveRun& out,
   RunOptions options;
   options.clock = ClockMode::realtime;
   options.duration = seconds_to_time(graph.config.duration_s);
+  options.allow_missing_devices = out.allow_missing_devices;
+  options.log_warning = [&out](const std::string& line) { out.log.push_back(line); };  // the run thread only
   Runtime runtime(std::move(graph), std::move(options));
   runtime.add_observer([&](int, const Topic& topic, const Message& m) { out.seen.add(topic.name, m); });
   std::atomic<bool> cancel{false};

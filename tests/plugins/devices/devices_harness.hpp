@@ -35,8 +35,12 @@ class Seen {
 };
 
 struct LiveRun {
+  /// Set before run_live: RunOptions::allow_missing_devices.
+  bool allow_missing_devices = false;
   tipcast::RunResult result;
   Seen seen;
+  /// What the run logged for the console (RunOptions::log_warning), in order.
+  std::vector<std::string> log;
 };
 
 /// Runs `yaml` on the realtime clock for at most its duration. `script` runs on its own

@@ -1,5 +1,5 @@
 // What the device nodes share: handing data from a device thread to the node, mapping the
-// host's steady clock onto run time, and refusing the fast clock.
+// host's steady clock onto run time, and saying what the device thread reports.
 //
 // A device node never waits for its device. Its thread (the serial link's, the camera's)
 // pushes what arrived into a Handoff and calls the runtime's waker (Context::waker), so
@@ -166,10 +166,60 @@ class EventDeduper {
     repeats_ = 0;
     return out;
   }
+  /// How often the last text said has repeated since.
+  std::uint64_t repeats() const { return repeats_; }
 
  private:
   std::string last_;
   std::uint64_t repeats_ = 0;
+};
+
+/// What a device thread has to say, handed to the node (Handoff<DeviceNote>) and said by
+/// its DeviceReporter on the run thread.
+struct DeviceNote {
+  enum class Kind : std::uint8_t {
+    event,    ///< for the record (a file's end, the settings a camera granted)
+    warning,  ///< the user must see it: cannot open, lost, rejected input (Context::warn)
+    opened,   ///< the device is open (an event too; Context::device_opened)
+  };
+  Kind kind = Kind::event;
+  std::string text;
+};
+
+/// Says a device node's notes: a repeated text once (EventDeduper), a warning through
+/// Context::warn (on the console the first time, counted in the node's `warnings`), the
+/// rest as events; tells the runtime when the device opened, so that a run in which it
+/// never did fails unless missing devices are allowed (NodeSpec::device).
+class DeviceReporter {
+ public:
+  /// In process(): everything the device thread handed over.
+  void say(Context& ctx, std::vector<DeviceNote> notes) {
+    for (auto& note : notes) say(ctx, note.kind, std::move(note.text));
+  }
+  void say(Context& ctx, DeviceNote::Kind kind, std::string text) {
+    if (kind == DeviceNote::Kind::opened) ctx.device_opened();
+    const std::string shown = dedup_.filter(text);
+    if (shown.empty()) return;
+    last_kind_ = kind;
+    last_text_ = text.substr(0, text.find("; "));
+    if (kind == DeviceNote::Kind::warning) {
+      ctx.warn(shown);
+    } else {
+      ctx.event(shown);
+    }
+  }
+  /// In finish(): a warning that went on repeating to the end says how often, on the console.
+  void finish(Context& ctx) {
+    const std::uint64_t n = dedup_.repeats();
+    if (n == 0 || last_kind_ != DeviceNote::Kind::warning) return;
+    ctx.warn(last_text_ + " (repeated " + std::to_string(n) + " more time" + (n == 1 ? "" : "s") +
+             " until the end of the run)");
+  }
+
+ private:
+  EventDeduper dedup_;
+  DeviceNote::Kind last_kind_ = DeviceNote::Kind::event;
+  std::string last_text_;
 };
 
 }  // namespace tipcast::devices
