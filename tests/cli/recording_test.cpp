@@ -381,3 +381,100 @@ TEST(CliSignals, InterruptFlushesAValidRecordingAndExitsOne) {
 }
 
 }  // namespace cli_test
+
+namespace cli_test {
+namespace {
+
+/// The whole rows of a recorded CSV (header excluded); a cut last row (a SIGKILL inside a
+/// write(2)) is left out.
+std::vector<std::vector<std::string>> whole_rows_of(const fs::path& csv) {
+  const std::string text = read_file(csv);
+  auto lines = lines_of(text);
+  if (!text.empty() && text.back() != '\n') lines.pop_back();
+  std::vector<std::vector<std::string>> rows;
+  for (std::size_t i = 1; i < lines.size(); ++i) rows.push_back(csv_fields(lines[i]));
+  return rows;
+}
+
+}  // namespace
+
+// Issue 16, item 6: `tipcast run pipelines/rig_only.yaml --realtime --record R`, SIGKILL
+// after 3 s, left rig.webcam.csv and runtime.events.csv with their headers only (90 webcam
+// PNGs on disk, none listed) and rig.camera.csv listing fewer frames than were written:
+// rows reached the files in 64 KiB blocks per topic. The same run (rig_only.yaml, plus a
+// node that warns every 0.5 s so that runtime/events has rows), killed about 3 s after the
+// recording started. Pass: every topic's last whole row was delivered (t_avail for frames)
+// within 1.5 s before the kill (the recorder flushes every 0.25 s of wall time; the rest is
+// room for a loaded machine); an image topic lists frames 000000, 000001, ... in order,
+// each a whole PNG on disk, with at most 1.5 s of frames written but not yet listed; and
+// the recording replays (exit 0) with every listed row delivered.
+TEST(CliDurability, SigkilledRealtimeRunKeepsEveryTopicUpToAboutASecondBeforeTheKill) {
+  TempDir tmp;
+  write_file(tmp / "rig_status.yaml", read_file(source_dir() / "pipelines" / "rig_only.yaml") +
+                                          "  status:\n    kind: coretest.warner\n"
+                                          "    params: {count: 1000, period: 0.5, text: \"status: alive\", other: \"\"}\n");
+  const std::string script =
+      "\"$0\" run \"$1\" --realtime --no-server --quiet --record \"$2\" & pid=$!\n"
+      "i=0; while [ ! -e \"$2/meta.yaml\" ] && [ $i -lt 3000 ]; do sleep 0.01; i=$((i+1)); done\n"
+      "date +%s.%N; sleep 3; kill -KILL $pid; date +%s.%N; wait $pid; exit $?\n";
+  const auto r = run_command("/bin/sh", {"-c", script, tipcast_binary().string(), (tmp / "rig_status.yaml").string(),
+                                         (tmp / "rec").string()},
+                             {{"TIPCAST_PLUGIN_PATH", fs::path(TIPCAST_CORETEST_PLUGIN).parent_path().string()}});
+  ASSERT_EQ(r.exit_code, 128 + 9) << describe(r);
+  const auto stamps = lines_of(r.out);
+  ASSERT_EQ(stamps.size(), 2u) << describe(r);
+  // Simulated time at the kill: the realtime run starts just after meta.yaml is written.
+  const double kill_s = std::stod(stamps[1]) - std::stod(stamps[0]);
+  ASSERT_GT(kill_s, 2.9);
+
+  const fs::path rec = tmp / "rec";
+  std::map<std::string, double> rates = {{"rig/camera", 60.0}, {"rig/webcam", 30.0}};
+  std::map<std::string, std::size_t> listed;
+  double latest = 0.0;
+  for (const auto& line : lines_of(read_file(rec / "meta.yaml"))) {
+    // "  - {topic: rig/webcam, type: image, file: rig.webcam.csv}"
+    const auto t0 = line.find("{topic: "), t1 = line.find(", type: "), t2 = line.find(", file: "), t3 = line.find('}');
+    if (t0 == std::string::npos) continue;
+    const std::string topic = line.substr(t0 + 8, t1 - t0 - 8), file = line.substr(t2 + 8, t3 - t2 - 8);
+    const bool image = line.substr(t1 + 8, t2 - t1 - 8) == "image";
+    const auto rows = whole_rows_of(rec / file);
+    listed[topic] = rows.size();
+    ASSERT_FALSE(rows.empty()) << file << " has no rows " << kill_s << " s after the recording started";
+    const double delivered = std::stod(rows.back()[image ? 1 : 0]);
+    latest = std::max(latest, delivered);
+    std::printf("[durability] %-16s %6zu rows, last delivered at %.3f s, %.3f s before the kill at %.3f s\n",
+                topic.c_str(), rows.size(), delivered, kill_s - delivered, kill_s);
+    EXPECT_GE(delivered, kill_s - 1.5) << file << ": the rows of the last " << kill_s - delivered << " s were lost";
+    if (!image) continue;
+    const std::string dir = file.substr(0, file.size() - 4);
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      char name[32];
+      std::snprintf(name, sizeof name, "/%06zu.png", k);
+      ASSERT_EQ(rows[k][2], dir + name) << file << " row " << k + 1;
+      const cv::Mat png = cv::imread((rec / rows[k][2]).string(), cv::IMREAD_UNCHANGED);
+      ASSERT_FALSE(png.empty()) << rows[k][2] << " is listed but not a whole PNG";
+      EXPECT_EQ(png.type(), CV_8UC1) << rows[k][2];
+    }
+    const auto on_disk = static_cast<std::size_t>(std::distance(fs::directory_iterator(rec / dir), fs::directory_iterator()));
+    std::printf("[durability] %-16s %6zu PNGs on disk, %zu not listed\n", topic.c_str(), on_disk, on_disk - rows.size());
+    EXPECT_GE(on_disk, rows.size()) << dir;
+    EXPECT_LE(on_disk - rows.size(), static_cast<std::size_t>(1.5 * rates.at(topic)) + 1) << dir;
+  }
+  EXPECT_LE(latest, kill_s + 0.5) << "the kill time is not a valid reference";
+  EXPECT_TRUE(listed.count("runtime/events") && listed.count("rig/webcam") && listed.count("rig/camera"));
+
+  write_file(tmp / "replay.yaml", "name: replayed\nduration: 1000\nnodes:\n  replay: {kind: replay.recording, params: {dir: \"" +
+                                      rec.string() + "\"}}\n"
+                                      "  webcam: {kind: basic.probe, inputs: {in: rig/webcam}}\n"
+                                      "  camera: {kind: basic.probe, inputs: {in: rig/camera}}\n"
+                                      "  accel: {kind: basic.probe, inputs: {in: rig/accel}}\n");
+  const auto replay = run_fast(tmp / "replay.yaml", {"--summary-json", (tmp / "s.json").string()});
+  ASSERT_EQ(replay.exit_code, 0) << describe(replay);
+  for (const auto& line : lines_of(replay.err)) EXPECT_NE(line.find("half-written last row ignored"), std::string::npos) << line;
+  const auto s = read_json(tmp / "s.json");
+  EXPECT_EQ(s["nodes"]["webcam"]["in"].get<std::size_t>(), listed.at("rig/webcam"));
+  EXPECT_EQ(s["nodes"]["camera"]["in"].get<std::size_t>(), listed.at("rig/camera"));
+  EXPECT_EQ(s["nodes"]["accel"]["in"].get<std::size_t>(), listed.at("rig/accel"));
+}
+
+}  // namespace cli_test
