@@ -19,7 +19,8 @@ nlohmann::json run_summary_json(const Graph& graph, const RunResult& result) {
   }
   nlohmann::json metrics = nlohmann::json::object();
   for (const auto& [name, m] : result.metrics) {
-    metrics[name] = {{"rmse_m", m.rmse_m}, {"max_abs_m", m.max_abs_m}, {"n", m.n}, {"rms_truth_m", m.rms_truth_m}};
+    metrics[name] = {
+        {"rmse_m", m.rmse_m}, {"max_abs_m", m.max_abs_m}, {"n", m.n}, {"rms_truth_m", m.rms_truth_m}, {"unit", m.unit}};
   }
   return {{"pipeline", graph.config.name},
           {"sim_duration_s", sim_s},

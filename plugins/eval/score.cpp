@@ -14,6 +14,9 @@
 // longer than `max_gap`, are not scored. rms_truth_m is the RMS of the reference over
 // the scored samples: what always predicting "no deflection" would score. The running RMSE
 // (eq. 4.1) so far is published on `rmse` every `report_interval` seconds of scored time.
+// The scores are in the unit of the quantity scored (`unit`, by default the unit of the
+// truth `field`: m, m/s or m/s^2), which the summary and the printout carry; the `_m`
+// names of the metrics are the contract's.
 #include <cmath>
 #include <deque>
 
@@ -37,12 +40,25 @@ class Score final : public Node {
                                                             : std::string(message_type_name(ValueType)));
     reference_in_ = spec.input("reference", MessageType::any).describe("scalar, estimate or truth");
     error_out_ = spec.output("error", MessageType::scalar, "value minus reference, at the value's time");
-    rmse_out_ = spec.output("rmse", MessageType::scalar, "running RMSE of the scored values so far, m");
+    rmse_out_ = spec.output("rmse", MessageType::scalar, "running RMSE of the scored values so far, in `unit`");
     spec.param(field_, "field", "tip_w", "truth field used as the reference")
         .choices({"tip_w", "tip_w_dot", "tip_w_ddot", "base_d", "base_v", "base_a"});
     spec.param(warmup_, "warmup", 0.0, "values before this time are not scored").unit("s").min(0);
     spec.param(max_gap_, "max_gap", 0.05, "longest reference gap to interpolate over").unit("s").range(1e-9, 1e6);
     spec.param(report_interval_, "report_interval", 0.1, "how often the running RMSE is published").unit("s").range(1e-6, 1e6);
+    spec.param(unit_, "unit", "",
+               "SI unit of the quantity scored, for the summary and the printout (m, m/s, m/s^2, V, ...); "
+               "empty: the unit of `field` (m for tip_w and base_d, m/s for tip_w_dot and base_v, m/s^2 for "
+               "tip_w_ddot and base_a)");
+  }
+
+  void configure(ConfigureContext&) override {
+    if (!unit_.get().empty()) {
+      scored_unit_ = unit_;
+      return;
+    }
+    const std::string& f = field_.get();
+    scored_unit_ = f == "tip_w_dot" || f == "base_v" ? "m/s" : f == "tip_w_ddot" || f == "base_a" ? "m/s^2" : "m";
   }
 
   void process(Context& ctx) override {
@@ -80,6 +96,7 @@ class Score final : public Node {
       m.rms_truth_m = std::sqrt(sum_sq_truth_ / static_cast<double>(n_));
     }
     m.max_abs_m = max_abs_;
+    m.unit = scored_unit_;
     return m;
   }
 
@@ -129,7 +146,8 @@ class Score final : public Node {
 
   InputPort value_in_, reference_in_;
   OutputPort error_out_, rmse_out_;
-  Param<std::string> field_;
+  Param<std::string> field_, unit_;
+  std::string scored_unit_ = "m";
   Param<double> warmup_, max_gap_, report_interval_;
   Time next_report_ = -1;
   std::deque<Sample> reference_;

@@ -104,3 +104,19 @@ TEST(CoreSummary, ZeroWallTimeGivesZeroFactor) {
   EXPECT_TRUE(j.at("nodes").is_object());
   EXPECT_EQ(j.at("sim_duration_s"), 1.0);
 }
+
+TEST(CoreSummary, MetricsCarryTheirUnit) {
+  Runtime rt(build("name: units\n"
+                   "nodes:\n"
+                   "  truth: {kind: basic.signal, params: {shape: constant, amplitude: 1, rate: 100}}\n"
+                   "  est: {kind: basic.signal, params: {shape: constant, amplitude: 3, rate: 100}}\n"
+                   "  eval_d: {kind: eval.score, inputs: {value: est/out, reference: truth/out}}\n"
+                   "  eval_v: {kind: eval.score, params: {unit: m/s}, inputs: {value: est/out, reference: truth/out}}\n"),
+             fast(1));
+  const RunResult r = rt.run();
+  ASSERT_TRUE(r.ok) << r.error;
+  const auto j = run_summary_json(rt.graph(), r);
+  EXPECT_EQ(j.at("metrics").at("eval_d").at("unit"), "m");
+  EXPECT_EQ(j.at("metrics").at("eval_v").at("unit"), "m/s");
+  EXPECT_DOUBLE_EQ(j.at("metrics").at("eval_v").at("rmse_m").get<double>(), 2.0);  // the contract's name, in m/s
+}

@@ -189,12 +189,15 @@ class ConfigureContext {
   std::map<std::string, ParamValue>* param_values_;
 };
 
-/// Scores of an evaluation node, reported in the run summary (contract section 3).
+/// Scores of an evaluation node, reported in the run summary (contract section 3). The
+/// `_m` names are the contract's; the values are in `unit`, the SI unit of the quantity
+/// scored ("m", "m/s", "m/s^2", "V", ...), which the summary carries as "unit".
 struct EvalMetrics {
   double rmse_m = 0.0;
   double max_abs_m = 0.0;
   std::int64_t n = 0;
   double rms_truth_m = 0.0;
+  std::string unit = "m";
 };
 
 /// The node's window onto the runtime during process() and finish().

@@ -137,6 +137,25 @@ TEST(EvalScore, FieldSelectsTheTruthReference) {
   EXPECT_THAT(tipcast_test::build_errors(score_pipeline(value, reference, "field: tip_x")), HasSubstr("eval.field"));
 }
 
+TEST(EvalScore, MetricsCarryTheUnitOfWhatIsScored) {
+  const std::string value = "t: [0.1, 0.2], value: [0, 0]";
+  const std::string reference = "type: truth, t: [0.1, 0.2], value: [1, 2]";
+  const std::map<std::string, std::string> units = {{"tip_w", "m"},        {"tip_w_dot", "m/s"}, {"tip_w_ddot", "m/s^2"},
+                                                    {"base_d", "m"},       {"base_v", "m/s"},    {"base_a", "m/s^2"}};
+  for (const auto& [field, unit] : units) {
+    const Observed o = run_pipeline(score_pipeline(value, reference, "field: " + field));
+    ASSERT_TRUE(o.result.ok) << o.result.error;
+    EXPECT_EQ(metrics_of(o).unit, unit) << field;
+  }
+  // The default field (tip_w) is a displacement; `unit` names any other quantity (a scalar
+  // reference has no field).
+  const Observed d = run_pipeline(score_pipeline(kValue, kReference, "max_gap: 1"));
+  EXPECT_EQ(metrics_of(d).unit, "m");
+  const Observed v = run_pipeline(score_pipeline(kValue, kReference, "max_gap: 1, unit: V"));
+  EXPECT_EQ(metrics_of(v).unit, "V");
+  EXPECT_DOUBLE_EQ(metrics_of(v).rmse_m, std::sqrt(20.0 / 4));  // the value is unchanged
+}
+
 TEST(EvalScore, WrongPayloadTypesFailTheRunWithAReason) {
   const Observed o = run_pipeline(score_pipeline("type: truth, t: [0.1], value: [1]", kReference));
   EXPECT_FALSE(o.result.ok);
