@@ -13,3 +13,6 @@ target_link_libraries(tipcast_cli_tests PRIVATE opencv_core opencv_imgcodecs)
 # Fault injection (faults_test.cpp) runs the binary with the test-only coretest plugin.
 target_compile_definitions(tipcast_cli_tests PRIVATE TIPCAST_CORETEST_PLUGIN="$<TARGET_FILE:tipcast_coretest_nodes>")
 add_dependencies(tipcast_cli_tests tipcast_coretest_nodes)
+# The README and docs/ against the binary (readme_test.cpp): a target of its own, so that
+# changing the documentation's test does not rebuild the other CLI tests.
+tipcast_add_gtest(tipcast_cli_readme_tests readme_test.cpp)
