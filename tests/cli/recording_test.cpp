@@ -403,11 +403,16 @@ std::vector<std::vector<std::string>> whole_rows_of(const fs::path& csv) {
 // PNGs on disk, none listed) and rig.camera.csv listing fewer frames than were written:
 // rows reached the files in 64 KiB blocks per topic. The same run (rig_only.yaml, plus a
 // node that warns every 0.5 s so that runtime/events has rows), killed about 3 s after the
-// recording started. Pass: every topic's last whole row was delivered (t_avail for frames)
-// within 1.5 s before the kill (the recorder flushes every 0.25 s of wall time; the rest is
-// room for a loaded machine); an image topic lists frames 000000, 000001, ... in order,
-// each a whole PNG on disk, with at most 1.5 s of frames written but not yet listed; and
-// the recording replays (exit 0) with every listed row delivered.
+// recording started.
+// Where the simulation was at the kill is read from rig/accel: at 11 kHz its 64 KiB blocks
+// reach the file every 0.12 s of simulated time, from the run's own thread, whatever the
+// flusher does; on a loaded machine the realtime run may be behind the wall clock (then
+// the wall-clock time of the kill is only an upper bound, checked as such).
+// Pass: every topic's last whole row was delivered (t_avail for frames) within 1 s of
+// simulated time before rig/accel's last row (the recorder flushes every 0.25 s of wall
+// time); an image topic lists frames 000000, 000001, ... in order, each a whole PNG on
+// disk, with at most 1.5 s of frames written but not listed; and the recording replays
+// (exit 0) with every listed row delivered.
 TEST(CliDurability, SigkilledRealtimeRunKeepsEveryTopicUpToAboutASecondBeforeTheKill) {
   TempDir tmp;
   write_file(tmp / "rig_status.yaml", read_file(source_dir() / "pipelines" / "rig_only.yaml") +
@@ -423,28 +428,43 @@ TEST(CliDurability, SigkilledRealtimeRunKeepsEveryTopicUpToAboutASecondBeforeThe
   ASSERT_EQ(r.exit_code, 128 + 9) << describe(r);
   const auto stamps = lines_of(r.out);
   ASSERT_EQ(stamps.size(), 2u) << describe(r);
-  // Simulated time at the kill: the realtime run starts just after meta.yaml is written.
-  const double kill_s = std::stod(stamps[1]) - std::stod(stamps[0]);
-  ASSERT_GT(kill_s, 2.9);
+  // Wall time from the recording's start to the kill: the realtime run starts just after
+  // meta.yaml is written, so the simulation cannot have gone further.
+  const double kill_wall_s = std::stod(stamps[1]) - std::stod(stamps[0]);
+  ASSERT_GT(kill_wall_s, 2.9);
 
   const fs::path rec = tmp / "rec";
-  std::map<std::string, double> rates = {{"rig/camera", 60.0}, {"rig/webcam", 30.0}};
-  std::map<std::string, std::size_t> listed;
-  double latest = 0.0;
+  struct Recorded {
+    std::string topic, file;
+    bool image = false;
+    std::vector<std::vector<std::string>> rows;
+  };
+  std::vector<Recorded> topics;
   for (const auto& line : lines_of(read_file(rec / "meta.yaml"))) {
     // "  - {topic: rig/webcam, type: image, file: rig.webcam.csv}"
     const auto t0 = line.find("{topic: "), t1 = line.find(", type: "), t2 = line.find(", file: "), t3 = line.find('}');
     if (t0 == std::string::npos) continue;
-    const std::string topic = line.substr(t0 + 8, t1 - t0 - 8), file = line.substr(t2 + 8, t3 - t2 - 8);
-    const bool image = line.substr(t1 + 8, t2 - t1 - 8) == "image";
-    const auto rows = whole_rows_of(rec / file);
-    listed[topic] = rows.size();
-    ASSERT_FALSE(rows.empty()) << file << " has no rows " << kill_s << " s after the recording started";
+    Recorded t{line.substr(t0 + 8, t1 - t0 - 8), line.substr(t2 + 8, t3 - t2 - 8), line.substr(t1 + 8, t2 - t1 - 8) == "image", {}};
+    t.rows = whole_rows_of(rec / t.file);
+    topics.push_back(std::move(t));
+  }
+  std::map<std::string, std::size_t> listed;
+  for (const auto& t : topics) listed[t.topic] = t.rows.size();
+  ASSERT_TRUE(listed.count("runtime/events") && listed.count("rig/webcam") && listed.count("rig/camera") &&
+              listed.count("rig/accel"));
+  const auto& accel = std::find_if(topics.begin(), topics.end(), [](const Recorded& t) { return t.topic == "rig/accel"; })->rows;
+  ASSERT_FALSE(accel.empty());
+  const double sim_s = std::stod(accel.back()[0]);  // where the run was, within 0.12 s
+  std::printf("[durability] killed %.3f s (wall) after the recording started; rig/accel reached t = %.3f s\n", kill_wall_s,
+              sim_s);
+  EXPECT_LE(sim_s, kill_wall_s + 0.1) << "rig/accel is not a valid reference";
+  const std::map<std::string, double> rates = {{"rig/camera", 60.0}, {"rig/webcam", 30.0}};
+  for (const auto& [topic, file, image, rows] : topics) {
+    ASSERT_FALSE(rows.empty()) << file << " has no rows, rig/accel has them up to t = " << sim_s << " s";
     const double delivered = std::stod(rows.back()[image ? 1 : 0]);
-    latest = std::max(latest, delivered);
-    std::printf("[durability] %-16s %6zu rows, last delivered at %.3f s, %.3f s before the kill at %.3f s\n",
-                topic.c_str(), rows.size(), delivered, kill_s - delivered, kill_s);
-    EXPECT_GE(delivered, kill_s - 1.5) << file << ": the rows of the last " << kill_s - delivered << " s were lost";
+    std::printf("[durability] %-16s %6zu rows, last delivered at t = %.3f s: %.3f s before rig/accel's last, %.3f s before the kill\n",
+                topic.c_str(), rows.size(), delivered, sim_s - delivered, kill_wall_s - delivered);
+    EXPECT_GE(delivered, sim_s - 1.0) << file << ": the rows of the last " << sim_s - delivered << " s were lost";
     if (!image) continue;
     const std::string dir = file.substr(0, file.size() - 4);
     for (std::size_t k = 0; k < rows.size(); ++k) {
@@ -460,8 +480,6 @@ TEST(CliDurability, SigkilledRealtimeRunKeepsEveryTopicUpToAboutASecondBeforeThe
     EXPECT_GE(on_disk, rows.size()) << dir;
     EXPECT_LE(on_disk - rows.size(), static_cast<std::size_t>(1.5 * rates.at(topic)) + 1) << dir;
   }
-  EXPECT_LE(latest, kill_s + 0.5) << "the kill time is not a valid reference";
-  EXPECT_TRUE(listed.count("runtime/events") && listed.count("rig/webcam") && listed.count("rig/camera"));
 
   write_file(tmp / "replay.yaml", "name: replayed\nduration: 1000\nnodes:\n  replay: {kind: replay.recording, params: {dir: \"" +
                                       rec.string() + "\"}}\n"
