@@ -36,6 +36,7 @@ install(DIRECTORY include/tipcast DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 add_executable(tipcast
   cli/main.cpp
   cli/cmd_run.cpp
+  cli/stop_signals.cpp
   cli/cmd_info.cpp
   cli/cmd_sweep.cpp
   cli/cmd_identify.cpp

@@ -1,7 +1,10 @@
 // tipcast run: validate, then run a pipeline with optional recording, summary and server.
 #include <unistd.h>
 
+#include <cerrno>
 #include <csignal>
+#include <cstring>
+#include <filesystem>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -10,6 +13,7 @@
 #include <spdlog/spdlog.h>
 
 #include "commands.hpp"
+#include "stop_signals.hpp"
 #include "tipcast/recording.hpp"
 #include "tipcast/runtime.hpp"
 #include "tipcast/server/monitor.hpp"
@@ -18,38 +22,6 @@
 namespace tipcast::cli {
 
 namespace {
-
-/// Turns SIGINT and SIGTERM into a clean stop request: the signals are blocked in every
-/// thread and taken by this one with sigtimedwait, so nothing runs in a signal handler.
-class SignalStopper {
- public:
-  explicit SignalStopper(Runtime& runtime) {
-    sigemptyset(&set_);
-    sigaddset(&set_, SIGINT);
-    sigaddset(&set_, SIGTERM);
-    pthread_sigmask(SIG_BLOCK, &set_, &old_);
-    thread_ = std::thread([this, &runtime] {
-      const timespec tick{0, 100'000'000};
-      while (!done_.load()) {
-        const int sig = sigtimedwait(&set_, nullptr, &tick);
-        if (sig == SIGINT || sig == SIGTERM) {
-          spdlog::warn("{} received: stopping and flushing", sig == SIGINT ? "SIGINT" : "SIGTERM");
-          runtime.request_stop();
-        }
-      }
-    });
-  }
-  ~SignalStopper() {
-    done_.store(true);
-    thread_.join();
-    pthread_sigmask(SIG_SETMASK, &old_, nullptr);
-  }
-
- private:
-  sigset_t set_{}, old_{};
-  std::atomic<bool> done_{false};
-  std::thread thread_;
-};
 
 /// One line on a terminal rewritten in place; on a pipe, a line per 10% of the run.
 class ProgressLine {
@@ -80,10 +52,32 @@ class ProgressLine {
   int last_decile_ = 0;
 };
 
+/// Why FILE cannot be written, or empty: checked before the run, so that a typo in an
+/// output path fails at once rather than after an hour's run.
+std::string unwritable_reason(const std::string& file) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_directory(file, ec)) return "it is a directory";
+  fs::path dir = fs::path(file).parent_path();
+  if (dir.empty()) dir = ".";
+  if (!fs::exists(dir, ec)) return "directory '" + dir.string() + "' does not exist";
+  if (!fs::is_directory(dir, ec)) return "'" + dir.string() + "' is not a directory";
+  if (access(dir.c_str(), W_OK) != 0) return "directory '" + dir.string() + "': " + std::strerror(errno);
+  if (fs::exists(file, ec) && access(file.c_str(), W_OK) != 0) return std::strerror(errno);
+  return {};
+}
+
 }  // namespace
 
 int run_command(const RunArgs& args) {
   if (args.quiet) spdlog::set_level(spdlog::level::warn);
+  if (!args.summary_json.empty()) {
+    if (const auto why = unwritable_reason(args.summary_json); !why.empty()) {
+      std::fprintf(stderr, "tipcast: error: --summary-json %s: cannot write the summary: %s\n",
+                   args.summary_json.c_str(), why.c_str());
+      return kExitBadConfig;
+    }
+  }
   auto loaded = load_or_report(args.file, args.sets);
   if (!loaded) return kExitBadConfig;
   Graph& graph = loaded->graph;
@@ -94,10 +88,14 @@ int run_command(const RunArgs& args) {
   options.realtime_speed = graph.realtime_speed;
 
   // Recording: check the topic list before anything starts.
+  options.allow_missing_devices = args.allow_missing_devices;
+  // What a user at a terminal must see: a node's warning, once per text, and the repeats at the end.
+  options.log_warning = [](const std::string& text) { spdlog::warn("{}", text); };
+
   std::unique_ptr<RecordingWriter> recorder;
   std::vector<int> record_index;
+  RecordingMeta meta;
   if (!args.record_dir.empty()) {
-    RecordingMeta meta;
     meta.pipeline = graph.config.name;
     meta.seed = graph.config.seed;
     record_index.assign(graph.topics.size(), -1);
@@ -114,10 +112,23 @@ int run_command(const RunArgs& args) {
       record_index[i] = static_cast<int>(meta.topics.size());
       meta.topics.push_back(RecordedTopic{t.name, t.type, topic_file_name(t.name)});
     }
+  }
+  // Everything that refuses the run is checked before anything is deleted or started.
+  if (const Diagnostics refused = check_run(graph, options); !refused.empty()) {
+    for (const auto& d : refused.items()) std::fprintf(stderr, "%s\n", d.str().c_str());
+    return kExitBadConfig;
+  }
+  if (!args.record_dir.empty()) {
     try {
-      recorder = std::make_unique<RecordingWriter>(args.record_dir, meta);
+      prepare_recording_dir(args.record_dir, args.overwrite);  // with --overwrite: deletes the old one
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "tipcast: error: %s\n", e.what());
+      std::fprintf(stderr, "tipcast: error: --record %s\n", e.what());
+      return kExitBadConfig;
+    }
+    try {
+      recorder = std::make_unique<RecordingWriter>(args.record_dir, meta, RecordingOptions{.overwrite = args.overwrite});
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "tipcast: error: --record %s\n", e.what());
       return kExitRunFailed;
     }
   }
@@ -130,6 +141,13 @@ int run_command(const RunArgs& args) {
   const std::string pipeline_name = graph.config.name;
   const YAML::Node server_block = graph.config.server;
   Runtime runtime(std::move(graph), options);
+  // From here to the end (the recording's close and the summary included) a stop request
+  // stops the run; a second one ends the process at once.
+  StopSignalWatcher stop_watcher([&runtime](int sig) {
+    spdlog::warn("{} received: stopping and flushing (send it again to quit at once)",
+                 sig == SIGINT ? "SIGINT" : "SIGTERM");
+    runtime.request_stop();
+  });
 
   std::string record_error;
   if (recorder) {
@@ -182,10 +200,7 @@ int run_command(const RunArgs& args) {
   spdlog::info("running {} ({} clock, {} s)", pipeline_name, options.clock == ClockMode::fast ? "fast" : "realtime",
                time_to_seconds(options.duration));
   RunResult result;
-  {
-    SignalStopper stopper(runtime);
-    result = runtime.run();
-  }
+  result = runtime.run();
   progress.done();
   monitor.reset();
   if (recorder) {
@@ -200,10 +215,13 @@ int run_command(const RunArgs& args) {
     result.error = "recording: " + record_error;
   }
   if (!args.summary_json.empty()) {
+    errno = 0;
     std::ofstream out(args.summary_json);
     out << run_summary_json(runtime.graph(), result).dump(2) << "\n";
+    out.flush();
     if (!out) {
-      std::fprintf(stderr, "tipcast: error: %s: cannot write summary\n", args.summary_json.c_str());
+      std::fprintf(stderr, "tipcast: error: %s: cannot write the summary: %s\n", args.summary_json.c_str(),
+                   errno != 0 ? std::strerror(errno) : "write failed");
       return kExitRunFailed;
     }
   }
@@ -214,6 +232,11 @@ int run_command(const RunArgs& args) {
   if (options.clock == ClockMode::realtime) {
     spdlog::info("realtime lateness: mean {:.3f} ms, max {:.3f} ms", result.mean_lateness_s * 1e3,
                  result.max_lateness_s * 1e3);
+  }
+  if (result.warnings > 0) {
+    spdlog::warn("{} warning{} from {} distinct cause{} (on runtime/events; counted per node in the summary)",
+                 result.warnings, result.warnings == 1 ? "" : "s", result.warning_texts.size(),
+                 result.warning_texts.size() == 1 ? "" : "s");
   }
   if (!result.ok) {
     std::fprintf(stderr, "tipcast: error: %s\n", result.error.c_str());

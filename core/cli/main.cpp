@@ -1,4 +1,5 @@
 // tipcast: command-line entry point.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -10,6 +11,67 @@
 #include <spdlog/spdlog.h>
 
 #include "commands.hpp"
+#include "tipcast/plugin_registry.hpp"
+#include "stop_signals.hpp"
+
+namespace {
+
+/// The command the user gave (`identify motor` rather than `identify`).
+const CLI::App* chosen_command(const CLI::App& app) {
+  const CLI::App* at = &app;
+  for (bool deeper = true; deeper;) {
+    deeper = false;
+    for (const CLI::App* sub : at->get_subcommands()) {
+      at = sub;
+      deeper = true;
+      break;
+    }
+  }
+  return at;
+}
+
+/// For each `--word` the chosen command does not know: the error, with the nearest option
+/// it does know as "did you mean", as the pipeline errors do. False when there is none to
+/// name (a stray positional argument): CLI11's own message says it then.
+bool report_unknown_options(const CLI::App& app, int argc, char** argv) {
+  const CLI::App* command = chosen_command(app);
+  std::vector<std::string> known;
+  for (const CLI::Option* opt : command->get_options()) {
+    for (const auto& name : opt->get_lnames()) known.push_back("--" + name);
+  }
+  bool any = false;
+  for (int i = 1; i < argc; ++i) {
+    std::string word = argv[i];
+    if (word == "--") break;
+    if (word.rfind("--", 0) != 0) continue;
+    word = word.substr(0, word.find('='));
+    if (std::find(known.begin(), known.end(), word) != known.end()) continue;
+    std::string best;
+    std::size_t best_distance = 3;  // at most two edits, as for node and parameter names
+    // A tie goes to the anagram: `--fsat` is two edits from both --set and --fast, one swap from --fast.
+    const auto letters = [](std::string w) {
+      std::sort(w.begin(), w.end());
+      return w;
+    };
+    bool best_is_anagram = false;
+    for (const auto& k : known) {
+      const std::size_t d = tipcast::edit_distance(word, k);
+      const bool anagram = letters(k) == letters(word);
+      if (d < best_distance || (d == best_distance && anagram && !best_is_anagram)) {
+        best_distance = d;
+        best = k;
+        best_is_anagram = anagram;
+      }
+    }
+    std::fprintf(stderr, "tipcast %s: error: unknown option '%s'%s\n", command->get_name().c_str(), word.c_str(),
+                 best.empty() ? "" : ("; did you mean '" + best + "'?").c_str());
+    any = true;
+  }
+  if (any) std::fprintf(stderr, "Run with --help for more information.\n");
+  return any;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace tipcast::cli;
@@ -42,7 +104,11 @@ int main(int argc, char** argv) {
   auto* fast = run_cmd->add_flag("--fast", run.fast, "run on simulated time as fast as possible");
   auto* realtime = run_cmd->add_flag("--realtime", run.realtime, "pace the run to the wall clock");
   fast->excludes(realtime);
-  run_cmd->add_option("--record", run.record_dir, "record every topic into DIR (contract section 5)");
+  run_cmd->add_option("--record", run.record_dir,
+                      "record every topic into DIR (contract section 5); DIR must be new or empty");
+  run_cmd->add_flag("--overwrite", run.overwrite, "--record into an existing recording: delete it first");
+  run_cmd->add_flag("--allow-missing-devices", run.allow_missing_devices,
+                    "a device node that never opened its device does not fail the run (exit 0, not 1)");
   run_cmd->add_option("--summary-json", run.summary_json, "write the run summary (JSON) to FILE");
   run_cmd->add_option("--listen", run.listen, "monitoring server address HOST:PORT (default 127.0.0.1:8765)");
   run_cmd->add_flag("--no-server", run.no_server, "do not start the monitoring server");
@@ -56,7 +122,9 @@ int main(int argc, char** argv) {
   validate_cmd->add_option("--set", validate_sets, "override NODE.PARAM=VALUE or args.NAME=VALUE");
 
   bool plugins_json = false;
+  std::string plugins_kind;
   auto* plugins_cmd = app.add_subcommand("plugins", "list node kinds with their ports and parameters");
+  plugins_cmd->add_option("KIND", plugins_kind, "show only this node kind (e.g. fusion.ekf)");
   plugins_cmd->add_flag("--json", plugins_json, "machine-readable output");
 
   std::string graph_file;
@@ -74,7 +142,8 @@ int main(int argc, char** argv) {
   sweep_cmd->add_option("--set", sweep.sets, "fixed override for every run");
   sweep_cmd->add_option("--jobs", sweep.jobs, "runs in parallel")->check(CLI::Range(1, 256));
   sweep_cmd->add_option("--out", sweep.out_dir, "output directory")->required();
-  sweep_cmd->add_flag("--fast", sweep.fast, "run on simulated time (default for sweeps)");
+  auto* sweep_fast = sweep_cmd->add_flag("--fast", sweep.fast, "run on simulated time (the default for sweeps)");
+  sweep_cmd->add_flag("--realtime", sweep.realtime, "pace every run to the wall clock instead")->excludes(sweep_fast);
   sweep_cmd->add_option("--duration", sweep.duration_s, "simulated seconds per run")->check(positive_seconds);
   sweep_cmd->add_flag("--quiet", sweep.quiet, "no per-run progress lines");
 
@@ -115,6 +184,9 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
+  } catch (const CLI::ExtrasError& e) {
+    if (!report_unknown_options(app, argc, argv)) app.exit(e);
+    return kExitBadConfig;
   } catch (const CLI::ParseError& e) {
     app.exit(e);
     return kExitBadConfig;
@@ -125,9 +197,12 @@ int main(int argc, char** argv) {
   spdlog::set_default_logger(spdlog::stderr_color_mt("tipcast"));
   spdlog::set_pattern("[tipcast] %^%l%$: %v");
   try {
-    if (*run_cmd) return run_command(run);
+    if (*run_cmd) {
+      install_stop_signal_handlers();  // before any plugin is loaded (stop_signals.hpp)
+      return run_command(run);
+    }
     if (*validate_cmd) return validate_command(validate_file, validate_sets);
-    if (*plugins_cmd) return plugins_command(plugins_json);
+    if (*plugins_cmd) return plugins_command(plugins_json, plugins_kind);
     if (*graph_cmd) return graph_command(graph_file, graph_sets, graph_dot);
     if (*sweep_cmd) return sweep_command(sweep);
     if (*identify_motor_cmd) return identify_motor_command(identify_file, identify_json);
