@@ -66,7 +66,7 @@ int validate_command(const std::string& file, const std::vector<std::string>& se
   return kExitOk;
 }
 
-int plugins_command(bool json) {
+int plugins_command(bool json, const std::string& only_kind) {
   std::shared_ptr<PluginRegistry> registry;
   try {
     registry = load_default_plugins();
@@ -74,8 +74,15 @@ int plugins_command(bool json) {
     for (const auto& r : e.reasons()) std::fprintf(stderr, "tipcast: error: %s\n", r.c_str());
     return kExitBadConfig;
   }
+  if (!only_kind.empty() && registry->find(only_kind) == nullptr) {
+    const auto near = registry->suggest(only_kind);
+    std::fprintf(stderr, "tipcast: error: no node kind '%s'%s (tipcast plugins lists them all)\n", only_kind.c_str(),
+                 near.empty() ? "" : ("; did you mean '" + near.front() + "'?").c_str());
+    return kExitBadConfig;
+  }
   nlohmann::json kinds = nlohmann::json::array();
   for (const KindInfo* k : registry->kinds()) {
+    if (!only_kind.empty() && only_kind != k->descriptor->kind) continue;
     NodeSpec spec;
     auto node = registry->create(*k, spec);
     // Some kinds add their outputs (and set their input types) in configure(), from their

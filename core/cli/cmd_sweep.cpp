@@ -111,7 +111,8 @@ int sweep_command(const SweepArgs& args) {
       const std::string base = (fs::path(args.out_dir) / "runs" / run_name(i)).string();
       std::vector<std::string> argv_s = {self, "run", args.file, "--no-server", "--quiet", "--summary-json",
                                          base + ".json"};
-      if (args.fast) argv_s.push_back("--fast");
+      // Sweeps run on simulated time unless --realtime asks for the wall clock.
+      argv_s.push_back(args.realtime ? "--realtime" : "--fast");
       if (args.duration_s) argv_s.insert(argv_s.end(), {"--duration", std::to_string(*args.duration_s)});
       for (const auto& s : args.sets) argv_s.insert(argv_s.end(), {"--set", s});
       for (std::size_t a = 0; a < axes.size(); ++a) argv_s.insert(argv_s.end(), {"--set", axes[a].key + "=" + combos[i][a]});

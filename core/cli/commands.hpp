@@ -22,6 +22,8 @@ struct RunArgs {
   bool fast = false;
   bool realtime = false;
   std::string record_dir;
+  bool overwrite = false;              ///< --record into an existing recording empties it first
+  bool allow_missing_devices = false;  ///< a device node that never opened does not fail the run
   std::string summary_json;
   std::string listen;
   bool no_server = false;
@@ -35,14 +37,16 @@ struct SweepArgs {
   std::vector<std::string> grids;
   int jobs = 1;
   std::string out_dir;
-  bool fast = false;
+  bool fast = false;      ///< the default; accepted for symmetry with `run`
+  bool realtime = false;  ///< pace every run to the wall clock instead
   bool quiet = false;
   std::optional<double> duration_s;
 };
 
 int run_command(const RunArgs& args);
 int validate_command(const std::string& file, const std::vector<std::string>& sets);
-int plugins_command(bool json);
+/// Every node kind, or only `only_kind` (unknown: exit 2 with a suggestion).
+int plugins_command(bool json, const std::string& only_kind = {});
 int graph_command(const std::string& file, const std::vector<std::string>& sets, bool dot);
 int sweep_command(const SweepArgs& args);
 /// tipcast identify motor FILE.csv [--json]: DC motor constants from test data.

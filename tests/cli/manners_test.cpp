@@ -58,8 +58,44 @@ TEST(CliManners, UnknownOptionIsBadUsage) {
         std::vector<std::string>{"graph", default_pipeline().string(), "--json"}}) {
     const auto r = run_tipcast(args);
     EXPECT_EQ(r.exit_code, 2) << args[0] << " " << describe(r);
-    EXPECT_NE(r.err.find("not expected"), std::string::npos) << describe(r);
+    EXPECT_NE(r.err.find("tipcast " + args[0] + ": error: unknown option '" + args.back() + "'"), std::string::npos)
+        << describe(r);
   }
+  // A stray positional argument is CLI11's to explain.
+  const auto stray = run_tipcast({"validate", default_pipeline().string(), "extra"});
+  EXPECT_EQ(stray.exit_code, 2) << describe(stray);
+  EXPECT_NE(stray.err.find("not expected"), std::string::npos) << describe(stray);
+}
+
+TEST(CliManners, AMisspeltOptionGetsADidYouMean) {
+  const auto r = run_tipcast({"run", default_pipeline().string(), "--fsat", "--no-server"});
+  EXPECT_EQ(r.exit_code, 2) << describe(r);
+  EXPECT_EQ(r.err, "tipcast run: error: unknown option '--fsat'; did you mean '--fast'?\n"
+                   "Run with --help for more information.\n");
+  const auto value = run_tipcast({"run", default_pipeline().string(), "--summary-jsno=x.json"});
+  EXPECT_NE(value.err.find("unknown option '--summary-jsno'; did you mean '--summary-json'?"), std::string::npos)
+      << describe(value);
+  const auto sweep = run_tipcast({"sweep", default_pipeline().string(), "--grid", "args.seed=1", "--out", "x", "--jbos", "2"});
+  EXPECT_NE(sweep.err.find("unknown option '--jbos'; did you mean '--jobs'?"), std::string::npos) << describe(sweep);
+  const auto far = run_tipcast({"plugins", "--frobnicate"});
+  EXPECT_EQ(far.err.find("did you mean"), std::string::npos) << describe(far);
+}
+
+TEST(CliManners, PluginsShowsOneKindWhenNamed) {
+  const auto one = run_tipcast({"plugins", "basic.gain"});
+  ASSERT_EQ(one.exit_code, 0) << describe(one);
+  EXPECT_EQ(one.out.rfind("basic.gain\n", 0), 0u) << one.out;
+  EXPECT_NE(one.out.find("param gain"), std::string::npos) << one.out;
+  EXPECT_EQ(one.out.find("basic.delay"), std::string::npos) << "other kinds listed:\n" << one.out;
+  const auto json = run_tipcast({"plugins", "fusion.ekf", "--json"});
+  ASSERT_EQ(json.exit_code, 0) << describe(json);
+  const auto j = nlohmann::json::parse(json.out);
+  ASSERT_EQ(j["kinds"].size(), 1u);
+  EXPECT_EQ(j["kinds"][0]["kind"], "fusion.ekf");
+  const auto typo = run_tipcast({"plugins", "basic.gian"});
+  EXPECT_EQ(typo.exit_code, 2) << describe(typo);
+  EXPECT_NE(typo.err.find("no node kind 'basic.gian'; did you mean 'basic.gain'?"), std::string::npos) << describe(typo);
+  EXPECT_EQ(typo.out, "");
 }
 
 TEST(CliManners, MissingArgumentsAreBadUsage) {
@@ -327,6 +363,30 @@ TEST(CliGraph, DotIsADigraphWithEveryEdge) {
   EXPECT_NE(r.out.find("\"rig\" -> \"fusion\" [label=\"rig/out -> in\\nscalar\"];"), std::string::npos);
   EXPECT_NE(r.out.find("\"predictor\" -> \"eval\" [label=\"predictor/out -> value\\nscalar\"];"), std::string::npos);
   EXPECT_NE(r.out.find("\"rig\" -> \"eval\" [label=\"rig/out -> reference\\nscalar\"];"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace cli_test
+
+namespace cli_test {
+namespace {
+
+// An output that cannot be written fails before the run starts (it used to fail after the
+// whole run, with no reason), with the system's reason.
+TEST(CliManners, AnUnwritableSummaryFailsBeforeTheRun) {
+  TempDir tmp;
+  write_file(tmp / "long.yaml",
+             "name: long\nclock: realtime\nduration: 600\nnodes:\n"
+             "  rig: {kind: basic.signal, params: {rate: 100}}\n");
+  const auto missing = run_tipcast({"run", (tmp / "long.yaml").string(), "--no-server", "--summary-json",
+                                    (tmp / "no_such_dir" / "s.json").string()});
+  EXPECT_EQ(missing.exit_code, 2) << describe(missing);
+  EXPECT_EQ(missing.err, "tipcast: error: --summary-json " + (tmp / "no_such_dir" / "s.json").string() +
+                             ": cannot write the summary: directory '" + (tmp / "no_such_dir").string() +
+                             "' does not exist\n");
+  const auto dir = run_tipcast({"run", (tmp / "long.yaml").string(), "--no-server", "--summary-json", tmp.path().string()});
+  EXPECT_EQ(dir.exit_code, 2) << describe(dir);
+  EXPECT_NE(dir.err.find("cannot write the summary: it is a directory"), std::string::npos) << describe(dir);
 }
 
 }  // namespace

@@ -173,3 +173,31 @@ TEST(CliSweep, FixedSetsAndDurationApplyToEveryRun) {
 
 }  // namespace
 }  // namespace cli_test
+
+namespace cli_test {
+namespace {
+
+// `sweep --help` says --fast is the default: a realtime pipeline swept without --fast runs
+// on simulated time (each 0.5 s run used to take 0.5 s of wall clock); --realtime paces it.
+TEST(CliSweep, RunsOnSimulatedTimeUnlessAskedForTheWallClock) {
+  TempDir tmp;
+  write_file(tmp / "sweep.yaml", kSweepPipeline);
+  const auto fast = run_tipcast({"sweep", (tmp / "sweep.yaml").string(), "--grid", "fusion.gain=1,2", "--out",
+                                 (tmp / "fast").string(), "--quiet"});
+  ASSERT_EQ(fast.exit_code, 0) << describe(fast);
+  for (const char* run : {"run0000.json", "run0001.json"}) {
+    const auto j = read_json(tmp / "fast" / "runs" / run);
+    EXPECT_GT(j["realtime_factor"].get<double>(), 5.0) << run << ": " << j.dump();
+  }
+  const auto paced = run_tipcast({"sweep", (tmp / "sweep.yaml").string(), "--grid", "fusion.gain=1", "--out",
+                                  (tmp / "paced").string(), "--quiet", "--realtime"});
+  ASSERT_EQ(paced.exit_code, 0) << describe(paced);
+  const auto j = read_json(tmp / "paced" / "runs" / "run0000.json");
+  EXPECT_LT(j["realtime_factor"].get<double>(), 1.5) << j.dump();
+  const auto both = run_tipcast({"sweep", (tmp / "sweep.yaml").string(), "--grid", "fusion.gain=1", "--out",
+                                 (tmp / "both").string(), "--fast", "--realtime"});
+  EXPECT_EQ(both.exit_code, 2) << describe(both);
+}
+
+}  // namespace
+}  // namespace cli_test
