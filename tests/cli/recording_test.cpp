@@ -496,3 +496,47 @@ TEST(CliDurability, SigkilledRealtimeRunKeepsEveryTopicUpToAboutASecondBeforeThe
 }
 
 }  // namespace cli_test
+
+namespace cli_test {
+
+// Issue 16, item 7: after a 0.5 s run recorded into a 2 s run's directory, rig.camera.csv
+// had 24 rows and rig.camera/ still 110 PNGs. Pass: the second run is refused with exit 2
+// and the reason before anything runs, the first recording untouched; with --overwrite
+// the directory is exactly what a 0.5 s run into a new directory gives; a directory that
+// is not a recording is never emptied, and an uncreatable one says the system's reason.
+TEST(CliRecording, ExistingRecordingIsRefusedUnlessOverwrite) {
+  TempDir tmp;
+  const fs::path pipeline = source_dir() / "pipelines" / "rig_only.yaml";
+  const fs::path rec = tmp / "rec";
+  ASSERT_EQ(run_fast(pipeline, {"--duration", "2", "--record", rec.string()}).exit_code, 0);
+  const auto first = read_tree(rec);
+  const auto frames = [](const fs::path& dir) {
+    return std::distance(fs::directory_iterator(dir / "rig.camera"), fs::directory_iterator());
+  };
+  ASSERT_GT(frames(rec), 100);
+
+  const auto refused = run_fast(pipeline, {"--duration", "0.5", "--record", rec.string()});
+  EXPECT_EQ(refused.exit_code, 2) << describe(refused);
+  EXPECT_EQ(refused.err, "tipcast: error: --record " + rec.string() +
+                             ": already holds a recording (meta.yaml); refusing to overwrite it without --overwrite\n");
+  EXPECT_TRUE(read_tree(rec) == first) << "a refused run changed the recording";
+
+  const auto again = run_fast(pipeline, {"--duration", "0.5", "--record", rec.string(), "--overwrite"});
+  ASSERT_EQ(again.exit_code, 0) << describe(again);
+  ASSERT_EQ(run_fast(pipeline, {"--duration", "0.5", "--record", (tmp / "fresh").string()}).exit_code, 0);
+  EXPECT_TRUE(read_tree(rec) == read_tree(tmp / "fresh")) << "stale files left by the 2 s run";
+  EXPECT_EQ(static_cast<std::ptrdiff_t>(read_csv(rec / "rig.camera.csv").size() - 1), frames(rec));
+
+  write_file(tmp / "home" / "thesis.tex", "years of work\n");
+  const auto home = run_fast(pipeline, {"--duration", "0.5", "--record", (tmp / "home").string(), "--overwrite"});
+  EXPECT_EQ(home.exit_code, 2) << describe(home);
+  EXPECT_EQ(home.err, "tipcast: error: --record " + (tmp / "home").string() +
+                          ": is not empty and is not a tipcast recording (no meta.yaml); refusing to empty it\n");
+  EXPECT_EQ(read_file(tmp / "home" / "thesis.tex"), "years of work\n");
+
+  const auto proc = run_fast(pipeline, {"--duration", "0.5", "--record", "/proc/x"});
+  EXPECT_EQ(proc.exit_code, 2) << describe(proc);
+  EXPECT_EQ(proc.err, "tipcast: error: --record /proc/x: cannot create recording directory: No such file or directory\n");
+}
+
+}  // namespace cli_test
