@@ -192,6 +192,49 @@ TEST(CliReadme, TourCommandsUseOnlyListedSubcommandsAndOptions) {
   EXPECT_GE(commands, 5) << tour;
 }
 
+/// The working directory of this process for one scope (the spawned tipcast inherits it).
+class ChangeDirectory {
+ public:
+  explicit ChangeDirectory(const fs::path& dir) : before_(fs::current_path()) { fs::current_path(dir); }
+  ~ChangeDirectory() { fs::current_path(before_); }
+  ChangeDirectory(const ChangeDirectory&) = delete;
+  ChangeDirectory& operator=(const ChangeDirectory&) = delete;
+
+ private:
+  fs::path before_;
+};
+
+TEST(CliReadme, TourCommandsRunAsWritten) {
+  // Each tour command in order, from a directory laid out like the top of the tree
+  // (`pipelines` and `build` linked), so that the record step's `rec` is what the replay
+  // step reads. Shortened to 0.5 s of simulated time on the fast clock, without the server.
+  const auto tour = section(read_file(source_dir() / "README.md"), "## A five-minute tour");
+  ASSERT_FALSE(tour.empty());
+  TempDir tmp;
+  fs::create_directory_symlink(source_dir() / "pipelines", tmp / "pipelines");
+  fs::create_directory_symlink(build_dir(), tmp / "build");
+  ChangeDirectory cd(tmp.path());
+  int ran = 0;
+  for (const auto& f : fences(tour)) {
+    for (const auto& line : lines_of(f.text)) {
+      auto words = shell_words(line);
+      if (words.empty() || (words[0] != "tipcast" && words[0] != "build/bin/tipcast")) continue;
+      words.erase(words.begin());
+      const auto has = [&](const std::string& flag) { return std::find(words.begin(), words.end(), flag) != words.end(); };
+      if (words.empty() || (words[0] != "run" && words[0] != "sweep")) continue;
+      for (const std::string flag : {"--fast", "--quiet"}) {
+        if (!has(flag)) words.push_back(flag);
+      }
+      if (words[0] == "run" && !has("--no-server")) words.push_back("--no-server");
+      words.insert(words.end(), {"--duration", "0.5"});
+      ++ran;
+      const auto r = run_tipcast(words);
+      EXPECT_EQ(r.exit_code, 0) << "README tour: " << line << "\n" << describe(r);
+    }
+  }
+  EXPECT_GE(ran, 5);
+}
+
 TEST(CliReadme, CommandLineSynopsisUsesOnlyListedSubcommandsAndOptions) {
   const auto readme = read_file(source_dir() / "README.md");
   const auto synopsis = section(readme, "## Command line");
