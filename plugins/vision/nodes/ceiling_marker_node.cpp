@@ -19,9 +19,14 @@
 // Every output carries the frame's `t` (mid-exposure) and `t_avail`. A frame without a
 // recognisable marker (out of view, or too blurred above about 0.5 m/s, section 4.2.3)
 // publishes found = 0 only and is counted in `dropped`; so is a bad frame (empty, not 8-bit
-// single-channel), with an event the first time. The run's end publishes the counts.
+// single-channel), with a warning (Context::warn) the first time. The run's end publishes the counts.
+// Also warned about, once: no fix for `lost_after` s (since the first frame or the last fix;
+// again after a fix ends such a spell), a run with frames but no fix, and a marker column
+// beyond the taught table (the position is then extrapolated with the pixel gain).
+#include <algorithm>
 #include <cmath>
 #include <optional>
+#include <sstream>
 #include <string>
 
 #include "kinds.hpp"
@@ -61,6 +66,7 @@ class CeilingMarkerNode final : public Node {
     spec.param(table_columns_, "table_columns", std::vector<double>{}, "taught marker columns at table_start + k * table_step (empty: pixel gain only)").unit("px");
     spec.param(table_start_, "table_start", g.table_start, "platform position of the first taught column").unit("m").range(-1e4, 1e4);
     spec.param(table_step_, "table_step", g.table_step, "platform travel between taught columns (section 3.2.5: 50 mm)").unit("m").range(1e-6, 1e3);
+    spec.param(lost_after_, "lost_after", 2.0, "a warning when no frame has had a fix for this long").unit("s").range(1e-3, 1e6);
   }
 
   void configure(ConfigureContext&) override {
@@ -96,20 +102,35 @@ class CeilingMarkerNode final : public Node {
   void process(Context& ctx) override {
     const Message& m = ctx.input();
     ++frames_;
+    if (!first_frame_) first_frame_ = m.t;
     const MarkerFix fix = finder_->find(m.as<Image>().mat);
     if (fix.status == MarkerStatus::bad_image) {
       ++bad_;
       ctx.count_drop();
-      if (bad_ == 1) ctx.event("ceiling_marker: frames must be 8-bit single-channel and not empty (dropped and counted)");
+      if (bad_ == 1) ctx.warn("ceiling_marker: frames must be 8-bit single-channel and not empty (dropped and counted)");
       return;
     }
     ctx.publish(found_out_, m.t, Scalar{fix.status == MarkerStatus::found ? 1.0 : 0.0}, m.t_avail);
     if (fix.status != MarkerStatus::found) {
       ++misses_;
       ctx.count_drop();
+      if (!lost_warned_ && time_to_seconds(m.t - (last_fix_ ? *last_fix_ : *first_frame_)) >= lost_after_) {
+        lost_warned_ = true;
+        ctx.warn(lost_text());
+      }
       return;
     }
     ++fixes_;
+    last_fix_ = m.t;
+    lost_warned_ = false;
+    if (!table_warned_ && !table_columns_->empty()) {
+      const auto [lo, hi] = std::minmax_element(table_columns_->begin(), table_columns_->end());
+      if (fix.column < *lo || fix.column > *hi) {
+        table_warned_ = true;
+        ctx.warn("marker column beyond the taught table (table_columns): the position is extrapolated with pixel_gain; teach a longer table "
+                 "(tools/teach_marker_table)");
+      }
+    }
     ctx.publish(position_out_, m.t, Scalar{model_.position(fix.column)}, m.t_avail);
     ctx.publish(lateral_out_, m.t, Scalar{marker_y_ - pixel_gain_ * (fix.row - centre_row_)}, m.t_avail);
     ctx.publish(column_out_, m.t, Scalar{fix.column}, m.t_avail);
@@ -117,6 +138,7 @@ class CeilingMarkerNode final : public Node {
   }
 
   void finish(Context& ctx) override {
+    if (frames_ > bad_ && fixes_ == 0 && !lost_warned_) ctx.warn(lost_text(true));
     ctx.event(std::string("ceiling_marker: ") + std::to_string(frames_) + " frames, " + std::to_string(fixes_) + " fixes, " +
               std::to_string(misses_) + " misses, " + std::to_string(bad_) + " bad frames");
   }
@@ -131,6 +153,18 @@ class CeilingMarkerNode final : public Node {
   std::optional<CeilingMarkerFinder> finder_;
   MarkerPositionModel model_;
   std::uint64_t frames_ = 0, fixes_ = 0, misses_ = 0, bad_ = 0;
+  Param<double> lost_after_;
+  std::optional<Time> first_frame_, last_fix_;
+  bool lost_warned_ = false, table_warned_ = false;
+
+  std::string lost_text(bool whole_run = false) const {
+    std::ostringstream s;
+    if (whole_run) s << "marker not found in any frame of the run";
+    else s << "marker not found for " << lost_after_.get() << " s";
+    s << ": no recognisable marker in the frames (out of view, or blurred above about 0.5 m/s; misses counted in dropped, no "
+         "position meanwhile); check the webcam's view of the marker, or marker_area_px and threshold_fraction";
+    return s.str();
+  }
 };
 
 }  // namespace

@@ -23,8 +23,19 @@
 // the mean column of the first `rest_frames` consecutive fixes that all lie within
 // +-`rest_tolerance` px of that mean (a miss restarts the run). Until it is learned, no
 // deflection is published (column, row and found are); an event reports the learned value.
+//
+// Saying why nothing is published (each once, by Context::warn: an event, a log line and the
+// node's `warnings` in the summary):
+//   - learn_rest and no still run within `rest_timeout` s of the first frame: "rest column not
+//     learned after ... s" (no deflection until it is; set x_rest);
+//   - no fix for `lost_after` s (since the first frame or the last fix): "LED not found for
+//     ... s" (said again after each fix that ends such a spell, the same text);
+//   - the end of the run with frames but not one fix ("LED not found in any frame of the
+//     run"), or with learn_rest never learned ("rest column not learned in the whole run").
+// The misses themselves are counted in `dropped`, as before.
 #include <cmath>
 #include <optional>
+#include <sstream>
 #include <string>
 
 #include "kinds.hpp"
@@ -34,6 +45,13 @@
 namespace tipcast::vision {
 
 namespace {
+
+/// A parameter's value as a user wrote it ("5", "0.5").
+std::string num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
 
 class LedTrackerNode final : public Node {
  public:
@@ -49,6 +67,8 @@ class LedTrackerNode final : public Node {
     spec.param(learn_rest_, "learn_rest", false, "learn x_rest from the first still run of fixes instead");
     spec.param(rest_frames_, "rest_frames", std::int64_t{30}, "learn_rest: consecutive fixes forming a still run").range(2, 100000);
     spec.param(rest_tolerance_, "rest_tolerance", 0.5, "learn_rest: largest distance of a still run's fixes from their mean").unit("px").range(1e-6, 1e4);
+    spec.param(rest_timeout_, "rest_timeout", 5.0, "learn_rest: a warning when x_rest is not learned this long after the first frame").unit("s").range(1e-3, 1e6);
+    spec.param(lost_after_, "lost_after", 1.0, "a warning when no frame has had a fix for this long").unit("s").range(1e-3, 1e6);
     const LedTrackerParams d;
     spec.param(roi_width_, "roi_width", std::int64_t{d.roi_width}, "search window width (0 with roi_height 0: always the whole frame)").unit("px").range(0, 100000);
     spec.param(roi_height_, "roi_height", std::int64_t{d.roi_height}, "search window height").unit("px").range(0, 100000);
@@ -90,6 +110,7 @@ class LedTrackerNode final : public Node {
 
   void process(Context& ctx) override {
     const Message& m = ctx.input();
+    if (!first_frame_) first_frame_ = m.t;
     const LedFix fix = tracker_->track(m.as<Image>().mat, time_to_seconds(m.t));
     if (fix.status == LedStatus::bad_image) {
       ctx.count_drop();
@@ -107,8 +128,16 @@ class LedTrackerNode final : public Node {
       ctx.count_drop();
       learner_->miss();
       ctx.publish(found_out_, m.t, Scalar{0.0}, m.t_avail);
+      const Time since = last_fix_ ? *last_fix_ : *first_frame_;
+      if (!lost_warned_ && time_to_seconds(m.t - since) >= lost_after_) {
+        lost_warned_ = true;
+        ctx.warn(lost_text());
+      }
+      check_rest(ctx, m.t);
       return;
     }
+    last_fix_ = m.t;
+    lost_warned_ = false;
     ctx.publish(found_out_, m.t, Scalar{1.0}, m.t_avail);
     ctx.publish(column_out_, m.t, Scalar{fix.column}, m.t_avail);
     ctx.publish(row_out_, m.t, Scalar{fix.row}, m.t_avail);
@@ -120,10 +149,16 @@ class LedTrackerNode final : public Node {
       if (rest && !known) ctx.event(std::string("led_tracker: learned x_rest = ").append(std::to_string(*rest)).append(" px"));
     }
     if (rest) ctx.publish(deflection_out_, m.t, Scalar{(*rest - fix.column) / px_per_m_}, m.t_avail);
+    else check_rest(ctx, m.t);
   }
 
   void finish(Context& ctx) override {
     const LedTrackerStats& s = tracker_->stats();
+    if (s.frames > s.bad_images && s.found == 0) {
+      if (!lost_warned_) ctx.warn(lost_text(true));
+    } else if (learn_rest_ && s.found > 0 && !learner_->rest() && !rest_warned_) {
+      ctx.warn(rest_text(true));
+    }
     ctx.event(std::string("led_tracker: ") + std::to_string(s.frames) + " frames, " + std::to_string(s.found) + " fixes, " +
               std::to_string(s.misses) + " misses, " + std::to_string(s.bad_images) + " bad frames, " +
               std::to_string(s.roi_hits) + " window hits, " + std::to_string(s.full_searches) + " full-frame searches");
@@ -132,12 +167,31 @@ class LedTrackerNode final : public Node {
  private:
   InputPort image_in_;
   OutputPort deflection_out_, column_out_, row_out_, rate_out_, found_out_;
-  Param<double> px_per_m_, x_rest_, rest_tolerance_, min_contrast_, weight_floor_, streak_anchor_, exposure_, max_gap_;
+  /// learn_rest: says once that x_rest is still unknown rest_timeout s after the first frame.
+  void check_rest(Context& ctx, Time t) {
+    if (!learn_rest_ || rest_warned_ || learner_->rest() || time_to_seconds(t - *first_frame_) < rest_timeout_) return;
+    rest_warned_ = true;
+    ctx.warn(rest_text());
+  }
+  std::string rest_text(bool whole_run = false) const {
+    return (whole_run ? std::string("rest column not learned in the whole run") : "rest column not learned after " + num(rest_timeout_) + " s") +
+           ": the LED never stood still (" +
+           std::to_string(rest_frames_.get()) + " fixes in a row within " + num(rest_tolerance_) +
+           " px); no deflection is published until it does; set x_rest (the LED's column at zero deflection) or raise rest_tolerance";
+  }
+  std::string lost_text(bool whole_run = false) const {
+    return (whole_run ? std::string("LED not found in any frame of the run") : "LED not found for " + num(lost_after_) + " s") +
+           ": no spot in the frames (misses counted in dropped; no deflection, column or row meanwhile); check that the LED is lit and in view, "
+           "or lower min_contrast / min_area";
+  }
+
+  Param<double> px_per_m_, x_rest_, rest_tolerance_, rest_timeout_, lost_after_, min_contrast_, weight_floor_, streak_anchor_, exposure_, max_gap_;
   Param<bool> learn_rest_;
   Param<std::int64_t> join_gap_, coarse_factor_, rest_frames_, roi_width_, roi_height_, background_kernel_, min_area_, max_area_, centroid_margin_;
   std::optional<LedTracker> tracker_;
   std::optional<RestColumnLearner> learner_;
-  bool reported_bad_ = false;
+  bool reported_bad_ = false, rest_warned_ = false, lost_warned_ = false;
+  std::optional<Time> first_frame_, last_fix_;
 };
 
 }  // namespace

@@ -244,3 +244,72 @@ TEST(ThesisPipelines, WebcamLocalizationsTaughtTableBeatsThePixelGain) {
   EXPECT_LT(table.max_abs_m, 0.003);
   EXPECT_LE(obs.result.metrics.at("eval_strict").n, table.n);
 }
+
+// Issue 16, item 4: a tracker that publishes no deflection says why, once.
+TEST(LedTrackerNode, SaysOnceWhenTheRestColumnIsNotLearnedInTime) {
+  NodeDriver node(vision::led_tracker_kind());
+  node.set("learn_rest", true).set("rest_timeout", 1.0);
+  node.configure();
+  // The LED swings 4 px either way for 2 s at 60 fps: never still within 0.5 px.
+  for (int i = 0; i < 120; ++i) {
+    const double t = i / 60.0;
+    node.deliver(frame_message(led_frame(215.0 + 4.0 * std::sin(2 * M_PI * 3 * t), 100 + i), t, t + 0.1));
+  }
+  EXPECT_TRUE(node.scalars("deflection").empty());
+  EXPECT_EQ(node.scalars("column").size(), 120u);
+  ASSERT_EQ(node.ctx.warnings.size(), 1u);
+  EXPECT_EQ(node.ctx.warnings[0].rfind("rest column not learned after 1 s: the LED never stood still (30 fixes in a row within 0.5 px)", 0), 0u)
+      << node.ctx.warnings[0];
+  EXPECT_NE(node.ctx.warnings[0].find("set x_rest"), std::string::npos);
+  node.finish();
+  EXPECT_EQ(node.ctx.warnings.size(), 1u) << "not said again at the end";
+}
+
+TEST(LedTrackerNode, SaysNothingWhenTheRestColumnIsLearned) {
+  NodeDriver node(vision::led_tracker_kind());
+  node.set("learn_rest", true).set("rest_timeout", 1.0).set("rest_frames", std::int64_t{10});
+  node.configure();
+  for (int i = 0; i < 90; ++i) node.deliver(frame_message(led_frame(240.0, 300 + i), i / 60.0, i / 60.0 + 0.1));
+  node.finish();
+  EXPECT_EQ(node.scalars("deflection").size(), 81u);
+  EXPECT_TRUE(node.ctx.warnings.empty());
+}
+
+TEST(LedTrackerNode, SaysOnceWhenTheLedIsNotFoundForLong) {
+  NodeDriver node(vision::led_tracker_kind());
+  node.configure();
+  const cv::Mat dark(64, 430, CV_8U, cv::Scalar(12));
+  node.deliver(frame_message(led_frame(215.0, 7), 0.0, 0.1));
+  for (int i = 1; i <= 120; ++i) node.deliver(frame_message(dark, i / 60.0, i / 60.0 + 0.1));  // 2 s without the LED
+  EXPECT_EQ(node.ctx.drops, 120u);
+  ASSERT_EQ(node.ctx.warnings.size(), 1u);
+  EXPECT_EQ(node.ctx.warnings[0].rfind("LED not found for 1 s: no spot in the frames", 0), 0u) << node.ctx.warnings[0];
+  // Found again, then lost again: the same text once more (the runtime counts the repeat).
+  node.deliver(frame_message(led_frame(215.0, 8), 2.1, 2.2));
+  for (int i = 1; i <= 70; ++i) node.deliver(frame_message(dark, 2.1 + i / 60.0, 2.2 + i / 60.0));
+  ASSERT_EQ(node.ctx.warnings.size(), 2u);
+  EXPECT_EQ(node.ctx.warnings[1], node.ctx.warnings[0]);
+}
+
+TEST(LedTrackerNode, ARunWithoutASingleFixIsSaidAtItsEnd) {
+  NodeDriver node(vision::led_tracker_kind());
+  node.configure();
+  const cv::Mat dark(64, 430, CV_8U, cv::Scalar(12));
+  for (int i = 0; i < 30; ++i) node.deliver(frame_message(dark, i / 60.0, i / 60.0 + 0.1));  // 0.5 s: not yet "long"
+  EXPECT_TRUE(node.ctx.warnings.empty());
+  node.finish();
+  ASSERT_EQ(node.ctx.warnings.size(), 1u);
+  EXPECT_EQ(node.ctx.warnings[0].rfind("LED not found in any frame of the run: no spot", 0), 0u) << node.ctx.warnings[0];
+}
+
+TEST(CeilingMarkerNode, SaysOnceWhenTheMarkerIsNotFoundForLong) {
+  NodeDriver node(vision::ceiling_marker_kind());
+  node.configure();
+  const cv::Mat bare(480, 640, CV_8U, cv::Scalar(180));
+  for (int i = 0; i < 30; ++i) node.deliver(frame_message(bare, i * 0.1, i * 0.1 + 0.05));  // 3 s, no marker
+  EXPECT_EQ(node.ctx.drops, 30u);
+  ASSERT_EQ(node.ctx.warnings.size(), 1u);
+  EXPECT_EQ(node.ctx.warnings[0].rfind("marker not found for 2 s: no recognisable marker", 0), 0u) << node.ctx.warnings[0];
+  node.finish();
+  EXPECT_EQ(node.ctx.warnings.size(), 1u);
+}
