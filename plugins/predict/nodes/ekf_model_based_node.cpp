@@ -15,6 +15,10 @@
 // 5.2.1), so its horizon is the beam's free response alone. (D.14's listing adds the
 // modelled increments in type 3 as well; the text's definition is followed.)
 // The variance is Phi00^2 var(w): the estimate carries no covariance of w'.
+//
+// An estimate older than the previous one is dropped, counted and warned about once;
+// voltage arriving for `warn_after` s without an estimate, or a whole run without a
+// prediction, gives a warning; so does a payload outside D.12's table (over 60 g).
 #include <optional>
 
 #include "predictor_support.hpp"
@@ -47,6 +51,17 @@ class EkfModelBased final : public Node {
   }
 
   void process(Context& ctx) override {
+    check_d12_mass(ctx, mass_checked_, 0.107 + schedule_.payload, "check `payload`");
+    handle(ctx);
+    silence_.input(ctx, schedule_.warn_after, kWaitingFor);
+  }
+
+  void finish(Context& ctx) override { silence_.finish(ctx, kWaitingFor); }
+
+ private:
+  static constexpr const char* kWaitingFor = "no estimate has arrived; check the fusion node feeding `estimate`";
+
+  void handle(Context& ctx) {
     const Message& m = ctx.input();
     if (ctx.is(voltage_in_)) {
       forcing_.hold_voltage(m.t, m.as<Scalar>().value);
@@ -55,6 +70,10 @@ class EkfModelBased final : public Node {
     const Estimate& e = m.as<Estimate>();
     if (last_t_ && m.t < *last_t_) {  // the horizon slides forward only
       ctx.count_drop();
+      if (!disorder_warned_) {
+        disorder_warned_ = true;
+        ctx.warn("estimates older than the previous one are dropped (counted in dropped): the horizon only slides forward; check the node feeding `estimate`");
+      }
       return;
     }
     last_t_ = m.t;
@@ -64,9 +83,9 @@ class EkfModelBased final : public Node {
     const double h = forcing_.horizon().horizon();
     const Time target = m.t + seconds_to_time(h);
     ctx.publish(prediction_out_, m.t, Prediction{target, x(0), phi_(0, 0) * phi_(0, 0) * e.variance}, m.t_avail);
+    silence_.published();
   }
 
- private:
   InputPort estimate_in_, voltage_in_;
   OutputPort prediction_out_;
   Param<std::int64_t> type_;
@@ -74,6 +93,8 @@ class EkfModelBased final : public Node {
   ForcingTracker forcing_;
   Mat2 phi_ = Mat2::Identity();
   std::optional<Time> last_t_;
+  SilenceWatch silence_;
+  bool mass_checked_ = false, disorder_warned_ = false;
 };
 
 }  // namespace

@@ -25,8 +25,13 @@
 // (beyond `accel_limit`) is left out of its step's mean, counted, with an event; camera
 // frames older than `history` or repeated are dropped and counted; frames captured after
 // the filter's time wait until it gets there.
+// Each of these is also a warning (Context::warn) the first time, saying what to check; so
+// are inputs arriving for `warn_after` s with no accelerometer sample (nothing is estimated
+// or predicted before one), a whole run without a prediction, and beam + payload outside
+// D.12's table (the frequency prior is then extrapolated).
 #include <cmath>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -101,6 +106,19 @@ class Modal final : public Node {
   }
 
   void process(Context& ctx) override {
+    check_d12_mass(ctx, mass_checked_, beam_mass_ + schedule_.payload,
+                   "the filter starts from the extrapolated frequency and estimates it (omega_sd); check `payload` and `beam_mass`");
+    handle(ctx);
+    silence_.input(ctx, schedule_.warn_after, kWaitingFor);
+  }
+
+  void finish(Context& ctx) override { silence_.finish(ctx, kWaitingFor); }
+
+ private:
+  static constexpr const char* kWaitingFor =
+      "no accelerometer sample has arrived (one filter step per `step` of accelerometer data); check the node feeding `accel`";
+
+  void handle(Context& ctx) {
     const Message& m = ctx.input();
     if (ctx.is(accel_in_)) {
       accel(ctx, m);
@@ -114,13 +132,13 @@ class Modal final : public Node {
     }
   }
 
- private:
   double voltage_at(double t) const { return measured_voltage_ ? *measured_voltage_ : schedule_fn_(t); }
 
   void accel(Context& ctx, const Message& m) {
     const double t = time_to_seconds(m.t);
     if (last_accel_t_ && t <= *last_accel_t_) {
       ctx.count_drop();
+      warn_once(ctx, "accelerometer samples not later than the previous one are dropped (counted in dropped); check the time stamps of the node feeding `accel`");
       return;
     }
     last_accel_t_ = t;
@@ -133,7 +151,10 @@ class Modal final : public Node {
     }
     const double x = m.as<Vector3>().x;
     if (std::abs(x) > accel_limit_) {
-      if (++saturated_ == 1 || saturated_ % 1000 == 0)
+      if (++saturated_ == 1)
+        ctx.warn("accelerometer saturated (beyond accel_limit " + num(accel_limit_) +
+                 " m/s^2): such samples are left out of their step's mean; check the sensor's range or accel_limit");
+      else if (saturated_ % 1000 == 0)
         ctx.event(std::string("accelerometer saturated (").append(std::to_string(saturated_)).append(" samples so far)"));
       return;
     }
@@ -214,7 +235,13 @@ class Modal final : public Node {
 
   void drop_frame(Context& ctx, const char* why) {
     ctx.count_drop();
-    if (++dropped_frames_ == 1 || dropped_frames_ % 100 == 0)
+    const std::string reason(why);
+    if (warned_.insert(reason).second)
+      ctx.warn("camera frame dropped (" + reason + "): counted in dropped; " +
+               (reason == "no accelerometer to place it" ? std::string("check the node feeding `accel`")
+                : reason == "duplicate capture time"     ? std::string("check the camera source's time stamps")
+                                                         : "frames later than history (" + num(history_) + " s) cannot be applied; raise history or check the camera's lag"));
+    if (++dropped_frames_ % 100 == 0)
       ctx.event(std::string("camera frame dropped (").append(why).append("; ").append(std::to_string(dropped_frames_)).append(" so far)"));
   }
 
@@ -227,6 +254,7 @@ class Modal final : public Node {
     double variance = 0.0;
     const double w = filter_->predict(horizon, [this](double s) { return voltage_at(s); }, &variance);
     ctx.publish(prediction_out_, tt, Prediction{tt + seconds_to_time(horizon), w, variance});
+    silence_.published();
     if (t >= next_frequency_) {
       ctx.publish(frequency_out_, tt, Scalar{std::sqrt(x(ModalFilter::S))});
       next_frequency_ = t + 0.1;
@@ -248,6 +276,13 @@ class Modal final : public Node {
   bool position_fresh_ = false, moving_ = false;
   std::vector<std::pair<double, double>> pending_;
   std::uint64_t saturated_ = 0, dropped_frames_ = 0;
+  SilenceWatch silence_;
+  bool mass_checked_ = false;
+  std::set<std::string> warned_;
+
+  void warn_once(Context& ctx, const std::string& text) {
+    if (warned_.insert(text).second) ctx.warn(text);
+  }
 };
 
 }  // namespace

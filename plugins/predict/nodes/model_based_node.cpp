@@ -13,6 +13,11 @@
 //   w(t + h) = dlate + [w_model(t + h) - w_model(t)]
 // with w_model the thesis's model (eq. 3.48 and 3.128) run ahead with the known voltage
 // step. Predictions are made at each displacement sample (or each camera frame without it).
+//
+// Nothing is predicted before the first camera deflection: inputs arriving for `warn_after`
+// s without one give a warning (Context::warn) saying so, as does a whole run without a
+// prediction. A displacement sample not later than the previous one is dropped, counted and
+// warned about once; a payload outside D.12's table (over 60 g) is warned about once.
 #include <deque>
 #include <optional>
 #include <utility>
@@ -43,6 +48,19 @@ class ModelBased final : public Node {
   }
 
   void process(Context& ctx) override {
+    check_d12_mass(ctx, mass_checked_, 0.107 + schedule_.payload, "check `payload`");
+    handle(ctx);
+    silence_.input(ctx, schedule_.warn_after, kWaitingFor);
+  }
+
+  void finish(Context& ctx) override { silence_.finish(ctx, kWaitingFor); }
+
+ private:
+  static constexpr const char* kWaitingFor =
+      "no camera deflection has arrived (each prediction starts from the latest one); check the node feeding `camera` "
+      "(a vision.led_tracker with learn_rest publishes no deflection until the LED stands still: set its x_rest)";
+
+  void handle(Context& ctx) {
     const Message& m = ctx.input();
     if (ctx.is(voltage_in_)) {
       forcing_.hold_voltage(m.t, m.as<Scalar>().value);
@@ -57,6 +75,10 @@ class ModelBased final : public Node {
     }
     if (!displacement_.empty() && m.t <= displacement_.back().first) {
       ctx.count_drop();
+      if (!disorder_warned_) {
+        disorder_warned_ = true;
+        ctx.warn("displacement samples not later than the previous one are dropped (counted in dropped); check the time stamps of the node feeding `displacement`");
+      }
       return;
     }
     displacement_.emplace_back(m.t, v);
@@ -65,7 +87,6 @@ class ModelBased final : public Node {
     predict(ctx, m.t, latest_->second + v - displacement_at(latest_->first));
   }
 
- private:
   double displacement_at(Time t) const {
     auto it = std::lower_bound(displacement_.begin(), displacement_.end(), t, [](const auto& s, Time v) { return s.first < v; });
     if (it == displacement_.end()) return displacement_.back().second;
@@ -80,6 +101,7 @@ class ModelBased final : public Node {
     const double change = forcing_.model_deflection(target) - forcing_.model_deflection(t);
     forcing_.forget_before(t);
     ctx.publish(prediction_out_, t, Prediction{target, dlate + change, 0.0});
+    silence_.published();
   }
 
   InputPort camera_in_, displacement_in_, voltage_in_;
@@ -90,6 +112,8 @@ class ModelBased final : public Node {
   fusion::CameraExtrapolator frames_;
   std::optional<std::pair<Time, double>> latest_;
   std::deque<std::pair<Time, double>> displacement_;
+  SilenceWatch silence_;
+  bool mass_checked_ = false, disorder_warned_ = false;
 };
 
 }  // namespace

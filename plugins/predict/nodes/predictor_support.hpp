@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <optional>
+#include <sstream>
+#include <string>
 
 #include "tipcast/models/beam.hpp"
 #include "tipcast/node.hpp"
@@ -15,7 +17,7 @@ namespace tipcast::predict {
 /// and payload (the thesis's predictors know them in advance, Appendix D.16); `grid` only
 /// for the ones that run the thesis's model ahead (model_grid).
 struct ScheduleParams {
-  Param<double> horizon, voltage, step_start, step_duration, payload, grid;
+  Param<double> horizon, voltage, step_start, step_duration, payload, grid, warn_after;
 
   void declare(NodeSpec& spec, bool model_grid = true) {
     spec.param(horizon, "horizon", 0.15, "how far ahead to predict (the thesis's predict-ahead point, section 5.9)")
@@ -27,6 +29,9 @@ struct ScheduleParams {
     spec.param(step_duration, "step_duration", 10.0, "how long the step lasts (args.step_duration; negative: for ever)").unit("s");
     spec.param(payload, "payload", 0.0, "tip payload (args.payload)").unit("kg").range(0, 1);
     if (model_grid) spec.param(grid, "grid", 1e-3, "step of the model and of the horizon sum").unit("s").range(1e-5, 0.05);
+    spec.param(warn_after, "warn_after", 1.0, "inputs arriving this long with nothing predicted: a warning saying what is missing")
+        .unit("s")
+        .range(1e-3, 1e6);
   }
 
   /// The voltage at time t (s) by the schedule.
@@ -56,6 +61,47 @@ struct ScheduleParams {
     return h;
   }
 };
+
+/// A parameter's value as a user wrote it ("1", "0.5").
+inline std::string num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+/// Says, once, why a predictor publishes nothing (Context::warn): when inputs have been
+/// arriving for `warn_after` s without a prediction, or at the end of a run without one.
+class SilenceWatch {
+ public:
+  /// On every input (at ctx.now()); `waiting_for` says what is missing.
+  void input(Context& ctx, double warn_after, const std::string& waiting_for) {
+    if (!first_) first_ = ctx.now();
+    if (published_ || warned_ || time_to_seconds(ctx.now() - *first_) < warn_after) return;
+    warned_ = true;
+    ctx.warn("nothing predicted after " + num(warn_after) + " s of input: " + waiting_for);
+  }
+  void published() { published_ = true; }
+  /// At the end: says so when the whole run gave no prediction and nothing was said yet.
+  void finish(Context& ctx, const std::string& waiting_for) {
+    if (published_ || warned_) return;
+    warned_ = true;
+    ctx.warn("no prediction in the whole run: " + waiting_for);
+  }
+
+ private:
+  std::optional<Time> first_;
+  bool published_ = false, warned_ = false;
+};
+
+/// Says once when beam + payload lies outside D.12's frequency table (the frequency a
+/// predictor uses is then extrapolated).
+inline void check_d12_mass(Context& ctx, bool& checked, double mass, const char* what_to_do) {
+  if (checked) return;
+  checked = true;
+  if (mass >= models::kD12LightestMass - 1e-12 && mass <= models::kD12HeaviestMass + 1e-12) return;
+  ctx.warn("beam + payload " + num(mass) + " kg is outside D.12's frequency table (" + num(models::kD12LightestMass) + " to " +
+           num(models::kD12HeaviestMass) + " kg: payloads 0 to 60 g): the beam's natural frequency is extrapolated; " + what_to_do);
+}
 
 /// The forced response over the horizon, kept sliding with the run's time.
 class ForcingTracker {

@@ -92,6 +92,9 @@ class BeamDynamics {
 /// D.12's first-mode natural frequency for beam + payload mass, rad/s (1/w^2 linear in
 /// mass between its points, extrapolated from the end segments).
 double d12_natural_frequency(double total_mass);
+/// The masses D.12's table covers (beam 0.107 kg with payloads 0 to 60 g), kg; outside,
+/// d12_natural_frequency extrapolates.
+inline constexpr double kD12LightestMass = 0.107, kD12HeaviestMass = 0.167;
 
 /// The first n roots b_i L of the cantilever's characteristic equation; with a tip mass
 /// ratio r = m_p / m_b, of 1 + cos cosh + r bL (cos sinh - sin cosh) = 0.
