@@ -46,6 +46,15 @@
 // fills with the model alone and type 3 with nothing: through a 3 s outage on the rig that
 // took type 3's worst error from 1.3 m to the accelerometer-only 0.1 m. Non-finite input
 // never reaches the node (the runtime rejects and counts it).
+//
+// Warnings (Context::warn: an event, a log line and the node's `warnings`, each text once):
+// the first accelerometer sample out of order, the first saturated one, the first camera
+// frame dropped for each reason, a camera outage, an input a type needs missing for
+// `outage` s from the first accelerometer sample (it goes without it meanwhile), types 1-4
+// with no camera frame `outage` s after the first accelerometer sample, camera frames
+// with no accelerometer sample all run, and a recalculation payload outside D.12's table.
+// Running counts (every 1000th saturated sample, every 100th dropped frame, the camera's
+// return) stay plain events.
 #include <algorithm>
 #include <cmath>
 #include <optional>
@@ -58,9 +67,18 @@
 #include "tipcast/fusion/tip_ekf.hpp"
 #include "tipcast/plugin.hpp"
 
+#include <sstream>
+
 namespace tipcast::fusion {
 
 namespace {
+
+/// A parameter's value as a user wrote it ("0.5").
+std::string num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
 
 class EkfNode final : public Node {
  public:
@@ -121,6 +139,13 @@ class EkfNode final : public Node {
   }
 
   void process(Context& ctx) override {
+    if (recalculation_ && !mass_checked_) {
+      mass_checked_ = true;
+      const double mass = 0.107 + payload_;
+      if (mass > models::kD12HeaviestMass + 1e-12)
+        ctx.warn("recalculation: beam + payload " + num(mass) + " kg is outside D.12's frequency table (up to " +
+                 num(models::kD12HeaviestMass) + " kg: payloads 0 to 60 g): the vibration cycle is extrapolated; check `payload`");
+    }
     const Message& m = ctx.input();
     if (ctx.is(accel_in_)) {
       accel(ctx, m);
@@ -150,8 +175,12 @@ class EkfNode final : public Node {
     const Time t = m.t;
     if (ekf_->started() && t <= ekf_->time()) {  // out of order or repeated: the filter cannot go back
       ctx.count_drop();
+      warn_once(ctx, "accelerometer samples not later than the previous one are dropped (counted in dropped): the filter cannot go back; "
+                     "check the time stamps of the node feeding `accel`");
       return;
     }
+    if (!first_accel_) first_accel_ = t;
+    accel_t_ = t;
     // The input: the platform's acceleration (modelled or from the encoder) less the reading.
     double a_base = 0.0;
     if (modelled_input() && model_a_) {
@@ -165,7 +194,11 @@ class EkfNode final : public Node {
     double noise = accel_noise_;
     if (std::abs(a_x) > accel_limit_) {
       ++saturated_;
-      if (saturated_ == 1 || saturated_ % 1000 == 0)
+      if (saturated_ == 1)
+        ctx.warn("accelerometer saturated (beyond accel_limit " + num(accel_limit_) +
+                 " m/s^2): such samples are replaced by the model's relative acceleration (or 0), the process noise raised; "
+                 "check the sensor's range or accel_limit");
+      else if (saturated_ % 1000 == 0)
         ctx.event(std::string("accelerometer saturated (").append(std::to_string(saturated_)).append(" samples so far)"));
       a_x = a_base;  // no information about the tip: relative acceleration 0
       noise = accel_limit_;
@@ -188,7 +221,13 @@ class EkfNode final : public Node {
 
     if (last_camera_arrival_ >= 0 && !outage_reported_ && time_to_seconds(t - last_camera_arrival_) > outage_) {
       outage_reported_ = true;
-      ctx.event(std::string("camera outage: no frame for ").append(std::to_string(outage_.get())).append(" s, variance growing"));
+      ctx.warn(std::string("camera outage: no frame for ").append(std::to_string(outage_.get())).append(" s, variance growing"));
+    }
+    if (!no_camera_warned_ && last_camera_arrival_ < 0 && type_ != 5 && time_to_seconds(t - *first_accel_) > outage_) {
+      no_camera_warned_ = true;
+      ctx.warn("no camera frame in the first " + num(outage_) + " s of accelerometer data: the estimate drifts with the variance growing "
+                     "until one arrives; check the node feeding `camera` (a vision.led_tracker with learn_rest publishes no deflection until "
+                     "the LED stands still: set its x_rest), or use type 5 for the accelerometer alone");
     }
     const Vec2 x = ekf_->state();
     ctx.publish(estimate_out_, t, Estimate{x(0), x(1), ekf_->covariance()(0, 0)});
@@ -236,7 +275,15 @@ class EkfNode final : public Node {
     if (result != CameraResult::applied) {
       ctx.count_drop();
       ++rejected_camera_;
-      if (rejected_camera_ == 1 || rejected_camera_ % 100 == 0)
+      if (result == CameraResult::duplicate)
+        warn_once(ctx, "camera frame dropped (duplicate capture time): counted in dropped; check the camera source's time stamps");
+      else if (result == CameraResult::before_start)
+        warn_once(ctx, "camera frame dropped (before the first accelerometer sample): counted in dropped; each frame is applied at "
+                       "a step of the accelerometer's; check the node feeding `accel`");
+      else
+        warn_once(ctx, "camera frame dropped (older than the history): counted in dropped; frames later than history (" + num(history_) +
+                       " s) cannot be applied; raise history or check the camera's lag" + (delay_ ? " and the `delay` input" : ""));
+      if (rejected_camera_ % 100 == 0)
         ctx.event(std::string("camera frame dropped (")
                       .append(result == CameraResult::duplicate ? "duplicate capture time" : "older than the history")
                       .append("; ")
@@ -255,9 +302,16 @@ class EkfNode final : public Node {
     last_camera_arrival_ = ctx.now();
   }
 
+  /// An input the type needs and has not had: said once it has been missing for `outage` s
+  /// of accelerometer data (the first samples may come before the first of that input).
   void note_missing(Context& ctx, const char* what) {
+    if (time_to_seconds(accel_t_ - *first_accel_) <= outage_) return;
     if (missing_noted_.insert(what).second)
-      ctx.event(std::string("fusion type ").append(std::to_string(type_.get())).append(" has no ").append(what).append(" input: going without it"));
+      ctx.warn(std::string("fusion type ").append(std::to_string(type_.get())).append(" has no ").append(what).append(" input: going without it"));
+  }
+
+  void warn_once(Context& ctx, const std::string& text) {
+    if (missing_noted_.insert(text).second) ctx.warn(text);
   }
 
   InputPort accel_in_, camera_in_, velocity_in_, model_in_, model_accel_in_, delay_in_;
@@ -276,7 +330,10 @@ class EkfNode final : public Node {
   Time last_camera_arrival_ = -1, newest_capture_ = -1;
   std::int64_t announced_type_ = 4;
   std::uint64_t saturated_ = 0, rejected_camera_ = 0;
-  std::set<std::string> missing_noted_;
+  std::set<std::string> missing_noted_;  ///< the texts warned (and the missing inputs noted)
+  std::optional<Time> first_accel_;
+  Time accel_t_ = 0;
+  bool mass_checked_ = false, no_camera_warned_ = false;
 };
 
 }  // namespace

@@ -10,6 +10,8 @@
 // with dt between `input` samples (the control input, e.g. a relative acceleration).
 // Measurements z1..z3 (H = [1 0], sd r1..r3) received since the last input sample are
 // fused together in information form (eq. 5.3-5.5) before the next prediction.
+// An input sample not later than the previous one is dropped, counted and warned about
+// once (Context::warn).
 #include <optional>
 #include <vector>
 
@@ -57,6 +59,11 @@ class KfNode final : public Node {
       const double dt = time_to_seconds(m.t - *last_t_);
       if (dt <= 0) {
         ctx.count_drop();
+        if (!disorder_warned_) {
+          disorder_warned_ = true;
+          ctx.warn("input samples not later than the previous one are dropped (counted in dropped): the filter cannot go back; "
+                   "check the time stamps of the node feeding `input`");
+        }
         return;
       }
       Eigen::Matrix2d g;
@@ -82,6 +89,7 @@ class KfNode final : public Node {
   std::optional<MultisensorKf> kf_;
   std::vector<SensorMeasurement> pending_;
   std::optional<Time> last_t_;
+  bool disorder_warned_ = false;
 };
 
 }  // namespace
