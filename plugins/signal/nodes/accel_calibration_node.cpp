@@ -54,7 +54,7 @@ class AccelCalibrationNode final : public Node {
   OutputPort accel_out_;
   std::array<Param<double>, 3> offset_, gain_;
   Param<double> gravity_;
-  SampleGate gate_;
+  SampleGate gate_{"raw"};
 };
 
 }  // namespace

@@ -118,7 +118,7 @@ class DisplacementNode final : public Node {
   bool started_ = false;
   double rate_ = 0, last_t_ = 0, last_ax_ = 0, last_platform_v_ = 0;
   std::vector<Integrator::Output> buffer_;
-  SampleGate gate_;
+  SampleGate gate_{"accel"};
   double platform_v_ = 0.0;
   std::deque<std::pair<Time, double>> window_;
   double sum_ = 0.0;

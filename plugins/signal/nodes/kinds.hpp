@@ -52,14 +52,16 @@ struct Channels {
 };
 
 /// Accepts a sample when its numbers are finite and its time is later than the last
-/// accepted one; otherwise counts a drop (NaN, inf, repeated or out-of-order times).
+/// accepted one; otherwise counts a drop (NaN, inf, repeated or out-of-order times) and,
+/// the first time for each of the two reasons, warns (Context::warn) naming the input.
 class SampleGate {
  public:
+  explicit SampleGate(std::string input = "in") : input_(std::move(input)) {}
   bool accept(Context& ctx, Time t, const std::array<double, 3>& v, int n) {
     for (int i = 0; i < n; ++i) {
-      if (!std::isfinite(v[i])) return reject(ctx);
+      if (!std::isfinite(v[i])) return reject(ctx, warned_nonfinite_, "values that are not finite");
     }
-    if (started_ && t <= last_) return reject(ctx);
+    if (started_ && t <= last_) return reject(ctx, warned_order_, "samples not later than the previous one");
     started_ = true;
     last_ = t;
     return true;
@@ -70,11 +72,16 @@ class SampleGate {
   Time last() const { return last_; }
 
  private:
-  bool reject(Context& ctx) {
+  bool reject(Context& ctx, bool& warned, const char* what) {
     ctx.count_drop();
+    if (!warned) {
+      warned = true;
+      ctx.warn(std::string(what) + " on `" + input_ + "` are dropped (counted in dropped); check the node feeding `" + input_ + "`");
+    }
     return false;
   }
-  bool started_ = false;
+  std::string input_;
+  bool started_ = false, warned_nonfinite_ = false, warned_order_ = false;
   Time last_ = 0;
 };
 

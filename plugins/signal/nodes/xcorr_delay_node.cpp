@@ -30,6 +30,11 @@
 // see delay_estimator.hpp; estimates come detrend / 2 later), initial_delay (0.097 s).
 // Values that are not finite or not later than the previous one on their input are dropped
 // and counted; camera values the reference cannot cover are counted as dropped too.
+// Warnings (Context::warn, once each): the first drop of each kind, and no estimate `window`
+// s after the first camera value with min_samples folded (the correlation stays below
+// min_correlation), or at the end of a run that gave none.
+#include <sstream>
+
 #include "kinds.hpp"
 #include "tipcast/signal/delay_estimator.hpp"
 
@@ -97,13 +102,29 @@ class XcorrDelayNode final : public Node {
       ctx.publish(aligned_out_, s - seconds_to_time(delay_), Scalar{v});
     }
     const std::uint64_t uncovered = estimator_->uncovered();
-    if (uncovered > uncovered_) ctx.count_drop(uncovered - uncovered_);
+    if (uncovered > uncovered_) {
+      ctx.count_drop(uncovered - uncovered_);
+      if (uncovered_ == 0)
+        ctx.warn("camera values the reference does not cover (it must reach back to their time less max_delay) are dropped "
+                 "(counted in dropped); check that `reference` starts before the camera and keeps up with it");
+    }
     uncovered_ = uncovered;
+    if (!first_delayed_ && !ctx.is(reference_in_)) first_delayed_ = ctx.now();
     if (folded == 0) return;
+    folded_ += folded;
     if (const auto e = estimator_->estimate()) {
       delay_ = e->delay;
+      estimated_ = true;
       ctx.publish(delay_out_, ctx.now(), Scalar{delay_});
+    } else if (!estimated_ && !silence_warned_ && folded_ >= static_cast<std::uint64_t>(min_samples_.get()) &&
+               time_to_seconds(ctx.now() - *first_delayed_) >= window_) {
+      silence_warned_ = true;
+      ctx.warn(no_estimate_text());
     }
+  }
+
+  void finish(Context& ctx) override {
+    if (first_delayed_ && !estimated_ && !silence_warned_) ctx.warn(no_estimate_text());
   }
 
  private:
@@ -114,10 +135,20 @@ class XcorrDelayNode final : public Node {
   Param<bool> normalise_;
   Param<std::int64_t> min_samples_;
   std::optional<DelayEstimator> estimator_;
-  SampleGate reference_gate_, delayed_gate_;
+  SampleGate reference_gate_{"reference"}, delayed_gate_{"delayed"};
   bool use_arrival_ = true;
   double delay_ = 0.0;
-  std::uint64_t uncovered_ = 0;
+  std::uint64_t uncovered_ = 0, folded_ = 0;
+  std::optional<Time> first_delayed_;
+  bool estimated_ = false, silence_warned_ = false;
+
+  std::string no_estimate_text() const {
+    std::ostringstream s;
+    s << "no delay estimate: the correlation of `delayed` with `reference` stays below min_correlation (" << min_correlation_.get()
+      << ") or fewer than min_samples (" << min_samples_.get() << ") camera values were folded; `aligned` uses initial_delay ("
+      << initial_delay_.get() << " s); check that both see the same motion, or lower min_correlation";
+    return s.str();
+  }
 };
 
 }  // namespace

@@ -169,6 +169,29 @@ TEST(SignalNodes, BadOrderAndParametersAreReported) {
   }
 }
 
+// Issue 16, item 4: the two dropped samples (one repeated, one going back) are said once,
+// as a warning naming the input, by every filter.
+TEST(SignalNodes, SamplesOutOfOrderAreSaidOnceByEveryFilter) {
+  const std::vector<double> bt = {0, 0.1, 0.1, 0.05, 0.2, 0.3, 0.4}, bv = {1, 1, 1, 1, 1, 1, 1};
+  const std::vector<double> ba = {0, 0.1, 0.1, 0.1, 0.2, 0.3, 0.4};
+  for (const char* kind : {"signal.lowpass", "signal.moving_average", "signal.savitzky_golay", "signal.lowess",
+                           "signal.walking_bias", "signal.integrator"}) {
+    const std::string k = kind;
+    const std::string p = k == "signal.lowpass"          ? "{rate_samples: 2, cutoff: 1}"
+                          : k == "signal.walking_bias"   ? "{window: 2, step: 1}"
+                          : k == "signal.savitzky_golay" ? "{window: 3, order: 1}"
+                          : k == "signal.integrator"     ? "{}"
+                                                         : "{window: 3}";
+    const auto obs = signal_test::run(pipeline("scalar", bt, bv, kind, p, 1, {}, ba));
+    EXPECT_EQ(obs.node("node").dropped, 2u) << kind;
+    EXPECT_EQ(obs.node("node").warnings, 1u) << kind;
+    int said = 0;
+    for (const auto& e : obs.events)
+      said += e == "node: samples not later than the previous one on `in` are dropped (counted in dropped); check the node feeding `in`";
+    EXPECT_EQ(said, 1) << kind;
+  }
+}
+
 TEST(SignalNodes, IntegratorRulesAndReset) {
   std::vector<double> t, v;
   for (int k = 0; k <= 100; ++k) t.push_back(0.01 * k), v.push_back(3 * 0.01 * k * 0.01 * k);  // 3 t^2
