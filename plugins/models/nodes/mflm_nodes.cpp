@@ -10,10 +10,11 @@
 // physical constants (thesis values by default, or a preset), plus `dead_zone` (platform).
 // Each input sample advances the model from the previous sample's time with the previous
 // value held (zero-order hold, exact); outputs carry the input's time. A sample older
-// than the previous one is dropped and counted.
+// than the previous one is dropped and counted, with a warning (Context::warn) the first time.
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <string>
 
 #include "model_params.hpp"
 #include "tipcast/plugin.hpp"
@@ -35,6 +36,15 @@ bool hold_and_advance(HeldInput& held, const Message& m, Advance&& advance) {
   held.t = m.t;
   held.value = value;
   return true;
+}
+
+/// Counts a sample older than the previous one, and says so the first time.
+void drop_out_of_order(Context& ctx, HeldInput& held, const char* input) {
+  ctx.count_drop();
+  if (held.warned) return;
+  held.warned = true;
+  ctx.warn(std::string("samples older than the previous one on `") + input +
+           "` are dropped (counted in dropped): the model only runs forward; check the node feeding `" + input + "`");
 }
 
 class PlatformNode : public Node {
@@ -65,7 +75,7 @@ class PlatformNode : public Node {
   void process(Context& ctx) override {
     const Message& m = ctx.input();
     if (!hold_and_advance(held_, m, [&](double v, double h) { model_->advance(v, h); })) {
-      ctx.count_drop();
+      drop_out_of_order(ctx, held_, "voltage");
       return;
     }
     ctx.publish(velocity_, m.t, Scalar{model_->velocity()});
@@ -122,7 +132,7 @@ class BeamNode final : public Node {
   void process(Context& ctx) override {
     const Message& m = ctx.input();
     if (!hold_and_advance(held_, m, [&](double a, double h) { beam_->advance(a, h); })) {
-      ctx.count_drop();
+      drop_out_of_order(ctx, held_, "accel");
       return;
     }
     ctx.publish(deflection_, m.t, Scalar{beam_->deflection()});

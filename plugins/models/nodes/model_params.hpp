@@ -34,6 +34,7 @@ struct HeldInput {
   bool started = false;
   Time t = 0;
   double value = 0.0;
+  bool warned = false;  ///< a sample out of order was warned about
 };
 
 }  // namespace tipcast::models

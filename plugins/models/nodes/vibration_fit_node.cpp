@@ -10,7 +10,12 @@
 // constants (Table 5.1 by default, or a preset), clamped at 0. The three outputs carry the
 // time of the window's last sample. A window that cannot be fitted (too short, no
 // oscillation, R^2 below min_r2, ...) publishes nothing and counts a drop; so do samples
-// that are not finite or older than the previous one (they are not kept).
+// that are not finite or older than the previous one (they are not kept). The first drop of
+// each kind (each way a fit fails, and the bad samples) is also a warning (Context::warn)
+// saying what to check; so is a payload estimate clamped at 0 (the fitted frequency above
+// the bare beam's).
+#include <set>
+#include <string>
 #include <cmath>
 #include <deque>
 #include <vector>
@@ -51,11 +56,33 @@ class VibrationFitNode final : public Node {
     options_.min_r2 = min_r2_;
   }
 
+  static const char* status_name(FitStatus s) {
+    switch (s) {
+      case FitStatus::mismatched_sizes: return "mismatched sizes";
+      case FitStatus::too_few_samples: return "too few samples";
+      case FitStatus::non_finite: return "values not finite";
+      case FitStatus::non_increasing_time: return "times not increasing";
+      case FitStatus::constant: return "the deflection is constant";
+      case FitStatus::too_short: return "the window holds too few cycles";
+      case FitStatus::no_oscillation: return "no oscillation above the noise";
+      case FitStatus::poor_fit: return "R^2 below min_r2";
+      case FitStatus::out_of_band: return "frequency outside the allowed band";
+      case FitStatus::not_converged: return "not converged";
+      case FitStatus::ok: break;
+    }
+    return "ok";
+  }
+  void warn_once(Context& ctx, const std::string& text) {
+    if (warned_.insert(text).second) ctx.warn(text);
+  }
+
   void process(Context& ctx) override {
     const Message& m = ctx.input();
     const double w = m.as<Scalar>().value;
     if (!std::isfinite(w) || (!times_.empty() && m.t <= times_.back())) {
       ctx.count_drop();
+      warn_once(ctx, "deflection samples that are not finite or not later than the previous one are dropped (counted in dropped); "
+                     "check the node feeding `deflection`");
       return;
     }
     if (!started_) {
@@ -77,11 +104,17 @@ class VibrationFitNode final : public Node {
     const VibrationFitResult r = fit_vibration(t_, w_, options_);
     if (!r.ok()) {
       ctx.count_drop();
+      warn_once(ctx, std::string("a window could not be fitted (") + status_name(r.status) +
+                         "): nothing published for it, counted in dropped; check that the deflection rings freely over `window` "
+                         "s, or adjust window, min_r2 and the frequency band");
       return;
     }
+    const PayloadEstimate payload = estimate_payload(beam_, r.fit);
+    if (payload.clamped)
+      warn_once(ctx, "the fitted frequency is above the bare beam's: the payload estimate is clamped at 0 kg; check the beam constants (or preset)");
     ctx.publish(frequency_, m.t, Scalar{r.fit.frequency_hz});
     ctx.publish(damping_, m.t, Scalar{r.fit.zeta});
-    ctx.publish(payload_, m.t, Scalar{estimate_payload(beam_, r.fit).payload});
+    ctx.publish(payload_, m.t, Scalar{payload.payload});
   }
 
  private:
@@ -96,6 +129,7 @@ class VibrationFitNode final : public Node {
   std::deque<Time> times_;
   std::deque<double> values_;
   std::vector<double> t_, w_;  // the window, seconds relative to its last sample
+  std::set<std::string> warned_;
 };
 
 }  // namespace

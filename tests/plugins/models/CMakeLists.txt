@@ -1,7 +1,12 @@
-# One test executable per *_test.cpp file.
+# One test executable per *_test.cpp file; the warnings test runs pipelines in-process (the
+# plugin test harness).
 file(GLOB model_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(source ${model_tests})
   get_filename_component(name ${source} NAME_WE)
-  tipcast_add_gtest(models_${name} ${source})
+  if(name STREQUAL "model_warnings_test")
+    tipcast_add_plugin_gtest(models_${name} ${source})
+  else()
+    tipcast_add_gtest(models_${name} ${source})
+  endif()
   target_link_libraries(models_${name} PRIVATE tipcast_model_library)
 endforeach()
