@@ -8,7 +8,7 @@
 // D.10's code) is tipcast::odometry::EncoderOdometry, documented in tipcast/odometry/encoder.hpp.
 // Both outputs are published for every count sample with its `t` and `t_avail`. A sample not
 // later than the previous one, or outside a wrapping counter's range, is dropped and counted
-// (`dropped`), with an event the first time. Raw A/B channel samples go through
+// (`dropped`), with a warning (Context::warn) the first time for each of the two reasons. Raw A/B channel samples go through
 // odometry.quadrature first; set counts_per_rev to match its decoding.
 #include <optional>
 #include <string>
@@ -58,11 +58,13 @@ class EncoderNode final : public Node {
     const auto r = odo_->add(time_to_seconds(m.t), m.as<Count>().count);
     if (!r) {
       ctx.count_drop();
-      if (!reported_) {
-        reported_ = true;
-        ctx.event(odo_->last_error() == EncoderError::out_of_order
-                      ? std::string("encoder: a count sample not later than the previous one (dropped and counted)")
-                      : std::string("encoder: a count outside the counter's range (dropped and counted)"));
+      const bool order = odo_->last_error() == EncoderError::out_of_order;
+      bool& reported = order ? reported_order_ : reported_range_;
+      if (!reported) {
+        reported = true;
+        ctx.warn(order ? std::string("encoder: a count sample not later than the previous one (dropped and counted); "
+                                     "check the time stamps of the node feeding `count`")
+                       : std::string("encoder: a count outside the counter's range (dropped and counted); check counter_bits"));
       }
       return;
     }
@@ -77,7 +79,7 @@ class EncoderNode final : public Node {
   Param<std::int64_t> counter_bits_;
   Param<bool> reverse_;
   std::optional<EncoderOdometry> odo_;
-  bool reported_ = false;
+  bool reported_order_ = false, reported_range_ = false;
 };
 
 }  // namespace

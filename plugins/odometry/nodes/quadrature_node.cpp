@@ -7,10 +7,11 @@
 // turning forward). The decoding is tipcast::odometry::QuadratureDecoder
 // (tipcast/odometry/encoder.hpp). A value outside 0-3 and a sample where both channels
 // changed at once (sampled too slowly to tell the direction) are dropped and counted
-// (`dropped`), with an event the first time; the count keeps its value. Feed `count` to
+// (`dropped`), with a warning (Context::warn) the first time for each reason; the count keeps its value. Feed `count` to
 // odometry.encoder with counts_per_rev for the chosen decoding (X4 gives four counts per
 // cycle, X2 two, X1 one).
 #include <optional>
+#include <set>
 #include <string>
 
 #include "kinds.hpp"
@@ -53,17 +54,14 @@ class QuadratureNode final : public Node {
  private:
   void drop(Context& ctx, const char* why) {
     ctx.count_drop();
-    if (!reported_) {
-      reported_ = true;
-      ctx.event(why);
-    }
+    if (reported_.insert(why).second) ctx.warn(why);
   }
 
   InputPort ab_in_;
   OutputPort count_out_;
   Param<std::string> decoding_;
   std::optional<QuadratureDecoder> decoder_;
-  bool reported_ = false;
+  std::set<std::string> reported_;  ///< the reasons warned about
 };
 
 }  // namespace

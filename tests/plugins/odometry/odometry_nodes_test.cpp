@@ -70,16 +70,17 @@ TEST(EncoderNode, OutOfOrderSamplesAreCountedDrops) {
 name: enc
 duration: 1
 nodes:
-  src: {kind: test.sequence, params: {type: count, t: [0.1, 0.2, 0.15, 0.3], t_avail: [0.1, 0.2, 0.25, 0.3], value: [0, 10, 5, 20]}}
+  src: {kind: test.sequence, params: {type: count, t: [0.1, 0.2, 0.15, 0.3, 0.25], t_avail: [0.1, 0.2, 0.25, 0.3, 0.3], value: [0, 10, 5, 20, 15]}}
   enc: {kind: odometry.encoder, inputs: {count: src/out}}
 )");
   ASSERT_TRUE(obs.result.ok) << obs.result.error;
   EXPECT_EQ(obs.topic("enc/position").size(), 3u);
-  EXPECT_EQ(obs.node("enc").dropped, 1u);
+  EXPECT_EQ(obs.node("enc").dropped, 2u);
   EXPECT_NEAR(tipcast_test::scalar_values(obs.topic("enc/position")).back(), 20 * kMetresPerCount, 1e-12);
-  bool reported = false;
-  for (const auto& e : obs.events) reported |= e.find("not later than the previous") != std::string::npos;
-  EXPECT_TRUE(reported);
+  int reported = 0;
+  for (const auto& e : obs.events) reported += e.find("not later than the previous") != std::string::npos;
+  EXPECT_EQ(reported, 1) << "said once";
+  EXPECT_EQ(obs.node("enc").warnings, 1u) << "a warning: on the console and in the summary";
 }
 
 TEST(EncoderNode, UnwrapsA16BitCounter) {
