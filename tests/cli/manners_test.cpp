@@ -391,3 +391,23 @@ TEST(CliManners, AnUnwritableSummaryFailsBeforeTheRun) {
 
 }  // namespace
 }  // namespace cli_test
+
+namespace cli_test {
+namespace {
+
+constexpr const char* kShortRecorded = "name: short\nclock: fast\nduration: 0.5\nnodes:\n"
+                                       "  rig: {kind: basic.signal, params: {rate: 100}}\n";
+
+// An output directory that cannot be made fails before the run, with the system's reason
+// (refusing an existing recording is CliRecording.ExistingRecordingIsRefusedUnlessOverwrite).
+TEST(CliManners, AnUncreatableRecordingSaysWhy) {
+  TempDir tmp;
+  write_file(tmp / "p.yaml", kShortRecorded);
+  write_file(tmp / "file", "x\n");
+  const auto r = run_fast(tmp / "p.yaml", {"--record", (tmp / "file" / "rec").string()});
+  EXPECT_EQ(r.exit_code, 2) << describe(r);
+  EXPECT_NE(r.err.find("cannot create recording directory: Not a directory"), std::string::npos) << describe(r);
+}
+
+}  // namespace
+}  // namespace cli_test
