@@ -226,8 +226,13 @@ int run_command(const RunArgs& args) {
     }
   }
   for (const auto& [name, m] : result.metrics) {
-    spdlog::info("{}: rmse {:.3f} mm, max {:.3f} mm over {} samples (rms truth {:.3f} mm)", name, m.rmse_m * 1e3,
-                 m.max_abs_m * 1e3, m.n, m.rms_truth_m * 1e3);
+    // Deflections read best in mm; any other quantity in its own SI unit.
+    const bool metres = m.unit == "m";
+    const double scale = metres ? 1e3 : 1.0;
+    const std::string unit = metres ? "mm" : m.unit;
+    const auto num = [metres](double v) { return metres ? fmt::format("{:.3f}", v) : fmt::format("{:.4g}", v); };
+    spdlog::info("{}: rmse {} {}, max {} {} over {} samples (rms truth {} {})", name, num(m.rmse_m * scale), unit,
+                 num(m.max_abs_m * scale), unit, m.n, num(m.rms_truth_m * scale), unit);
   }
   if (options.clock == ClockMode::realtime) {
     spdlog::info("realtime lateness: mean {:.3f} ms, max {:.3f} ms", result.mean_lateness_s * 1e3,

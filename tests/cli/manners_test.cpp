@@ -411,3 +411,32 @@ TEST(CliManners, AnUncreatableRecordingSaysWhy) {
 
 }  // namespace
 }  // namespace cli_test
+
+namespace cli_test {
+namespace {
+
+// An eval node knows the unit of what it scores: a velocity's RMSE is printed in m/s (it
+// was "mm"), a deflection's still in mm; the summary carries the unit.
+TEST(CliManners, EvalResultsArePrintedInTheirOwnUnit) {
+  TempDir tmp;
+  const auto r = run_tipcast({"run", (source_dir() / "pipelines" / "thesis" / "encoder_tests.yaml").string(), "--fast",
+                              "--no-server", "--duration", "2", "--summary-json", (tmp / "s.json").string()});
+  ASSERT_EQ(r.exit_code, 0) << describe(r);
+  const auto line_of = [&](const std::string& prefix) {
+    for (const auto& l : lines_of(r.err)) {
+      if (l.find(prefix) != std::string::npos) return l;
+    }
+    return std::string();
+  };
+  const std::string velocity = line_of("eval_velocity: rmse ");
+  EXPECT_NE(velocity.find(" m/s, max "), std::string::npos) << velocity;
+  EXPECT_EQ(velocity.find("mm"), std::string::npos) << velocity;
+  const std::string position = line_of("eval_position: rmse ");
+  EXPECT_NE(position.find(" mm, max "), std::string::npos) << position;
+  const auto j = read_json(tmp / "s.json");
+  EXPECT_EQ(j["metrics"]["eval_velocity"]["unit"], "m/s") << j["metrics"].dump();
+  EXPECT_EQ(j["metrics"]["eval_position"]["unit"], "m");
+}
+
+}  // namespace
+}  // namespace cli_test
