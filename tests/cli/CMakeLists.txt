@@ -25,3 +25,6 @@ set_target_properties(tipcast_signal_thread_plugin PROPERTIES PREFIX "lib"
 target_compile_definitions(tipcast_cli_tests PRIVATE
   TIPCAST_SIGNAL_THREAD_PLUGIN="$<TARGET_FILE:tipcast_signal_thread_plugin>")
 add_dependencies(tipcast_cli_tests tipcast_signal_thread_plugin)
+# The README and docs/ against the binary (readme_test.cpp): a target of its own, so that
+# changing the documentation's test does not rebuild the other CLI tests.
+tipcast_add_gtest(tipcast_cli_readme_tests readme_test.cpp)
