@@ -1,5 +1,9 @@
 #include "tipcast/diagnostics.hpp"
 
+#include <algorithm>
+
+#include "tipcast/plugin_registry.hpp"
+
 namespace tipcast {
 
 std::string Diagnostic::str() const {
@@ -10,6 +14,24 @@ std::string Diagnostics::str() const {
   std::string out;
   for (const auto& d : items_) out += d.str() + "\n";
   return out;
+}
+
+std::string closest_name(std::string_view wanted, const std::vector<std::string>& candidates) {
+  std::string best;
+  std::size_t best_d = std::max<std::size_t>(2, wanted.size() / 3) + 1;
+  for (const auto& c : candidates) {
+    const std::size_t d = edit_distance(wanted, c);
+    if (d < best_d) {
+      best_d = d;
+      best = c;
+    }
+  }
+  return best;
+}
+
+std::string did_you_mean(std::string_view wanted, const std::vector<std::string>& candidates) {
+  const std::string best = closest_name(wanted, candidates);
+  return best.empty() ? std::string() : "; did you mean '" + best + "'?";
 }
 
 }  // namespace tipcast

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <map>
+#include <optional>
 #include <set>
+#include <variant>
 
 namespace tipcast {
 
@@ -22,21 +24,47 @@ std::vector<std::string> names_of(const Specs& specs) {
 }
 
 std::string suggestion(std::string_view wanted, const std::vector<std::string>& candidates) {
-  std::string best;
-  std::size_t best_d = std::max<std::size_t>(2, wanted.size() / 3) + 1;
-  for (const auto& c : candidates) {
-    const std::size_t d = edit_distance(wanted, c);
-    if (d < best_d) {
-      best_d = d;
-      best = c;
-    }
-  }
-  return best.empty() ? std::string() : "; did you mean '" + best + "'?";
+  return did_you_mean(wanted, candidates);
 }
 
-/// Assigns the pipeline's values; returns the names it gave.
-std::set<std::string> assign_params(GraphNode& g, const NodeConfig& nc, Diagnostics& diags) {
+std::string prefix_of(const std::string& topic) { return topic.substr(0, topic.rfind('/')); }
+
+/// What the nodes that could not be built would have published. An input that depends on
+/// them is not an error of its own: what stopped its source is reported already.
+struct Unbuilt {
+  std::set<std::string> nodes;   ///< names of the nodes that failed (their NODE/... topics)
+  std::set<std::string> topics;  ///< topics they name themselves (a replay's `topics`)
+  bool any_topic = false;        ///< one of them would publish topics whose names are unknown
+};
+
+/// Notes a node that failed to build. Outputs under other names than NODE/OUTPUT are
+/// added by configure() from parameters: a node with a `topics` list (a replay) would
+/// have published the topics it lists, or, when it lists none (a replay's "every
+/// recorded topic" of a recording that could not be read), topics nobody can know.
+void note_unbuilt(const NodeConfig& nc, const NodeSpec* spec, Unbuilt& unbuilt) {
+  unbuilt.nodes.insert(nc.name);
+  const ParamSpec* topics = spec ? spec->find_param("topics") : nullptr;
+  if (spec && (!topics || topics->type != ParamType::string_list)) return;
+  for (const ParamEntry& p : nc.params) {
+    if (p.name != "topics") continue;
+    ParamValue value;
+    ParamSpec list;
+    list.type = ParamType::string_list;
+    if (yaml_to_param_value(list, p.value, value)) break;  // unreadable: refused, reported
+    const auto& names = std::get<std::vector<std::string>>(value);
+    if (names.empty()) break;
+    unbuilt.topics.insert(names.begin(), names.end());
+    return;
+  }
+  if (spec) unbuilt.any_topic = true;  // a node of unknown kind publishes under its own name
+}
+
+/// Assigns the pipeline's values; returns the names it gave. `complete` is false when a
+/// value was refused here or by the parser.
+std::set<std::string> assign_params(GraphNode& g, const NodeConfig& nc, Diagnostics& diags, bool& complete) {
   for (const ParamSpec& spec : g.spec.params()) g.param_values[spec.name] = spec.default_value;
+  const std::size_t before = diags.items().size();
+  complete = !nc.params_refused;
   std::set<std::string> given;
   for (const ParamEntry& p : nc.params) {
     const ParamSpec* spec = g.spec.find_param(p.name);
@@ -47,6 +75,10 @@ std::set<std::string> assign_params(GraphNode& g, const NodeConfig& nc, Diagnost
       continue;
     }
     given.insert(p.name);
+    if (p.unresolved) {  // its ${NAME} is reported; the value is unknown
+      complete = false;
+      continue;
+    }
     ParamValue value;
     if (auto why = yaml_to_param_value(*spec, p.value, value)) {
       diags.error(p.pos, "parameter '" + g.name + "." + p.name + "' " + *why + where);
@@ -61,10 +93,11 @@ std::set<std::string> assign_params(GraphNode& g, const NodeConfig& nc, Diagnost
     g.param_values[p.name] = std::move(value);
   }
   for (const ParamSpec& spec : g.spec.params()) {
-    if (spec.required && !given.count(spec.name)) {
+    if (spec.required && !given.count(spec.name) && !nc.params_refused) {
       diags.error(nc.pos, "node '" + g.name + "' (" + nc.kind + ") needs parameter '" + spec.name + "'");
     }
   }
+  complete = complete && diags.items().size() == before;
   return given;
 }
 
@@ -108,20 +141,25 @@ Graph build_graph(PipelineConfig config, const PluginRegistry& registry) {
   Graph graph;
   graph.topics.push_back(Topic{kEventsTopic, MessageType::event, -1, {}});
 
-  // 1. Instantiate, assign parameters, configure.
+  // 1. Instantiate, assign parameters, configure. A node that cannot be built is reported
+  // and the rest of the graph is still checked, so that every problem shows at once.
   std::vector<const NodeConfig*> node_configs;
-  // Outputs are added in configure(), some under topic names of their own (a replay's):
-  // references into a node that could not be configured are not reported again.
-  std::vector<bool> configured;
-  bool configure_failed = false;
+  std::vector<bool> configured;            // per graph node: configure() succeeded
+  std::vector<const NodeConfig*> uncreated;  // unknown kind, or its factory threw
+  Unbuilt unbuilt;
   for (const NodeConfig& nc : config.nodes) {
-    if (nc.kind.empty()) continue;  // already reported by the parser
+    if (nc.kind.empty()) {  // already reported by the parser
+      note_unbuilt(nc, nullptr, unbuilt);
+      continue;
+    }
     const KindInfo* kind = registry.find(nc.kind);
     if (!kind) {
       std::string msg = "unknown kind '" + nc.kind + "'";
       const auto s = registry.suggest(nc.kind);
       if (!s.empty()) msg += "; did you mean '" + s.front() + "'?";
       diags.error(nc.kind_pos, msg);
+      note_unbuilt(nc, nullptr, unbuilt);
+      uncreated.push_back(&nc);
       continue;
     }
     GraphNode g;
@@ -133,24 +171,25 @@ Graph build_graph(PipelineConfig config, const PluginRegistry& registry) {
       g.node = registry.create(*kind, g.spec);
     } catch (const std::exception& e) {
       diags.error(nc.kind_pos, "node '" + nc.name + "': cannot create kind '" + nc.kind + "': " + e.what());
+      note_unbuilt(nc, nullptr, unbuilt);
+      uncreated.push_back(&nc);
       continue;
     }
-    const std::size_t before = diags.items().size();
-    const std::set<std::string> given = assign_params(g, nc, diags);
+    bool complete = false;
+    const std::set<std::string> given = assign_params(g, nc, diags, complete);
     bool is_configured = false;
-    if (diags.items().size() == before) {
+    if (complete) {
       ConfigureContext ctx(g.spec, g.name, config.dir, &graph.realtime_speed, &given, &g.param_values);
       try {
         g.node->configure(ctx);
         is_configured = true;
       } catch (const ConfigError& e) {
         diags.error(param_pos(nc, e.param()), "node '" + nc.name + "': " + e.what());
-        configure_failed = true;
       } catch (const std::exception& e) {
         diags.error(nc.pos, "node '" + nc.name + "': " + e.what());
-        configure_failed = true;
       }
     }
+    if (!is_configured) note_unbuilt(nc, &g.spec, unbuilt);
     configured.push_back(is_configured);
     graph.nodes.push_back(std::move(g));
     node_configs.push_back(&nc);
@@ -171,9 +210,57 @@ Graph build_graph(PipelineConfig config, const PluginRegistry& registry) {
     }
   }
 
-  // 3. Inputs.
+  // 3. References to topics that do not exist. One into a node that failed to build (or
+  // a topic it would have published) is a consequence, not reported again; one into a
+  // node that is not in the file is, with the closest name. When a failed node would have
+  // published topics nobody can name, a reference to an unknown node is reported only
+  // where it looks like a typo: close to a name that exists, or to a source that more
+  // references use.
   std::set<std::string> all_node_names;
   for (const NodeConfig& nc : config.nodes) all_node_names.insert(nc.name);
+  std::map<std::string, int> uses;  // references per source name
+  for (const NodeConfig& nc : config.nodes) {
+    for (const InputEntry& in : nc.inputs) ++uses[prefix_of(in.topic)];
+  }
+  for (const std::string& t : config.record_topics) ++uses[prefix_of(t)];
+  std::set<std::string> known_topics = unbuilt.topics;
+  for (const Topic& t : graph.topics) known_topics.insert(t.name);
+  // The message for a reference to `topic` (not among graph.topics), or nothing when it
+  // is a consequence of a node that failed to build.
+  // `who` names the reference ("input 'in' of node 'gain'").
+  const auto missing = [&](const std::string& topic, const std::string& who) -> std::optional<std::string> {
+    const std::string src = prefix_of(topic);
+    const std::string out = topic.substr(topic.rfind('/') + 1);
+    const int src_node = graph.find_node(src);
+    if (unbuilt.nodes.count(src) || unbuilt.topics.count(topic)) return std::nullopt;
+    if (src_node >= 0) {
+      const auto outputs = names_of(graph.nodes[src_node].spec.outputs());
+      return "node '" + src + "' has no output '" + out + "' (outputs: " + join(outputs) + ")" +
+             suggestion(out, outputs);  // the place says which input
+    }
+    std::set<std::string> sources = all_node_names;
+    for (const std::string& t : known_topics) sources.insert(prefix_of(t));
+    if (sources.count(src)) {  // a replayed topic's source, but not that topic
+      const std::vector<std::string> topics(known_topics.begin(), known_topics.end());
+      return who + " refers to unknown topic '" + topic + "'" + suggestion(topic, topics);
+    }
+    if (unbuilt.any_topic) {
+      const auto mine = uses.find(src);
+      for (const auto& [name, count] : uses) {
+        if (mine == uses.end() || count > mine->second) sources.insert(name);
+      }
+    }
+    sources.erase(src);
+    const std::string best = closest_name(src, std::vector<std::string>(sources.begin(), sources.end()));
+    if (best.empty() && unbuilt.any_topic) return std::nullopt;  // may be one of those topics
+    if (best.empty()) return who + " refers to unknown node '" + src + "'";
+    // A replayed topic's source is not a node: name the whole topic.
+    const bool topic_source = !all_node_names.count(best) && known_topics.count(best + "/" + out);
+    const std::string meant = topic_source ? best + "/" + out : best;
+    return who + " refers to unknown node '" + src + "'; did you mean '" + meant + "'?";
+  };
+
+  // 4. Inputs.
   for (std::size_t n = 0; n < graph.nodes.size(); ++n) {
     GraphNode& g = graph.nodes[n];
     const NodeConfig& nc = *node_configs[n];
@@ -191,26 +278,15 @@ Graph build_graph(PipelineConfig config, const PluginRegistry& registry) {
       }
       const int topic = graph.find_topic(in.topic);
       if (topic < 0) {
-        const auto slash = in.topic.rfind('/');
-        const std::string src = in.topic.substr(0, slash);
-        const std::string out = in.topic.substr(slash + 1);
-        const int src_node = graph.find_node(src);
-        if (src_node >= 0 && !configured[src_node]) {
-          // its outputs are unknown; what stopped it is reported already
-        } else if (src_node >= 0) {
-          diags.error(in.pos, "node '" + src + "' has no output '" + out + "' (outputs: " +
-                                  join(names_of(graph.nodes[src_node].spec.outputs())) + ")" +
-                                  suggestion(out, names_of(graph.nodes[src_node].spec.outputs())));
-        } else if (!all_node_names.count(src) && !configure_failed) {
-          std::vector<std::string> names(all_node_names.begin(), all_node_names.end());
-          diags.error(in.pos, "input '" + in.port + "' of node '" + g.name + "' refers to unknown node '" + src + "'" +
-                                  suggestion(src, names));
-        }  // else: the source node failed to build and was reported already
+        if (auto why = missing(in.topic, "input '" + in.port + "' of node '" + g.name + "'")) diags.error(in.pos, *why);
         continue;
       }
       const MessageType want = g.spec.inputs()[port].type;
       const MessageType have = graph.topics[topic].type;
-      if (want != MessageType::any && want != have) {
+      const int producer = graph.topics[topic].producer;
+      // Port types may follow parameters: unknown while either node is not configured.
+      const bool type_known = configured[n] && (producer < 0 || configured[producer]);
+      if (type_known && want != MessageType::any && want != have) {
         diags.error(in.pos, "type mismatch: '" + in.topic + "' is " + std::string(message_type_name(have)) +
                                 ", input '" + g.name + "/" + in.port + "' takes " + std::string(message_type_name(want)));
         continue;
@@ -222,29 +298,36 @@ Graph build_graph(PipelineConfig config, const PluginRegistry& registry) {
     }
     for (std::size_t i = 0; i < g.spec.inputs().size(); ++i) {
       const auto& spec = g.spec.inputs()[i];
-      bool given = false;
+      bool given = nc.inputs_refused;  // what the parser refused is reported already
       for (const auto& in : nc.inputs) given |= in.port == spec.name;
+      for (const auto& port : nc.refused_inputs) given |= port == spec.name;
       if (!spec.optional && !given) {
         diags.error(nc.pos, "input '" + spec.name + "' of node '" + g.name + "' (" + nc.kind + ") is not connected");
       }
     }
   }
+  // A node that could not be created has no known ports, but what its inputs name must exist.
+  for (const NodeConfig* nc : uncreated) {
+    for (const InputEntry& in : nc->inputs) {
+      if (graph.find_topic(in.topic) >= 0) continue;
+      if (auto why = missing(in.topic, "input '" + in.port + "' of node '" + nc->name + "'")) diags.error(in.pos, *why);
+    }
+  }
 
-  // 4. Topics named by `record: {topics: [...]}` must exist (unless their node failed to build).
+  // 5. Topics named by `record: {topics: [...]}` must exist (unless their node failed to build).
   for (std::size_t i = 0; i < config.record_topics.size(); ++i) {
     const std::string& name = config.record_topics[i];
     if (graph.find_topic(name) >= 0) continue;
-    const std::string src = name.substr(0, name.rfind('/'));
-    const int src_node = graph.find_node(src);
-    if (src_node >= 0 ? !configured[src_node] : all_node_names.count(src) || configure_failed) continue;
+    if (!missing(name, "record.topics")) continue;
     std::vector<std::string> names;
     for (const Topic& t : graph.topics) names.push_back(t.name);
     const SourcePos pos = i < config.record_topic_pos.size() ? config.record_topic_pos[i] : SourcePos{config.file, 0, 0};
     diags.error(pos, "record.topics: the pipeline has no topic '" + name + "'" + suggestion(name, names));
   }
 
-  // 5. Cycles: Kahn's algorithm over edges that do not leave a delay node.
-  if (diags.empty()) {
+  // 6. Cycles: Kahn's algorithm over edges that do not leave a delay node (the edges
+  // found so far: a node that failed to build takes part with what it declared).
+  {
     const std::size_t count = graph.nodes.size();
     std::vector<std::set<std::size_t>> next(count);
     std::vector<int> indegree(count, 0);

@@ -129,3 +129,27 @@ TEST(CliBrokenCorpus, ErrorsHaveFileLineColumn) {
 
 }  // namespace
 }  // namespace cli_test
+
+namespace cli_test {
+namespace {
+
+// pipelines/replay_compare.yaml without a recording: the cause, once, not buried under
+// twelve "refers to unknown node 'rig'" for the inputs that take the replay's topics.
+TEST(CliBrokenCorpus, ReplayCompareWithoutItsRecordingReportsOnlyTheCause) {
+  const fs::path file = source_dir() / "pipelines" / "replay_compare.yaml";
+  auto r = run_tipcast({"validate", file.string()});
+  EXPECT_EQ(r.exit_code, 2) << describe(r);
+  EXPECT_EQ(lines_of(r.err),
+            std::vector<std::string>{file.string() + ":23:3: error: node 'replay' (replay.recording) needs parameter 'dir'"})
+      << describe(r);
+  TempDir tmp;
+  const std::string missing = (tmp / "no_recording").string();
+  r = run_tipcast({"validate", file.string(), "--set", "replay.dir=" + missing});
+  EXPECT_EQ(r.exit_code, 2) << describe(r);
+  EXPECT_EQ(lines_of(r.err), std::vector<std::string>{file.string() + ":23:3: error: node 'replay': " + missing +
+                                                      "/meta.yaml: no recording here (meta.yaml not found)"})
+      << describe(r);
+}
+
+}  // namespace
+}  // namespace cli_test

@@ -51,6 +51,12 @@ const Diagnostic& find(const std::vector<Diagnostic>& items, const std::string& 
   return *found;
 }
 
+std::string text_of(const std::vector<Diagnostic>& items) {
+  std::string all;
+  for (const auto& d : items) all += d.str() + "\n";
+  return all;
+}
+
 const char* kChain =
     "seed: 5\n"
     "nodes:\n"
@@ -325,4 +331,113 @@ TEST(CoreGraph, NodeSeedIsDeterministicAndPerNode) {
   // Stable across unrelated edits: adding a node does not move the others' seeds.
   const Graph g3 = build(std::string(kChain) + "  extra: {kind: basic.signal}\n");
   EXPECT_EQ(g3.nodes[g3.find_node("sig")].seed, g1.nodes[g1.find_node("sig")].seed);
+}
+
+// A node that cannot be built does not stop the checks of the rest of the graph (issue
+// 16): what depends on it is not reported again, everything else is.
+TEST(CoreGraph, ANodeThatCannotBeBuiltHidesOnlyItsConsequences) {
+  tipcast_test::TempDir tmp;
+  const std::string text =
+      "nodes:\n"
+      "  replay:\n"
+      "    kind: replay.recording\n"
+      "    params: {dir: " + (tmp / "no-such-recording").string() + ", topics: [rig/voltage, rig/accel]}\n"
+      "  gain: {kind: basic.gain, inputs: {in: rig/voltage}}\n"
+      "  p1: {kind: basic.probe, inputs: {in: rig/accel}}\n"
+      "  p2: {kind: basic.probe, inputs: {in: rigg/accel}}\n"
+      "  p3: {kind: basic.probe, inputs: {in: rig/acel}}\n"
+      "  g2: {kind: basic.gian, inputs: {in: gane/out}}\n"
+      "  dec: {kind: basic.decimator, params: {factor: 0}, inputs: {in: gain/out}}\n"
+      "  p4: {kind: basic.probe, inputs: {in: dec/out}}\n";
+  const auto errors = build_errors(text);
+  EXPECT_THAT(find(errors, "node 'replay': ").message, HasSubstr("meta.yaml not found"));
+  EXPECT_EQ(lc(find(errors, "node 'replay': ").pos), where(text, tmp.path().string()));
+  // A topic the replay lists would have been published: not an error of its own.
+  // A source that is not in the file is, with the closest existing name.
+  const Diagnostic& rigg = find(errors, "'rigg'");
+  EXPECT_EQ(rigg.message, "input 'in' of node 'p2' refers to unknown node 'rigg'; did you mean 'rig/accel'?");
+  EXPECT_EQ(lc(rigg.pos), where(text, "rigg/accel"));
+  // The replay would not have published a topic it does not list.
+  const Diagnostic& acel = find(errors, "rig/acel");
+  EXPECT_EQ(acel.message, "input 'in' of node 'p3' refers to unknown topic 'rig/acel'; did you mean 'rig/accel'?");
+  EXPECT_EQ(lc(acel.pos), where(text, "rig/acel"));
+  // An unknown kind's inputs are still checked.
+  EXPECT_EQ(lc(find(errors, "unknown kind 'basic.gian'").pos), where(text, "basic.gian"));
+  const Diagnostic& gane = find(errors, "'gane'");
+  EXPECT_EQ(gane.message, "input 'in' of node 'g2' refers to unknown node 'gane'; did you mean 'gain'?");
+  // A refused parameter: its node's outputs (dec/out) are not reported missing.
+  EXPECT_EQ(lc(find(errors, "dec.factor' must be at least 1").pos), where(text, "0}"));
+  EXPECT_EQ(errors.size(), 6u);
+}
+
+// replay_compare.yaml's case: the replay's required `dir` is missing, and the twelve
+// inputs that take its topics are consequences, not causes.
+TEST(CoreGraph, RefusedParametersOfAReplayAreTheOnlyError) {
+  const std::string text =
+      "nodes:\n"
+      "  replay:\n"
+      "    kind: replay.recording\n"
+      "    params: {topics: [rig/voltage, rig/truth]}\n"
+      "  gain: {kind: basic.gain, inputs: {in: rig/voltage}}\n"
+      "  score: {kind: eval.score, inputs: {value: gain/out, reference: rig/truth}}\n"
+      "  p: {kind: basic.probe, inputs: {in: rig/voltage}}\n";
+  const auto errors = build_errors(text);
+  ASSERT_EQ(errors.size(), 1u) << text_of(errors);
+  EXPECT_EQ(errors[0].message, "node 'replay' (replay.recording) needs parameter 'dir'");
+  EXPECT_EQ(lc(errors[0].pos), where(text, "replay:"));
+}
+
+// A replay that lists no topics would have published every topic of its recording: when
+// the recording cannot be read, a reference to a source that is not in the file may be
+// one of them, and is reported only where it looks like a typo (close to a node's name, or
+// to a source more references use).
+TEST(CoreGraph, UnknownTopicsOfAnUnreadableRecordingReportOnlyTypos) {
+  tipcast_test::TempDir tmp;
+  const std::string text =
+      "nodes:\n"
+      "  replay: {kind: replay.recording, params: {dir: " + (tmp / "missing").string() + "}}\n"
+      "  gain: {kind: basic.gain, inputs: {in: rig/voltage}}\n"
+      "  p1: {kind: basic.probe, inputs: {in: rig/accel}}\n"
+      "  p2: {kind: basic.probe, inputs: {in: rigg/accel}}\n"
+      "  p3: {kind: basic.probe, inputs: {in: imu/accel}}\n"
+      "  p4: {kind: basic.probe, inputs: {in: gian/out}}\n";
+  const auto errors = build_errors(text);
+  EXPECT_THAT(find(errors, "node 'replay': ").message, HasSubstr("meta.yaml not found"));
+  EXPECT_EQ(find(errors, "'rigg'").message, "input 'in' of node 'p2' refers to unknown node 'rigg'; did you mean 'rig'?");
+  EXPECT_EQ(lc(find(errors, "'rigg'").pos), where(text, "rigg/accel"));
+  EXPECT_EQ(find(errors, "'gian'").message, "input 'in' of node 'p4' refers to unknown node 'gian'; did you mean 'gain'?");
+  EXPECT_EQ(errors.size(), 3u);  // rig/* and imu/accel may be recorded topics
+}
+
+// Port types that follow a parameter are unknown while the node is not configured: no
+// type mismatch is reported against the default type.
+TEST(CoreGraph, NoTypeMismatchAgainstANodeThatWasNotConfigured) {
+  tipcast_test::TempDir tmp;
+  {
+    RecordingMeta meta;
+    meta.pipeline = "p";
+    meta.topics = {{"rig/accel", MessageType::vector3, ""}};
+    RecordingWriter w((tmp / "rec").string(), meta);
+  }
+  const std::string text =
+      "nodes:\n"
+      "  replay: {kind: replay.recording, params: {dir: " + (tmp / "rec").string() + "}}\n"
+      "  d: {kind: basic.delay, params: {type: vector3, delay: -1}, inputs: {in: rig/accel}}\n";
+  const auto errors = build_errors(text);
+  ASSERT_EQ(errors.size(), 1u) << text_of(errors);
+  EXPECT_EQ(errors[0].message, "parameter 'd.delay' must be at least 1e-09, got -1");
+}
+
+// A cycle is reported together with the other problems, not only when there are none.
+TEST(CoreGraph, CycleIsReportedBesideOtherErrors) {
+  const std::string text =
+      "nodes:\n"
+      "  sig: {kind: basic.signal}\n"
+      "  score: {kind: eval.score, inputs: {value: sig/out, reference: gain/out}}\n"
+      "  gain: {kind: basic.gain, inputs: {in: score/error}}\n"
+      "  p: {kind: basic.prob}\n";
+  const auto errors = build_errors(text);
+  ASSERT_EQ(errors.size(), 2u);
+  EXPECT_EQ(find(errors, "cycle").message, "cycle through nodes score, gain is not broken by a delay node (insert a basic.delay)");
+  EXPECT_EQ(lc(find(errors, "unknown kind").pos), where(text, "basic.prob"));
 }

@@ -6,6 +6,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace tipcast {
@@ -34,6 +35,13 @@ class Diagnostics {
  private:
   std::vector<Diagnostic> items_;
 };
+
+/// The candidate closest to a misspelt name (edit distance within a third of its length,
+/// and at least 2), or "" when none is that close.
+std::string closest_name(std::string_view wanted, const std::vector<std::string>& candidates);
+
+/// "; did you mean 'CANDIDATE'?" for closest_name(), or "" when there is none.
+std::string did_you_mean(std::string_view wanted, const std::vector<std::string>& candidates);
 
 /// Thrown when a pipeline cannot be built; carries every diagnostic found.
 class ConfigurationFailed : public std::runtime_error {

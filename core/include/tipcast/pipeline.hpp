@@ -39,6 +39,7 @@ struct ParamEntry {
   YAML::Node value;  ///< after argument substitution
   SourcePos pos;
   bool from_override = false;  ///< set by --set
+  bool unresolved = false;     ///< its ${NAME} could not be substituted (reported): value unknown
 };
 
 struct InputEntry {
@@ -57,6 +58,12 @@ struct NodeConfig {
   std::vector<ParamEntry> params;
   std::vector<InputEntry> inputs;
   ErrorPolicy on_error = ErrorPolicy::stop;
+  // What the parser refused (and reported), so that the graph's checks do not report its
+  // consequences again: a `params:` that is not a map (required parameters unknown), an
+  // `inputs:` that is not a map, and the ports whose entries were malformed.
+  bool params_refused = false;
+  bool inputs_refused = false;
+  std::vector<std::string> refused_inputs;
 };
 
 struct PipelineConfig {
@@ -84,8 +91,9 @@ struct Override {
 /// Parses "KEY=VALUE"; returns nothing when there is no '=' or the key is empty.
 std::optional<Override> parse_override(const std::string& text);
 
-/// Reads a pipeline file. Problems go to `diags`; the returned config is only meaningful
-/// when `diags` stayed empty.
+/// Reads a pipeline file. Problems go to `diags`; what could be read is returned with
+/// them (a refused entry left out, or marked as refused), so that the graph can still be
+/// checked and every problem reported at once.
 PipelineConfig load_pipeline(const std::string& file, const std::vector<Override>& overrides, Diagnostics& diags);
 
 /// Same, from YAML text (for tests and fuzzing); `file` names it in diagnostics.
