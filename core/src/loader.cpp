@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <optional>
 
 namespace tipcast {
 
@@ -34,14 +35,17 @@ std::shared_ptr<PluginRegistry> load_default_plugins() {
 }
 
 LoadedPipeline load_pipeline_graph(const std::string& file, const std::vector<Override>& overrides) {
+  // Every problem at once: the graph is checked even when the parser found some (it
+  // leaves out or marks what it refused, so that their consequences are not reported).
   Diagnostics diags;
   PipelineConfig config = load_pipeline(file, overrides, diags);
-  if (!diags.empty()) throw ConfigurationFailed(sorted(diags));
+  if (config.nodes.empty() && !diags.empty()) throw ConfigurationFailed(sorted(diags));
   auto registry = std::make_shared<PluginRegistry>();
   auto errors = registry->load_default();
   if (!errors.empty()) throw PluginLoadFailed(errors);
   // A pipeline's own plugin_path entries are configuration: report them at their place.
-  Diagnostics plugin_diags;
+  // Without them the graph's kinds would be unknown for the wrong reason: stop there.
+  bool plugins_refused = false;
   for (std::size_t i = 0; i < config.plugin_paths.size(); ++i) {
     const std::string& dir = config.plugin_paths[i];
     std::vector<std::string> more;
@@ -53,15 +57,18 @@ LoadedPipeline load_pipeline_graph(const std::string& file, const std::vector<Ov
       more.push_back(*e);
     }
     const SourcePos pos = i < config.plugin_path_pos.size() ? config.plugin_path_pos[i] : SourcePos{file, 0, 0};
-    for (const auto& e : more) plugin_diags.error(pos, "plugin_path: " + e);
+    for (const auto& e : more) diags.error(pos, "plugin_path: " + e);
+    plugins_refused |= !more.empty();
   }
-  if (!plugin_diags.empty()) throw ConfigurationFailed(sorted(plugin_diags));
+  if (plugins_refused) throw ConfigurationFailed(sorted(diags));
+  std::optional<Graph> graph;
   try {
-    Graph graph = build_graph(std::move(config), *registry);
-    return LoadedPipeline{registry, std::move(graph)};
+    graph = build_graph(std::move(config), *registry);
   } catch (const ConfigurationFailed& e) {
-    throw ConfigurationFailed(sorted(e.diagnostics()));
+    for (const auto& d : e.diagnostics().items()) diags.error(d.pos, d.message);
   }
+  if (!diags.empty()) throw ConfigurationFailed(sorted(diags));
+  return LoadedPipeline{registry, std::move(*graph)};
 }
 
 }  // namespace tipcast

@@ -125,6 +125,7 @@ bool read_scalar(const YAML::Node& n, T& out) {
 void parse_inputs(const YAML::Node& inputs, const std::string& file, NodeConfig& node, Diagnostics& diags) {
   if (!inputs.IsMap()) {
     diags.error(pos_of(file, inputs), "'inputs' of node '" + node.name + "' must be a map of PORT: NODE/OUTPUT");
+    node.inputs_refused = true;
     return;
   }
   std::set<std::string> seen;
@@ -148,6 +149,7 @@ void parse_inputs(const YAML::Node& inputs, const std::string& file, NodeConfig&
       }
       if (!v["from"] || !v["from"].IsScalar()) {
         diags.error(in.pos, "input '" + in.port + "' of node '" + node.name + "' needs 'from: NODE/OUTPUT'");
+        node.refused_inputs.push_back(in.port);
         continue;
       }
       in.topic = v["from"].Scalar();
@@ -184,10 +186,12 @@ void parse_inputs(const YAML::Node& inputs, const std::string& file, NodeConfig&
       }
     } else {
       diags.error(in.pos, "input '" + in.port + "' of node '" + node.name + "' must be NODE/OUTPUT");
+      node.refused_inputs.push_back(in.port);
       continue;
     }
     if (in.topic.find('/') == std::string::npos) {
       diags.error(in.pos, "input reference '" + in.topic + "' must be written NODE/OUTPUT");
+      node.refused_inputs.push_back(in.port);
       continue;
     }
     node.inputs.push_back(std::move(in));
@@ -204,6 +208,7 @@ void parse_node(const std::string& name, const YAML::Node& key, const YAML::Node
   }
   if (!body.IsMap()) {
     diags.error(pos_of(file, body), "node '" + name + "' must be a map with 'kind'");
+    config.nodes.push_back(std::move(node));  // without a kind: known by name, not built
     return;
   }
   for (const auto& kv : body) {
@@ -231,11 +236,14 @@ void parse_node(const std::string& name, const YAML::Node& key, const YAML::Node
           diags.error(pos_of(file, kv.first), "parameter '" + p.name + "' of node '" + name + "' is given twice");
           continue;
         }
+        const std::size_t before = diags.items().size();
         p.value = subst.substitute(kv.second);
+        p.unresolved = diags.items().size() != before;
         node.params.push_back(std::move(p));
       }
     } else if (!params.IsNull()) {
       diags.error(pos_of(file, params), "'params' of node '" + name + "' must be a map");
+      node.params_refused = true;
     }
   }
   if (const YAML::Node inputs = body["inputs"]) {
@@ -451,7 +459,9 @@ PipelineConfig parse_pipeline(const std::string& text, const std::string& file, 
     entry.name = param;
     entry.pos = node->pos;
     entry.from_override = true;
+    const std::size_t before = diags.items().size();
     entry.value = subst.substitute(parse_override_value(o->value));
+    entry.unresolved = diags.items().size() != before;
     bool replaced = false;
     for (auto& p : node->params) {
       if (p.name == param) {
