@@ -354,8 +354,10 @@ PipelineConfig parse_pipeline(const std::string& text, const std::string& file, 
     if (o.key.rfind("args.", 0) == 0) {
       const std::string name = o.key.substr(5);
       if (!args[name]) {
+        std::vector<std::string> names;
+        for (const auto& kv : args) names.push_back(scalar_or_empty(kv.first));
         diags.error(root["args"] ? pos_of(file, root["args"]) : SourcePos{file, 1, 1},
-                    "--set " + o.key + ": the pipeline has no argument '" + name + "'");
+                    "--set " + o.key + ": the pipeline has no argument '" + name + "'" + did_you_mean(name, names));
         continue;
       }
       args[name] = parse_override_value(o.value);
@@ -452,7 +454,10 @@ PipelineConfig parse_pipeline(const std::string& text, const std::string& file, 
       if (n.name == node_name) node = &n;
     }
     if (!node) {
-      diags.error({file, 1, 1}, "--set " + o->key + ": the pipeline has no node '" + node_name + "'");
+      std::vector<std::string> names;
+      for (const auto& n : config.nodes) names.push_back(n.name);
+      diags.error({file, 1, 1}, "--set " + o->key + ": the pipeline has no node '" + node_name + "'" +
+                                    did_you_mean(node_name, names));
       continue;
     }
     ParamEntry entry;

@@ -292,6 +292,17 @@ TEST(CorePipeline, BadOverridesAreReported) {
   EXPECT_THAT(diag(d, "--set .gain").message, HasSubstr("expected NODE.PARAM or args.NAME"));
 }
 
+// A misspelt node or argument in --set gets "did you mean", as every other typo does.
+TEST(CorePipeline, MisspeltOverrideSuggestsTheClosestName) {
+  Diagnostics d;
+  parse(kDemo, d, {{"gainn.gain", "1"}, {"args.ampp", "2"}, {"sloww.gain", "3"}});
+  EXPECT_EQ(d.items().size(), 3u) << d.str();
+  EXPECT_EQ(diag(d, "gainn.gain").message, "--set gainn.gain: the pipeline has no node 'gainn'; did you mean 'gain'?");
+  EXPECT_EQ(diag(d, "args.ampp").message, "--set args.ampp: the pipeline has no argument 'ampp'; did you mean 'amp'?");
+  EXPECT_EQ(diag(d, "sloww.gain").message, "--set sloww.gain: the pipeline has no node 'sloww'; did you mean 'slow'?");
+  EXPECT_EQ(lc(diag(d, "args.ampp").pos), where(kDemo, "port:"));  // at the args block
+}
+
 TEST(CorePipeline, LoadsFromFileAndResolvesPathsAgainstIt) {
   tipcast_test::TempDir tmp;
   const auto file = tmp / "sub" / "my_pipe.yaml";
