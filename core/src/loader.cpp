@@ -42,7 +42,10 @@ LoadedPipeline load_pipeline_graph(const std::string& file, const std::vector<Ov
   if (config.nodes.empty() && !diags.empty()) throw ConfigurationFailed(sorted(diags));
   auto registry = std::make_shared<PluginRegistry>();
   auto errors = registry->load_default();
-  if (!errors.empty()) throw PluginLoadFailed(errors);
+  if (!errors.empty()) {
+    if (!diags.empty()) throw ConfigurationFailed(sorted(diags));  // the file's problems first, as before
+    throw PluginLoadFailed(errors);
+  }
   // A pipeline's own plugin_path entries are configuration: report them at their place.
   // Without them the graph's kinds would be unknown for the wrong reason: stop there.
   bool plugins_refused = false;
