@@ -6,7 +6,7 @@ CMAKE_FLAGS ?=
 .PHONY: all deps build run test bench clean test-asan test-tsan asan-configure tsan-configure \
 	test-asan-ctest test-tsan-ctest
 
-# Sanitizer builds (README "CI and sanitizers"): each in its own build dir, -O1 with
+# Sanitizer builds (docs/development.md): each in its own build dir, -O1 with
 # frame pointers, benchmarks off. SAN_TARGETS limits what is built (default: everything),
 # SAN_TESTS is passed to ctest (e.g. -R "Core|Cli"). The first error of either sanitizer
 # fails the test.
@@ -59,7 +59,7 @@ test-tsan: tsan-configure
 test-tsan-ctest:
 	$(TSAN_ENV) ctest --test-dir $(TSAN_BUILD) --output-on-failure -j$(JOBS) $(SAN_TESTS)
 
-# libFuzzer targets (tests/fuzz, docs/reliability_fuzzing.md): built by clang with ASan +
+# libFuzzer targets (tests/fuzz, docs/development.md, docs/reliability.md): built by clang with ASan +
 # UBSan in FUZZ_BUILD. `make fuzz` runs each for FUZZ_SECONDS on its seed corpus and kept
 # regressions; new inputs and crash files go under FUZZ_WORK, never into the tree.
 FUZZ_BUILD ?= build-fuzz

@@ -1,4 +1,4 @@
-// The libFuzzer targets of tipcast, one per input boundary (docs/reliability_fuzzing.md).
+// The libFuzzer targets of tipcast, one per input boundary (docs/development.md, docs/reliability.md).
 //
 // Each target is a function of the bytes it is given. fuzz_main.cpp turns one of them into
 // a libFuzzer binary (TIPCAST_FUZZ=ON, clang, ASan + UBSan); regression_test.cpp feeds
