@@ -130,6 +130,7 @@ class RunContext final : public Context {
   void event(std::string text) override;
   void warn(std::string text) override;
   void device_opened() override;
+  void warn_again(const std::string& text) override;
   const std::string& node_name() const override;
   void count_drop(std::uint64_t n) override;
   std::function<void()> waker() override;
@@ -669,6 +670,16 @@ void RunContext::warn(std::string text) {
   const std::string line = rt_.graph.nodes[node_].name + ": " + text;
   rt_.log_once(node_, true, text, line);
   if (!finishing_) rt_.publish_event(node_, line);
+}
+
+void RunContext::warn_again(const std::string& text) {
+  const auto it = rt_.logged_index.find({node_, true, text});
+  if (it == rt_.logged_index.end()) {
+    warn(text);
+    return;
+  }
+  rt_.states[node_].warnings.add();
+  ++rt_.logged[it->second].count;
 }
 
 void RunContext::device_opened() { rt_.states[node_].device_opened.store(true, std::memory_order_relaxed); }

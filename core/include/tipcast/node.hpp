@@ -252,6 +252,11 @@ class Context {
   /// call counts, later ones (a reconnect) change nothing. Call it from process(), on the
   /// run thread, not from the device's own thread.
   virtual void device_opened() {}
+  /// Counts one more occurrence of a warning this node gave with warn(text), without
+  /// publishing or logging it: for a node that says a repeated cause once (the device nodes'
+  /// repeated faults), so that every occurrence is still counted in its `warnings` and the
+  /// end-of-run repeat count is right (ABI minor 2). A text not warned yet is warned.
+  virtual void warn_again(const std::string& text) { (void)text; }
 };
 
 class Node {

@@ -330,7 +330,6 @@ class ArduinoMotorNode final : public Node {
   void finish(Context& ctx) override {
     driver_.reset();
     reporter_.say(ctx, events_.take());
-    reporter_.finish(ctx);
   }
 
  private:

@@ -42,6 +42,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "tipcast/devices/device_thread.hpp"
+#include "tipcast/devices/video_source.hpp"
 #include "tipcast/node.hpp"
 #include "tipcast/opencv_threads.hpp"
 #include "tipcast/plugin.hpp"
@@ -124,7 +125,7 @@ class CaptureThread {
     return "cannot open " + path + " (busy, not a camera, or an unsupported format)";
   }
 
-  bool open(cv::VideoCapture& cap) {
+  bool open(VideoSource& cap) {
     const bool numeric = !s_.source.empty() && std::all_of(s_.source.begin(), s_.source.end(), ::isdigit);
     // A device node that is not there: say so at once rather than let every backend try.
     std::error_code ec;
@@ -173,14 +174,16 @@ class CaptureThread {
   void run() {
     backoff_s_ = s_.backoff_min_s;
     while (!stopping()) {
-      cv::VideoCapture cap;
-      if (!open(cap)) {
+      std::string no_videoio;
+      const std::unique_ptr<VideoSource> source = new_video_source(no_videoio);
+      if (!source || !open(*source)) {
         opens_failed_ += 1;
-        events_.push(DeviceNote{DeviceNote::Kind::warning,
-                                why_not_open() + "; retrying in " + std::to_string(backoff_s_).substr(0, 4) + " s"});
+        events_.push(DeviceNote{DeviceNote::Kind::warning, (source ? why_not_open() : no_videoio) + "; retrying in " +
+                                                               std::to_string(backoff_s_).substr(0, 4) + " s"});
         if (!sleep_backoff()) return;
         continue;
       }
+      VideoSource& cap = *source;
       const bool file = is_file();
       const auto started = SteadyClock::now();
       const double exposure = s_.exposure > 0 ? s_.exposure : s_.assumed_exposure;
@@ -315,7 +318,6 @@ class CameraNode final : public Node {
   void finish(Context& ctx) override {
     capture_.reset();
     reporter_.say(ctx, events_.take());
-    reporter_.finish(ctx);
   }
 
  private:

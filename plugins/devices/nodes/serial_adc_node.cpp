@@ -214,7 +214,6 @@ class SerialAdcNode final : public Node {
   void finish(Context& ctx) override {
     driver_.reset();
     reporter_.say(ctx, events_.take());
-    reporter_.finish(ctx);
   }
 
  private:

@@ -123,15 +123,20 @@ TEST(DevicesCamera, MissingCameraIsReportedAndRetried) {
   EXPECT_TRUE(run.seen.any_event_contains("camera: cannot open /dev/video97: no such device or file"));
   EXPECT_TRUE(run.seen.topic("camera/image").empty());
   // The reason is on the console once, although it was retried many times, and how often it
-  // repeated is said at the end; it is counted in the node's warnings.
-  ASSERT_GE(run.log.size(), 2u);
-  std::size_t reasons = 0;
-  for (const auto& line : run.log) reasons += line.rfind("camera: cannot open /dev/video97: no such device or file", 0) == 0;
-  EXPECT_EQ(reasons, 2u) << "the first time and the repeat count";
+  // came is said at the end; every time is counted in the node's warnings.
+  ASSERT_EQ(run.log.size(), 2u);
   EXPECT_EQ(run.log.front().rfind("camera: cannot open /dev/video97: no such device or file", 0), 0u) << run.log.front();
-  EXPECT_NE(run.log.back().find(" more times until the end of the run)"), std::string::npos) << run.log.back();
-  EXPECT_EQ(run.result.nodes.at(0).warnings, 2u);
-  EXPECT_EQ(run.result.warnings, 2u);
+  const std::string& last = run.log.back();
+  EXPECT_EQ(last.rfind(run.log.front() + " (repeated ", 0), 0u) << last;
+  const auto in_all = last.rfind(" in all)");
+  ASSERT_NE(in_all, std::string::npos) << last;
+  const auto comma = last.rfind(", ", in_all);
+  const std::uint64_t total = std::stoull(last.substr(comma + 2, in_all - comma - 2));
+  EXPECT_GE(total, 3u) << "retried every 0.05-0.1 s for 1.5 s";
+  EXPECT_EQ(run.result.nodes.at(0).warnings, total);
+  EXPECT_EQ(run.result.warnings, total);
+  ASSERT_EQ(run.result.warning_texts.size(), 1u);
+  EXPECT_EQ(run.result.warning_texts[0].count, total);
   EXPECT_TRUE(run.result.nodes.at(0).device);
   EXPECT_FALSE(run.result.nodes.at(0).device_opened);
 }

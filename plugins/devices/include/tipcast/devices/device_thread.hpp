@@ -166,8 +166,6 @@ class EventDeduper {
     repeats_ = 0;
     return out;
   }
-  /// How often the last text said has repeated since.
-  std::uint64_t repeats() const { return repeats_; }
 
  private:
   std::string last_;
@@ -187,8 +185,9 @@ struct DeviceNote {
 };
 
 /// Says a device node's notes: a repeated text once (EventDeduper), a warning through
-/// Context::warn (on the console the first time, counted in the node's `warnings`), the
-/// rest as events; tells the runtime when the device opened, so that a run in which it
+/// Context::warn (on the console the first time, counted in the node's `warnings`; its
+/// repeats counted with Context::warn_again and reported at the end of the run), the rest
+/// as events; tells the runtime when the device opened, so that a run in which it
 /// never did fails unless missing devices are allowed (NodeSpec::device).
 class DeviceReporter {
  public:
@@ -199,27 +198,24 @@ class DeviceReporter {
   void say(Context& ctx, DeviceNote::Kind kind, std::string text) {
     if (kind == DeviceNote::Kind::opened) ctx.device_opened();
     const std::string shown = dedup_.filter(text);
-    if (shown.empty()) return;
+    if (shown.empty()) {
+      // Said once, counted every time (the run reports the repeats at its end).
+      if (last_kind_ == DeviceNote::Kind::warning) ctx.warn_again(last_shown_);
+      return;
+    }
     last_kind_ = kind;
-    last_text_ = text.substr(0, text.find("; "));
+    last_shown_ = shown;
     if (kind == DeviceNote::Kind::warning) {
       ctx.warn(shown);
     } else {
       ctx.event(shown);
     }
   }
-  /// In finish(): a warning that went on repeating to the end says how often, on the console.
-  void finish(Context& ctx) {
-    const std::uint64_t n = dedup_.repeats();
-    if (n == 0 || last_kind_ != DeviceNote::Kind::warning) return;
-    ctx.warn(last_text_ + " (repeated " + std::to_string(n) + " more time" + (n == 1 ? "" : "s") +
-             " until the end of the run)");
-  }
 
  private:
   EventDeduper dedup_;
   DeviceNote::Kind last_kind_ = DeviceNote::Kind::event;
-  std::string last_text_;
+  std::string last_shown_;
 };
 
 }  // namespace tipcast::devices
