@@ -50,6 +50,7 @@ find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Boost 1.74 REQUIRED)
+find_package(PNG REQUIRED)  # recorded frames (core/src/png_frames.cpp)
 
 include(cmake/tipcast_add_plugin.cmake)
 include(cmake/tipcast_pch.cmake)

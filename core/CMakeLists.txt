@@ -14,6 +14,7 @@ add_library(tipcast_core SHARED
   src/loader.cpp
   src/sweep.cpp
   src/opencv_threads.cpp
+  src/png_frames.cpp
 )
 add_library(tipcast::core ALIAS tipcast_core)
 # The public headers are C++20: say so in the package, so a plugin project built with
@@ -25,7 +26,7 @@ target_include_directories(tipcast_core PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(tipcast_core
   PUBLIC opencv_core yaml-cpp nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE opencv_imgcodecs ${CMAKE_DL_LIBS})
+  PRIVATE PNG::PNG ${CMAKE_DL_LIBS})
 set_target_properties(tipcast_core PROPERTIES OUTPUT_NAME tipcast EXPORT_NAME core
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 install(TARGETS tipcast_core EXPORT tipcastTargets

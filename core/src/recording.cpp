@@ -13,9 +13,9 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include <opencv2/imgcodecs.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include "png_frames.hpp"
 #include "tipcast/message_codec.hpp"
 
 namespace tipcast {
@@ -152,10 +152,7 @@ cv::Mat read_frame_file(const std::string& path, const std::string& rel) {
     throw std::invalid_argument("frame file '" + rel + "' declares " + std::to_string(width) + " x " +
                                 std::to_string(height) + " pixels (at most " + std::to_string(kMaxFramePixels) + ")");
   }
-  cv::Mat mat = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
-  if (mat.empty()) throw std::invalid_argument("frame file '" + rel + "' is not a readable PNG image");
-  if (mat.type() != CV_8UC1) throw std::invalid_argument("frame file '" + rel + "' is not 8-bit grayscale");
-  return mat;
+  return png_frames::read_gray(bytes, rel);
 }
 
 std::string frame_dir_of(const std::string& csv_file) {
@@ -290,8 +287,8 @@ void RecordingWriter::write(int topic_index, const Message& msg) {
       char name[32];
       std::snprintf(name, sizeof name, "%06llu.png", static_cast<unsigned long long>(tf.frames++));
       const std::string rel = tf.frame_dir + "/" + name;
-      if (img.mat.empty() || !cv::imwrite((fs::path(dir_) / rel).string(), img.mat)) {
-        throw std::runtime_error(dir_ + "/" + rel + ": cannot write frame");
+      if (const auto why = png_frames::write_gray((fs::path(dir_) / rel).string(), img.mat); !why.empty()) {
+        throw std::runtime_error(dir_ + "/" + rel + ": cannot write frame: " + why);
       }
       return rel;
     };
