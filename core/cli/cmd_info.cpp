@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "tipcast/runtime.hpp"
 #include "tipcast/message_codec.hpp"
 
 namespace tipcast::cli {
@@ -61,6 +62,13 @@ std::optional<LoadedPipeline> load_or_report(const std::string& file, const std:
 int validate_command(const std::string& file, const std::vector<std::string>& sets) {
   auto loaded = load_or_report(file, sets);
   if (!loaded) return kExitBadConfig;
+  // What `run` would refuse with the file's own clock (a device node on `clock: fast`).
+  RunOptions as_written;
+  as_written.clock = loaded->graph.config.clock;
+  if (const Diagnostics refused = check_run(loaded->graph, as_written); !refused.empty()) {
+    for (const auto& d : refused.items()) std::fprintf(stderr, "%s\n", d.str().c_str());
+    return kExitBadConfig;
+  }
   std::printf("%s: ok (%zu nodes, %zu topics)\n", file.c_str(), loaded->graph.nodes.size(),
               loaded->graph.topics.size());
   return kExitOk;
@@ -103,6 +111,7 @@ int plugins_command(bool json, const std::string& only_kind) {
                         {"min", optional_number(p.min)},
                         {"max", optional_number(p.max)},
                         {"runtime", p.runtime},
+                        {"path", p.path},
                         {"description", p.description},
                         {"unit", p.unit},
                         {"choices", p.choices}});

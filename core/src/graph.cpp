@@ -1,12 +1,15 @@
 #include "tipcast/graph.hpp"
 
 #include <algorithm>
+#include <filesystem>
 #include <map>
 #include <optional>
 #include <set>
 #include <variant>
 
 namespace tipcast {
+
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -89,6 +92,13 @@ std::set<std::string> assign_params(GraphNode& g, const NodeConfig& nc, Diagnost
       continue;
     }
     value = normalize_param_value(*spec, value);
+    // A relative path typed on the command line means the current directory, not the
+    // pipeline file's folder (which a path written in the file is relative to).
+    if (spec->path && p.value_from_command_line) {
+      if (auto* text = std::get_if<std::string>(&value); text && !text->empty() && fs::path(*text).is_relative()) {
+        *text = (fs::current_path() / *text).lexically_normal().string();
+      }
+    }
     spec->assign(value);
     g.param_values[p.name] = std::move(value);
   }

@@ -39,6 +39,17 @@ class ArgSubstituter {
   ArgSubstituter(const YAML::Node& args, const std::string& file, Diagnostics& diags)
       : args_(args), file_(file), diags_(diags) {}
 
+  /// `--set args.NAME` gave NAME.
+  void mark_from_command_line(const std::string& name) { command_line_args_.insert(name); }
+  /// A scalar that starts with `${NAME}` of an argument given on the command line.
+  bool starts_with_command_line_arg(const YAML::Node& node) const {
+    if (!node.IsScalar()) return false;
+    const std::string& s = node.Scalar();
+    if (s.rfind("${", 0) != 0) return false;
+    const auto close = s.find('}');
+    return close != std::string::npos && command_line_args_.count(s.substr(2, close - 2)) > 0;
+  }
+
   YAML::Node substitute(const YAML::Node& node) {
     if (node.IsScalar()) return substitute_scalar(node);
     if (node.IsSequence()) {
@@ -98,6 +109,7 @@ class ArgSubstituter {
   }
 
   const YAML::Node& args_;
+  std::set<std::string> command_line_args_;
   const std::string& file_;
   Diagnostics& diags_;
 };
@@ -238,6 +250,7 @@ void parse_node(const std::string& name, const YAML::Node& key, const YAML::Node
         }
         const std::size_t before = diags.items().size();
         p.value = subst.substitute(kv.second);
+        p.value_from_command_line = subst.starts_with_command_line_arg(kv.second);
         p.unresolved = diags.items().size() != before;
         node.params.push_back(std::move(p));
       }
@@ -367,6 +380,9 @@ PipelineConfig parse_pipeline(const std::string& text, const std::string& file, 
   }
   config.args = args;
   ArgSubstituter subst(args, file, diags);
+  for (const auto& o : overrides) {
+    if (o.key.rfind("args.", 0) == 0) subst.mark_from_command_line(o.key.substr(5));
+  }
 
   if (const YAML::Node n = root["name"]) {
     const YAML::Node v = subst.substitute(n);
@@ -464,6 +480,7 @@ PipelineConfig parse_pipeline(const std::string& text, const std::string& file, 
     entry.name = param;
     entry.pos = node->pos;
     entry.from_override = true;
+    entry.value_from_command_line = true;
     const std::size_t before = diags.items().size();
     entry.value = subst.substitute(parse_override_value(o->value));
     entry.unresolved = diags.items().size() != before;

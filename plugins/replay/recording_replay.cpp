@@ -27,7 +27,9 @@ class RecordingReplay final : public Node {
  public:
   void setup(NodeSpec& spec) override {
     spec.source();
-    spec.param(dir_, "dir", "", "recording directory (relative paths: to the pipeline file)").required();
+    spec.param(dir_, "dir", "", "recording directory (relative: to the pipeline file; given by --set: to the current directory)")
+        .required()
+        .path();
     spec.param(topics_, "topics", std::vector<std::string>{}, "topics to replay (empty: all)");
     spec.param(speed_, "speed", 1.0, "realtime pacing: simulated seconds per wall second").range(1e-3, 1e3);
   }

@@ -276,7 +276,7 @@ json graph_json(const Runtime& runtime, const ServerStats& stats, const std::str
     if (i < counters.size()) {
       const NodeStats& s = counters[i];
       c = {{"in", s.in},         {"out", s.out},         {"dropped", s.dropped}, {"errors", s.errors},
-           {"wakeups", s.wakeups}, {"mean_ns", s.mean_ns}, {"p99_ns", s.p99_ns}};
+           {"wakeups", s.wakeups}, {"mean_ns", s.mean_ns}, {"p99_ns", s.p99_ns}, {"warnings", s.warnings}};
     }
     nodes.push_back({{"name", n.name},
                      {"kind", n.kind->descriptor->kind},

@@ -440,3 +440,97 @@ TEST(CliManners, EvalResultsArePrintedInTheirOwnUnit) {
 
 }  // namespace
 }  // namespace cli_test
+
+namespace cli_test {
+namespace {
+
+// tipcast's processes load neither OpenCV's imgcodecs nor GDAL (which Debian's imgcodecs and
+// videoio link, with ~120 libraries): frames
+// go through libpng, and the camera's videoio is loaded only when a camera opens. The
+// dynamic loader's own account (LD_DEBUG=files) lists every object the process loads.
+TEST(CliManners, EveryPluginLoadsWithoutGdalOrOpenCvCodecs) {
+  const auto r = run_tipcast({"plugins"}, {{"LD_DEBUG", "files"}});
+  ASSERT_EQ(r.exit_code, 0) << describe(r);
+  EXPECT_NE(r.err.find("libtipcast_devices.so"), std::string::npos) << "the loader's account is missing:\n" << r.err.substr(0, 2000);
+  EXPECT_NE(r.err.find("libtipcast_vision.so"), std::string::npos);
+  // (A BLAS still comes, with LAPACK, through opencv_core itself: signals cope with its threads.)
+  for (const std::string lib : {"libgdal", "libopencv_imgcodecs", "libopencv_videoio", "libarmadillo", "libhdf5"}) {
+    EXPECT_EQ(r.err.find("file=" + lib), std::string::npos) << lib << " was loaded";
+  }
+}
+
+}  // namespace
+}  // namespace cli_test
+
+namespace cli_test {
+namespace {
+
+// `validate` refuses what `run` would: device nodes on a pipeline written with `clock: fast`.
+TEST(CliManners, ValidateRefusesDeviceNodesOnAFastClockFile) {
+  TempDir tmp;
+  std::string text = read_file(source_dir() / "pipelines" / "live" / "mflm.yaml");
+  const auto at = text.find("\nclock: realtime");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, std::string("\nclock: realtime").size(), "\nclock: fast");
+  write_file(tmp / "mflm_fast.yaml", text);
+  const auto r = run_tipcast({"validate", (tmp / "mflm_fast.yaml").string()});
+  EXPECT_EQ(r.exit_code, 2) << describe(r);
+  EXPECT_NE(r.err.find("talks to real hardware and needs the realtime clock"), std::string::npos) << describe(r);
+  const auto as_shipped = run_tipcast({"validate", (source_dir() / "pipelines" / "live" / "mflm.yaml").string()});
+  EXPECT_EQ(as_shipped.exit_code, 0) << describe(as_shipped);
+}
+
+}  // namespace
+}  // namespace cli_test
+
+namespace cli_test {
+namespace {
+
+// Paths on the command line are relative to the current directory, paths written in a
+// pipeline file to that file's folder: `--record rec` then `--set replay.dir=rec` from the
+// same directory replays what was recorded (the replay used to look for FILE_DIR/rec).
+TEST(CliManners, CommandLinePathsAreRelativeToTheCurrentDirectory) {
+  TempDir tmp;
+  write_file(tmp / "source.yaml", kShortRecorded);
+  write_file(tmp / "pipes" / "replay.yaml",
+             "name: replayed\nclock: fast\nduration: 0.5\nargs: {dir: in_file}\nnodes:\n"
+             "  replay: {kind: replay.recording, params: {dir: \"${dir}\"}}\n"
+             "  probe: {kind: basic.probe, inputs: {in: rig/out}}\n");
+  const auto in = [&](const std::string& commands) {
+    return run_command("/bin/sh", {"-c", "cd \"$1\" && " + commands, tipcast_binary().string(), tmp.path().string()});
+  };
+  const std::string quiet = " --no-server --quiet --fast";
+  ASSERT_EQ(in("\"$0\" run source.yaml --record rec" + quiet).exit_code, 0);
+  for (const std::string set : {"replay.dir=rec", "args.dir=rec"}) {
+    const auto r = in("\"$0\" run pipes/replay.yaml --set " + set + quiet + " --summary-json s.json");
+    EXPECT_EQ(r.exit_code, 0) << set << ": " << describe(r);
+    EXPECT_EQ(read_json(tmp / "s.json")["nodes"]["probe"]["in"], 51) << set;
+  }
+  // Written in the file, `in_file` is pipes/in_file, whatever the current directory.
+  ASSERT_EQ(in("\"$0\" run source.yaml --record pipes/in_file" + quiet).exit_code, 0);
+  const auto from_file = run_command("/bin/sh", {"-c", "cd / && \"$0\" run \"$1\"" + quiet, tipcast_binary().string(),
+                                                 (tmp / "pipes" / "replay.yaml").string()});
+  EXPECT_EQ(from_file.exit_code, 0) << describe(from_file);
+}
+
+}  // namespace
+}  // namespace cli_test
+
+namespace cli_test {
+namespace {
+
+// `--record R --overwrite` on a run that replays R would delete its own input first.
+TEST(CliManners, OverwriteRefusesTheRecordingTheRunReplays) {
+  TempDir tmp;
+  write_file(tmp / "source.yaml", kShortRecorded);
+  ASSERT_EQ(run_fast(tmp / "source.yaml", {"--record", (tmp / "rec").string()}).exit_code, 0);
+  write_file(tmp / "replay.yaml", "name: replayed\nclock: fast\nduration: 0.5\nnodes:\n"
+                                  "  replay: {kind: replay.recording, params: {dir: rec}}\n");
+  const auto r = run_fast(tmp / "replay.yaml", {"--record", (tmp / "rec").string(), "--overwrite"});
+  EXPECT_EQ(r.exit_code, 2) << describe(r);
+  EXPECT_NE(r.err.find("node 'replay' replays that recording"), std::string::npos) << describe(r);
+  EXPECT_EQ(read_csv(tmp / "rec" / "rig.out.csv").size(), 1u + 51u) << "the recording was touched";
+}
+
+}  // namespace
+}  // namespace cli_test

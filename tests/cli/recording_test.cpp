@@ -323,7 +323,9 @@ TEST(CliErrorPolicy, SkippedErrorsAreCountedAndTheRunGoesOn) {
   write_file(tmp / "p.yaml", throwing_pipeline("skip"));
   const auto r = run_fast(tmp / "p.yaml", {"--record", (tmp / "rec").string(), "--summary-json", (tmp / "s.json").string()});
   EXPECT_EQ(r.exit_code, 0) << describe(r);
-  EXPECT_EQ(r.err, "");
+  // A skipped fault is said on the console once per cause (issue 16 item 2), not silent.
+  EXPECT_EQ(r.err, "[tipcast] warning: node 'probe' (basic.probe) failed at t=0.090000000: probe: throw_at reached at "
+                   "message 10 (skipped)\n");
   const auto j = read_json(tmp / "s.json");
   EXPECT_EQ(j["ok"], true);
   EXPECT_EQ(j["nodes"]["probe"]["errors"], 1);

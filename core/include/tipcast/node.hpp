@@ -110,7 +110,7 @@ class NodeSpec {
 
   /// Marks a source: the node is woken at t = 0 with no input.
   void source(bool value = true) { source_ = value; }
-  /// Marks a device node, one that talks to real hardware (ABI minor 2). The runtime refuses
+  /// Marks a device node, one that talks to real hardware (ABI 2). The runtime refuses
   /// to run it on the fast clock (check_run(), a configuration error at its `kind:`), and a
   /// run in which it never called Context::device_opened() fails (exit 1) unless
   /// RunOptions::allow_missing_devices, so "ran" and "ran with nothing connected" differ.
@@ -237,7 +237,7 @@ class Context {
   /// so a node waiting for its thread keeps a wake-up of its own pending (wake_at).
   /// Empty when the runtime offers no such thing.
   virtual std::function<void()> waker() { return {}; }
-  /// Something the user must hear about (ABI minor 2; added after waker() so the vtable
+  /// Something the user must hear about (ABI 2; added after waker(), so the vtable
   /// of minor 1 keeps its layout): input the node waits for, drops or cannot use, a
   /// device it cannot open. Publishes `text` on the event topic as event() does (so it is
   /// on runtime/events and in recordings), counts it in the node's `warnings`, and logs
@@ -248,14 +248,14 @@ class Context {
   /// counted and logged but not published (as event() publishes nothing there).
   /// The default publishes the event only, for contexts that keep no counters.
   virtual void warn(std::string text) { event(std::move(text)); }
-  /// A device node (NodeSpec::device) says it has its device open (ABI minor 2): the first
+  /// A device node (NodeSpec::device) says it has its device open (ABI 2): the first
   /// call counts, later ones (a reconnect) change nothing. Call it from process(), on the
   /// run thread, not from the device's own thread.
   virtual void device_opened() {}
   /// Counts one more occurrence of a warning this node gave with warn(text), without
   /// publishing or logging it: for a node that says a repeated cause once (the device nodes'
   /// repeated faults), so that every occurrence is still counted in its `warnings` and the
-  /// end-of-run repeat count is right (ABI minor 2). A text not warned yet is warned.
+  /// end-of-run repeat count is right (ABI 2). A text not warned yet is warned.
   virtual void warn_again(const std::string& text) { (void)text; }
 };
 

@@ -69,6 +69,12 @@ struct ParamSpec {
   std::string description;
   bool runtime = false;             ///< may change while a run goes on
   bool required = false;            ///< must be given (no meaningful default)
+  /// A file or directory. A relative one written in the pipeline file is relative to that
+  /// file's folder (the node resolves it against ConfigureContext::pipeline_dir()); one
+  /// given on the command line (`--set NODE.PARAM`, or an `args.NAME` set by `--set` that
+  /// the value starts with) is relative to the current directory, made absolute when the
+  /// graph is built.
+  bool path = false;
   std::function<void(const ParamValue&)> assign;  ///< writes the validated value into the node
 };
 
@@ -99,6 +105,10 @@ class ParamBuilder {
   }
   ParamBuilder& runtime(bool settable = true) {
     spec_.runtime = settable;
+    return *this;
+  }
+  ParamBuilder& path(bool is_path = true) {
+    spec_.path = is_path;
     return *this;
   }
   ParamBuilder& required(bool needed = true) {

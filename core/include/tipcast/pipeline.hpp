@@ -39,6 +39,10 @@ struct ParamEntry {
   YAML::Node value;  ///< after argument substitution
   SourcePos pos;
   bool from_override = false;  ///< set by --set
+  /// The value (or its start) came from the command line: `--set NODE.PARAM`, or a value
+  /// starting with `${NAME}` where `--set args.NAME` gave NAME. A relative path in it is
+  /// relative to the current directory (ParamSpec::path).
+  bool value_from_command_line = false;
   bool unresolved = false;     ///< its ${NAME} could not be substituted (reported): value unknown
 };
 

@@ -16,9 +16,10 @@
 
 #include "tipcast/node.hpp"
 
-#define TIPCAST_ABI_MAJOR 1
-// Minor 1 added Context::waker().
-#define TIPCAST_ABI_MINOR 1
+// Major 2: EvalMetrics gained its `unit` (a std::string, returned by value from
+// Node::metrics()), and Context warn(), warn_again(), device_opened(), NodeSpec::device().
+#define TIPCAST_ABI_MAJOR 2
+#define TIPCAST_ABI_MINOR 0
 
 #if defined(__GNUC__)
 #define TIPCAST_EXPORT __attribute__((visibility("default")))
