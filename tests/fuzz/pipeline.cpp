@@ -109,15 +109,23 @@ int pipeline(const std::uint8_t* data, std::size_t size) {
 
   tipcast::Diagnostics diags;
   tipcast::PipelineConfig config = tipcast::parse_pipeline(text, "fuzz.yaml", overrides, diags);
-  if (!diags.empty()) {
+  // As load_pipeline_graph(): the graph is built even after parse errors (the parser marks
+  // what it refused), unless there are no nodes at all.
+  if (config.nodes.empty() && !diags.empty()) {
     check_diagnostics(diags, lines);
     return 0;
   }
+  const bool parse_errors = !diags.empty();
   try {
     const tipcast::Graph graph = tipcast::build_graph(std::move(config), registry());
-    check_graph(graph);
+    if (parse_errors) {
+      check_diagnostics(diags, lines);
+    } else {
+      check_graph(graph);
+    }
   } catch (const tipcast::ConfigurationFailed& e) {
-    check_diagnostics(e.diagnostics(), lines);
+    for (const auto& d : e.diagnostics().items()) diags.error(d.pos, d.message);
+    check_diagnostics(diags, lines);
   }
   return 0;
 }
