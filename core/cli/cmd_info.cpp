@@ -46,13 +46,17 @@ std::optional<std::vector<Override>> parse_sets(const std::vector<std::string>& 
   return out;
 }
 
+void print_diagnostics(const Diagnostics& diags) {
+  for (const auto& d : diags.items()) std::fprintf(stderr, "%s\n", d.str().c_str());
+}
+
 std::optional<LoadedPipeline> load_or_report(const std::string& file, const std::vector<std::string>& sets) {
   auto overrides = parse_sets(sets);
   if (!overrides) return std::nullopt;
   try {
     return load_pipeline_graph(file, *overrides);
   } catch (const ConfigurationFailed& e) {
-    for (const auto& d : e.diagnostics().items()) std::fprintf(stderr, "%s\n", d.str().c_str());
+    print_diagnostics(e.diagnostics());
   } catch (const PluginLoadFailed& e) {
     for (const auto& r : e.reasons()) std::fprintf(stderr, "tipcast: error: %s\n", r.c_str());
   }
@@ -66,7 +70,7 @@ int validate_command(const std::string& file, const std::vector<std::string>& se
   RunOptions as_written;
   as_written.clock = loaded->graph.config.clock;
   if (const Diagnostics refused = check_run(loaded->graph, as_written); !refused.empty()) {
-    for (const auto& d : refused.items()) std::fprintf(stderr, "%s\n", d.str().c_str());
+    print_diagnostics(refused);
     return kExitBadConfig;
   }
   std::printf("%s: ok (%zu nodes, %zu topics)\n", file.c_str(), loaded->graph.nodes.size(),

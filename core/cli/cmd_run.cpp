@@ -116,25 +116,25 @@ int run_command(const RunArgs& args) {
   }
   // Everything that refuses the run is checked before anything is deleted or started.
   if (const Diagnostics refused = check_run(graph, options); !refused.empty()) {
-    for (const auto& d : refused.items()) std::fprintf(stderr, "%s\n", d.str().c_str());
+    print_diagnostics(refused);
     return kExitBadConfig;
   }
   if (!args.record_dir.empty() && args.overwrite) {
-    // --overwrite would delete the recording this run is about to replay.
+    // --overwrite would delete what a node is about to read (a replay's recording): any
+    // path parameter naming the output directory.
     namespace fs = std::filesystem;
     std::error_code ec;
     const fs::path out = fs::weakly_canonical(args.record_dir, ec);
     for (const auto& n : graph.nodes) {
-      const auto dir = n.param_values.find("dir");
-      if (std::string(n.kind->descriptor->kind) != "replay.recording" || dir == n.param_values.end()) continue;
-      const auto* text = std::get_if<std::string>(&dir->second);
-      if (!text) continue;
-      fs::path in(*text);
-      if (in.is_relative()) in = fs::path(graph.config.dir) / in;
-      if (!ec && fs::weakly_canonical(in, ec) == out) {
-        std::fprintf(stderr, "tipcast: error: --record %s --overwrite: node '%s' replays that recording; record elsewhere\n",
-                     args.record_dir.c_str(), n.name.c_str());
-        return kExitBadConfig;
+      for (const ParamSpec& p : n.spec.params()) {
+        const auto* text = p.path ? std::get_if<std::string>(&n.param_values.at(p.name)) : nullptr;
+        if (!text || text->empty()) continue;
+        const fs::path in = fs::path(graph.config.dir) / *text;  // an absolute *text stays as it is
+        if (!ec && fs::weakly_canonical(in, ec) == out) {
+          std::fprintf(stderr, "tipcast: error: --record %s --overwrite: node '%s' replays that recording; record elsewhere\n",
+                       args.record_dir.c_str(), n.name.c_str());
+          return kExitBadConfig;
+        }
       }
     }
   }

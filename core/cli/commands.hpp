@@ -61,6 +61,9 @@ std::string identify_accel_help();
 /// Parses `--set` texts; prints an error and returns nothing for a malformed one.
 std::optional<std::vector<Override>> parse_sets(const std::vector<std::string>& sets);
 
+/// Prints each configuration error on stderr, `FILE:LINE:COL: error: MESSAGE` a line.
+void print_diagnostics(const Diagnostics& diags);
+
 /// Loads and validates a pipeline, printing every configuration error on stderr;
 /// returns nothing (exit status 2) when it cannot be built.
 std::optional<LoadedPipeline> load_or_report(const std::string& file, const std::vector<std::string>& sets);

@@ -11,7 +11,7 @@
 #include <spdlog/spdlog.h>
 
 #include "commands.hpp"
-#include "tipcast/plugin_registry.hpp"
+#include "tipcast/diagnostics.hpp"
 #include "stop_signals.hpp"
 
 namespace {
@@ -46,23 +46,7 @@ bool report_unknown_options(const CLI::App& app, int argc, char** argv) {
     if (word.rfind("--", 0) != 0) continue;
     word = word.substr(0, word.find('='));
     if (std::find(known.begin(), known.end(), word) != known.end()) continue;
-    std::string best;
-    std::size_t best_distance = 3;  // at most two edits, as for node and parameter names
-    // A tie goes to the anagram: `--fsat` is two edits from both --set and --fast, one swap from --fast.
-    const auto letters = [](std::string w) {
-      std::sort(w.begin(), w.end());
-      return w;
-    };
-    bool best_is_anagram = false;
-    for (const auto& k : known) {
-      const std::size_t d = tipcast::edit_distance(word, k);
-      const bool anagram = letters(k) == letters(word);
-      if (d < best_distance || (d == best_distance && anagram && !best_is_anagram)) {
-        best_distance = d;
-        best = k;
-        best_is_anagram = anagram;
-      }
-    }
+    const std::string best = tipcast::closest_name(word, known);
     std::fprintf(stderr, "tipcast %s: error: unknown option '%s'%s\n", command->get_name().c_str(), word.c_str(),
                  best.empty() ? "" : ("; did you mean '" + best + "'?").c_str());
     any = true;

@@ -17,13 +17,24 @@ std::string Diagnostics::str() const {
 }
 
 std::string closest_name(std::string_view wanted, const std::vector<std::string>& candidates) {
+  // A tie goes to an anagram: `--fsat` is two edits from both --set and --fast, one swap from --fast.
+  const auto letters = [](std::string_view w) {
+    std::string s(w);
+    std::sort(s.begin(), s.end());
+    return s;
+  };
+  const std::string wanted_letters = letters(wanted);
   std::string best;
+  bool best_is_anagram = false;
   std::size_t best_d = std::max<std::size_t>(2, wanted.size() / 3) + 1;
   for (const auto& c : candidates) {
     const std::size_t d = edit_distance(wanted, c);
-    if (d < best_d) {
+    if (d > best_d || (d == best_d && best.empty())) continue;
+    const bool anagram = letters(c) == wanted_letters;
+    if (d < best_d || (anagram && !best_is_anagram)) {
       best_d = d;
       best = c;
+      best_is_anagram = anagram;
     }
   }
   return best;

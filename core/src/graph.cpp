@@ -26,10 +26,6 @@ std::vector<std::string> names_of(const Specs& specs) {
   return out;
 }
 
-std::string suggestion(std::string_view wanted, const std::vector<std::string>& candidates) {
-  return did_you_mean(wanted, candidates);
-}
-
 std::string prefix_of(const std::string& topic) { return topic.substr(0, topic.rfind('/')); }
 
 /// What the nodes that could not be built would have published. An input that depends on
@@ -74,7 +70,7 @@ std::set<std::string> assign_params(GraphNode& g, const NodeConfig& nc, Diagnost
     const std::string where = p.from_override ? " (from --set)" : "";
     if (!spec) {
       diags.error(p.pos, "node '" + g.name + "' (" + nc.kind + ") has no parameter '" + p.name + "'" + where +
-                             suggestion(p.name, names_of(g.spec.params())));
+                             did_you_mean(p.name, names_of(g.spec.params())));
       continue;
     }
     given.insert(p.name);
@@ -246,13 +242,13 @@ Graph build_graph(PipelineConfig config, const PluginRegistry& registry) {
     if (src_node >= 0) {
       const auto outputs = names_of(graph.nodes[src_node].spec.outputs());
       return "node '" + src + "' has no output '" + out + "' (outputs: " + join(outputs) + ")" +
-             suggestion(out, outputs);  // the place says which input
+             did_you_mean(out, outputs);  // the place says which input
     }
     std::set<std::string> sources = all_node_names;
     for (const std::string& t : known_topics) sources.insert(prefix_of(t));
     if (sources.count(src)) {  // a replayed topic's source, but not that topic
       const std::vector<std::string> topics(known_topics.begin(), known_topics.end());
-      return who + " refers to unknown topic '" + topic + "'" + suggestion(topic, topics);
+      return who + " refers to unknown topic '" + topic + "'" + did_you_mean(topic, topics);
     }
     if (unbuilt.any_topic) {
       const auto mine = uses.find(src);
@@ -283,7 +279,7 @@ Graph build_graph(PipelineConfig config, const PluginRegistry& registry) {
       const int port = g.spec.find_input(in.port);
       if (port < 0) {
         diags.error(in.pos, "node '" + g.name + "' (" + nc.kind + ") has no input '" + in.port + "' (inputs: " +
-                                join(names_of(g.spec.inputs())) + ")" + suggestion(in.port, names_of(g.spec.inputs())));
+                                join(names_of(g.spec.inputs())) + ")" + did_you_mean(in.port, names_of(g.spec.inputs())));
         continue;
       }
       const int topic = graph.find_topic(in.topic);
@@ -332,7 +328,7 @@ Graph build_graph(PipelineConfig config, const PluginRegistry& registry) {
     std::vector<std::string> names;
     for (const Topic& t : graph.topics) names.push_back(t.name);
     const SourcePos pos = i < config.record_topic_pos.size() ? config.record_topic_pos[i] : SourcePos{config.file, 0, 0};
-    diags.error(pos, "record.topics: the pipeline has no topic '" + name + "'" + suggestion(name, names));
+    diags.error(pos, "record.topics: the pipeline has no topic '" + name + "'" + did_you_mean(name, names));
   }
 
   // 6. Cycles: Kahn's algorithm over edges that do not leave a delay node (the edges
