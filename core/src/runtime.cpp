@@ -360,10 +360,6 @@ struct RuntimeImpl {
       const std::string old = param_value_text(g.param_values[c.param]);
       spec->assign(c.value);
       g.param_values[c.param] = c.value;
-      {
-        std::lock_guard lock(mutex);
-        param_snapshot[c.node][c.param] = c.value;
-      }
       ctx.node_ = c.node;
       try {
         g.node->on_parameter_changed(c.param);
@@ -733,7 +729,13 @@ std::optional<std::string> Runtime::set_parameter(const std::string& node, const
   if (auto why = check_param_value(*spec, value)) return "parameter '" + node + "." + param + "' " + *why;
   {
     std::lock_guard lock(impl_->mutex);
-    impl_->changes.push_back(PendingChange{n, param, normalize_param_value(*spec, value)});
+    auto normalized = normalize_param_value(*spec, value);
+    // Read-your-writes: the snapshot holds the accepted value from now on, so a reader
+    // (the server's getParameters, /api/graph) never sees the old one after this returns.
+    // The node gets it between two process() calls; every value here passed the same
+    // validation, so what the node applies is always what the snapshot already says.
+    impl_->param_snapshot[n][param] = normalized;
+    impl_->changes.push_back(PendingChange{n, param, std::move(normalized)});
     impl_->has_changes.store(true);
   }
   impl_->wake_cv.notify_all();

@@ -275,6 +275,30 @@ TEST(CoreRuntime, FailureInFinishFailsTheRun) {
   EXPECT_THAT(r.error, HasSubstr("received 11 messages, expected at least 100"));
 }
 
+// Read-your-writes: once set_parameter has accepted a value, parameters() returns it, even
+// before the node has it (here: before the run starts, so nothing is applied yet); two
+// writes in a row read back as the second, and the node gets the last one.
+TEST(CoreRuntime, AcceptedParameterReadsBackBeforeTheNodeHasIt) {
+  Runtime rt(build("nodes:\n"
+                   "  sig: {kind: basic.signal, params: {shape: constant, amplitude: 1, rate: 100}}\n"
+                   "  gain: {kind: basic.gain, inputs: {in: sig/out}}\n"),
+             fast(1));
+  std::vector<Seen> seen;
+  attach(rt, seen);
+  ASSERT_EQ(rt.set_parameter("gain", "gain", 3.0), std::nullopt);
+  EXPECT_EQ(rt.parameters("gain").at("gain"), ParamValue{3.0});
+  ASSERT_EQ(rt.set_parameter("gain", "gain", 4.0), std::nullopt);
+  EXPECT_EQ(rt.parameters("gain").at("gain"), ParamValue{4.0});
+  EXPECT_NE(rt.set_parameter("gain", "gain", std::string("x")), std::nullopt);  // refused: unchanged
+  EXPECT_EQ(rt.parameters("gain").at("gain"), ParamValue{4.0});
+  const RunResult r = rt.run();
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(rt.parameters("gain").at("gain"), ParamValue{4.0});
+  const auto out = only(seen, "gain/out");
+  ASSERT_FALSE(out.empty());
+  EXPECT_EQ(value(out.back()), 4.0);
+}
+
 TEST(CoreRuntime, SetParameterFromAnotherThreadWhileRunningRealtime) {
   Runtime rt(build("nodes:\n"
                    "  sig: {kind: basic.signal, params: {shape: constant, amplitude: 1, rate: 200}}\n"
