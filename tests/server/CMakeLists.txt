@@ -25,10 +25,20 @@ if(TIPCAST_NODE_EXECUTABLE AND EXISTS ${tipcast_web_dir}/node_modules/@foxglove/
     set_tests_properties(server_node_foxglove_client_${pipeline} PROPERTIES
       ENVIRONMENT "${tipcast_node_env}" TIMEOUT 60 PASS_REGULAR_EXPRESSION "PASS")
   endforeach()
+  # Several official clients on 10 s of realtime default.yaml: no seq gap for those that
+  # read, drops counted for one that stops reading (issue 17).
+  add_test(NAME server_node_multi_client
+    COMMAND ${TIPCAST_NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/node/multi_client_test.mjs
+            ${PROJECT_BINARY_DIR}/bin/tipcast ${PROJECT_SOURCE_DIR}/pipelines/default.yaml)
+  set_tests_properties(server_node_multi_client PROPERTIES
+    ENVIRONMENT "${tipcast_node_env}" TIMEOUT 60 PASS_REGULAR_EXPRESSION "PASS")
 else()
   add_test(NAME server_node_foxglove_client_default
     COMMAND ${CMAKE_COMMAND} -E echo "Node.js or server/web/node_modules missing: run scripts/install-deps.sh")
   set_tests_properties(server_node_foxglove_client_default PROPERTIES PASS_REGULAR_EXPRESSION "^PASS$")
+  add_test(NAME server_node_multi_client
+    COMMAND ${CMAKE_COMMAND} -E echo "Node.js or server/web/node_modules missing: run scripts/install-deps.sh")
+  set_tests_properties(server_node_multi_client PROPERTIES PASS_REGULAR_EXPRESSION "^PASS$")
 endif()
 if(TIPCAST_NODE_EXECUTABLE AND TIPCAST_CHROMIUM_EXECUTABLE AND TIPCAST_WEB_BUILT
    AND EXISTS ${tipcast_web_dir}/node_modules/playwright-core/package.json)
