@@ -1,72 +1,161 @@
 // tipcast's live dashboard: a Foxglove WebSocket client (@foxglove/ws-protocol) drawing
 // uPlot charts of the rig's truth, the fusion's estimate, the prediction at its target
-// time and the platform velocity, with the eval nodes' running error, the node table
-// (GET /api/graph) and controls for runtime parameters.
+// time, the platform velocity and the tip accelerometer; the live camera image with the
+// tracked LED column; the eval nodes' running RMSE, the node table (GET /api/graph), a
+// status strip of counters, and controls for runtime parameters.
 //
-// Every message is kept (ring buffers of the last WINDOW_S seconds) and the charts are
-// decimated when drawn: each pixel column shows the mean of the samples that fall in it,
-// so an 11 kHz topic costs a bucket sum per sample and a fixed number of points per frame.
+// It subscribes only to what it shows. Every message goes into a fixed ring of time buckets
+// (Envelope: min and max per field per BUCKET_S of capture time, the shape of
+// GET /api/history), so a message costs one bucket update whatever its rate, and memory is
+// bounded by the window, not by the rate. Drawing merges the buckets of each pixel column
+// into one min..max band plus a line through the mid-points: no aliasing at 11 kHz, and a
+// column without data is a gap, never a straight line across it. On connecting, the last
+// WINDOW_S seconds come from GET /api/history and are merged into the same buckets.
 import "uplot/dist/uPlot.min.css";
 import "./style.css";
 import uPlot from "uplot";
 import { FoxgloveClient } from "@foxglove/ws-protocol";
 
-const WINDOW_S = 10;
-const BUCKETS = 800;
-const REDRAW_MS = 100;
+const WINDOW_S = 30; // the longest window shown, and what is asked of /api/history
+const BUCKET_S = 0.01; // the server's default history_bucket; replaced by the server's own
+const SLACK_S = 2; // ring room beyond the window: predictions lead by their horizon
+const REDRAW_MS = 66;
 
-/// Time series in a growable ring buffer of (t, value) pairs, trimmed to the window.
-class Series {
-  constructor() {
-    this.t = new Float64Array(1024);
-    this.v = new Float64Array(1024);
-    this.start = 0;
-    this.n = 0;
-    this.total = 0;
+/// Min/max per field over time buckets [k*w, (k+1)*w) of capture time, in a ring
+/// addressed by k mod capacity (a slot whose key is not k holds an older bucket, or
+/// nothing). `xField` names a field whose bucket mid-point is where the bucket is drawn
+/// (a prediction's t_target); otherwise it is drawn at the bucket's middle.
+class Envelope {
+  constructor(fields, bucketS = BUCKET_S, xField = null) {
+    this.fields = fields;
+    this.xf = xField === null ? -1 : fields.indexOf(xField);
+    this.total = 0; // messages added live
+    this.stale = 0; // live messages older than the ring holds, not shown
+    this.reset(bucketS);
   }
-  push(t, v) {
-    if (this.n === this.t.length) this.#grow();
-    const i = (this.start + this.n) % this.t.length;
-    this.t[i] = t;
-    this.v[i] = v;
-    this.n++;
+  reset(bucketS) {
+    this.w = bucketS;
+    this.cap = Math.ceil((WINDOW_S + SLACK_S) / bucketS);
+    this.key = new Float64Array(this.cap).fill(-Infinity);
+    this.n = new Uint32Array(this.cap);
+    this.min = this.fields.map(() => new Float64Array(this.cap));
+    this.max = this.fields.map(() => new Float64Array(this.cap));
+    this.last = -Infinity; // newest capture time (live or history)
+  }
+  bytes() {
+    return this.cap * (8 + 4 + 16 * this.fields.length);
+  }
+  /// The slot of bucket k, emptied if it held an older bucket; -1 when k is older than the slot's.
+  slotOf(k) {
+    const i = ((k % this.cap) + this.cap) % this.cap;
+    const cur = this.key[i];
+    if (cur === k) return i;
+    if (cur > k) return -1;
+    this.key[i] = k;
+    this.n[i] = 0;
+    for (let f = 0; f < this.fields.length; f++) {
+      this.min[f][i] = Infinity;
+      this.max[f][i] = -Infinity;
+    }
+    return i;
+  }
+  /// The per-message work: one bucket update (call put() for each field with the slot).
+  slot(t) {
+    const i = this.slotOf(Math.floor(t / this.w));
+    if (i < 0) {
+      this.stale++;
+      return -1;
+    }
+    this.n[i]++;
     this.total++;
+    if (t > this.last) this.last = t;
+    return i;
   }
-  trim(before) {
-    while (this.n > 0 && this.t[this.start] < before) {
-      this.start = (this.start + 1) % this.t.length;
-      this.n--;
+  put(f, i, v) {
+    // NaN compares false both ways and is left out.
+    if (v < this.min[f][i]) this.min[f][i] = v;
+    if (v > this.max[f][i]) this.max[f][i] = v;
+  }
+  /// Merges one topic of a GET /api/history response; `source` maps each of our fields to
+  /// the response's field name.
+  ///
+  /// Why merging is exact: we subscribed before asking for the history (and waited for the
+  /// first live message, so the subscription was active before the server took its
+  /// snapshot), so every message is in the live buckets, the history's, or both. A bucket in
+  /// both holds the min/max of two overlapping sets of the same bucket's messages, and
+  /// min/max of the union is min(min), max(max): merging is idempotent, counting an overlap
+  /// twice changes nothing. That holds only for whole buckets on the same grid; our grid is
+  /// the server's (k = t / bucket_s, from t = 0). If the server's bucket differs from ours,
+  /// the ring is rebuilt on its grid: live buckets that end before the history's newest
+  /// bucket ends are dropped (the history holds those messages), newer ones are moved whole
+  /// into the new bucket holding their start (drawn at most one old bucket width early).
+  /// The message count n is not idempotent; max(n) keeps "non-empty" right, which is all it
+  /// is used for.
+  mergeHistory(h, bucketS, source) {
+    if (!h.t.length) return;
+    const histEnd = h.t[h.t.length - 1] + bucketS;
+    if (Math.abs(bucketS - this.w) > 1e-12) this.#regrid(bucketS, histEnd);
+    const cols = this.fields.map((_, f) => [h.min[source[f]], h.max[source[f]]]);
+    for (let j = 0; j < h.t.length; j++) {
+      const i = this.slotOf(Math.round(h.t[j] / this.w));
+      if (i < 0) continue;
+      this.n[i] = Math.max(this.n[i], h.n[j]);
+      for (let f = 0; f < cols.length; f++) {
+        const [mn, mx] = cols[f];
+        if (!mn) continue;
+        this.put(f, i, mn[j]);
+        this.put(f, i, mx[j]);
+      }
+    }
+    this.last = Math.max(this.last, histEnd - 1e-9);
+  }
+  #regrid(bucketS, histEnd) {
+    const old = { w: this.w, cap: this.cap, key: this.key, n: this.n, min: this.min, max: this.max };
+    const last = this.last;
+    this.reset(bucketS);
+    for (let s = 0; s < old.cap; s++) {
+      if (!old.n[s] || old.key[s] * old.w + old.w <= histEnd) continue;
+      const i = this.slotOf(Math.floor((old.key[s] * old.w) / bucketS + 1e-9));
+      if (i < 0) continue;
+      this.n[i] += old.n[s];
+      for (let f = 0; f < this.fields.length; f++) {
+        this.put(f, i, old.min[f][s]);
+        this.put(f, i, old.max[f][s]);
+      }
+    }
+    this.last = last;
+  }
+  /// Merges field f of every bucket drawn in [t0, t0 + cw * lo.length) into its column:
+  /// lo/hi are min/max (times scale), null where a column has no data.
+  columns(f, t0, cw, scale, lo, hi) {
+    const ncol = lo.length, mn = this.min[f], mx = this.max[f];
+    const half = this.w / 2;
+    for (let i = 0; i < this.cap; i++) {
+      if (!this.n[i] || !(mn[i] <= mx[i])) continue;
+      const x = this.xOf(i, half);
+      const c = Math.floor((x - t0) / cw);
+      if (c < 0 || c >= ncol) continue;
+      const a = mn[i] * scale, b = mx[i] * scale;
+      const l = Math.min(a, b), h = Math.max(a, b);
+      if (lo[c] === null || l < lo[c]) lo[c] = l;
+      if (hi[c] === null || h > hi[c]) hi[c] = h;
     }
   }
-  last() {
-    return this.n ? this.t[(this.start + this.n - 1) % this.t.length] : -Infinity;
+  /// Where bucket i is drawn: the mid-point of its x field, else start + offset.
+  xOf(i, offset) {
+    const xf = this.xf;
+    if (xf >= 0 && this.min[xf][i] <= this.max[xf][i]) return (this.min[xf][i] + this.max[xf][i]) / 2;
+    return this.key[i] * this.w + offset;
   }
-  /// Mean per bucket over [t0, t1); null where a bucket has no sample.
-  buckets(t0, t1, count) {
-    const sum = new Float64Array(count), num = new Uint32Array(count);
-    const width = (t1 - t0) / count;
-    for (let k = 0; k < this.n; k++) {
-      const i = (this.start + k) % this.t.length;
-      const b = Math.floor((this.t[i] - t0) / width);
-      if (b < 0 || b >= count) continue;
-      sum[b] += this.v[i];
-      num[b]++;
+  /// Sorted times (where drawn, s) of the non-empty buckets in [t0, t1]: for the browser test.
+  bucketTimes(t0 = -Infinity, t1 = Infinity) {
+    const out = [];
+    for (let i = 0; i < this.cap; i++) {
+      if (!this.n[i]) continue;
+      const x = this.xOf(i, 0);
+      if (x >= t0 && x <= t1) out.push(x);
     }
-    const out = new Array(count);
-    for (let b = 0; b < count; b++) out[b] = num[b] ? sum[b] / num[b] : null;
-    return out;
-  }
-  #grow() {
-    const cap = this.t.length * 2;
-    const t = new Float64Array(cap), v = new Float64Array(cap);
-    for (let k = 0; k < this.n; k++) {
-      const i = (this.start + k) % this.t.length;
-      t[k] = this.t[i];
-      v[k] = this.v[i];
-    }
-    this.t = t;
-    this.v = v;
-    this.start = 0;
+    return out.sort((a, b) => a - b);
   }
 }
 
@@ -74,28 +163,44 @@ class Series {
 const state = {
   connection: "connecting",
   canWrite: false,
-  channels: new Map(), // channel id -> channel
+  channels: new Map(), // subscription id -> channel with its role
   parameters: new Map(), // "/node/param" -> value
-  series: {},
+  series: {
+    truth: new Envelope(["tip_w", "base_v"]),
+    estimate: new Envelope(["value"]),
+    prediction: new Envelope(["value", "t_target"], BUCKET_S, "t_target"),
+    accel: new Envelope(["x"]),
+  },
   received: 0,
-  statuses: [],
+  drops: 0, // messages the server dropped for this page ("client too slow" statuses)
+  errors: 0, // level-2 statuses
+  statuses: [], // the last 100 statuses, {level, text}
   metrics: {},
   simTime: 0,
+  history: { state: "waiting" },
+  image: { topic: null, frames: 0, skipped: 0, width: 0, height: 0, column: null },
 };
 window.tipcast = state;
+/// For the browser test: bucket times of a series, the window, the memory held.
+window.tipcastDebug = {
+  bucketTimes: (name, t0, t1) => state.series[name].bucketTimes(t0, t1),
+  window: () => ({ ...view }),
+  memoryBytes: () => Object.values(state.series).reduce((s, e) => s + e.bytes(), 0),
+  yRange: (panel) => {
+    const s = panels[panel].plot.scales.y;
+    return [s.min, s.max];
+  },
+  /// [min, max] of what a panel draws now (null when empty).
+  dataRange: (panel) => {
+    const vals = panels[panel].plot.data.slice(1).flat().filter((v) => v !== null);
+    return vals.length ? vals.reduce(([lo, hi], v) => [Math.min(lo, v), Math.max(hi, v)], [Infinity, -Infinity]) : null;
+  },
+  subscribedTopics: () => [...state.channels.values()].map((ch) => ch.topic),
+  draws: 0,
+};
 
 const el = (id) => document.getElementById(id);
 const decoder = new TextDecoder();
-
-function log(text, level = 0) {
-  state.statuses.push({ level, text });
-  const li = document.createElement("li");
-  li.className = `level-${level}`;
-  li.textContent = text;
-  const ul = el("log");
-  ul.prepend(li);
-  while (ul.children.length > 6) ul.lastChild.remove();
-}
 
 function setConnection(s) {
   state.connection = s;
@@ -104,97 +209,241 @@ function setConnection(s) {
   e.className = `state state-${s}`;
 }
 
+// --- the status strip: one line per kind of news, never a growing list ----------------------
+
+function onStatus(level, text) {
+  state.statuses.push({ level, text });
+  if (state.statuses.length > 100) state.statuses.shift();
+  const dropped = /client too slow: dropped (\d+)/.exec(text);
+  if (dropped) {
+    state.drops += Number(dropped[1]);
+    el("drop-count").textContent = String(state.drops);
+    el("drops").className = "bad";
+    el("drops").title = text;
+    return;
+  }
+  if (level >= 2) {
+    state.errors++;
+    el("error-count").textContent = String(state.errors);
+    el("error-line").textContent = text;
+    el("errors").className = "bad";
+    return;
+  }
+  el("status-line").textContent = text;
+  el("status-line").className = level === 1 ? "warn" : "";
+}
+
+let receivedAtLastSecond = 0;
+setInterval(() => {
+  el("rate").textContent = String(state.received - receivedAtLastSecond);
+  receivedAtLastSecond = state.received;
+}, 1000);
+
 // --- the charts ------------------------------------------------------------------------
 
-function makePlot(target, labels, colors) {
+/// y range over the visible data, padded; at least minSpan wide (a constant signal, such as
+/// a platform at rest, is a line in the middle of a small range, not uPlot's 0..100).
+function yRange(minSpan) {
+  return (u, dmin, dmax) => {
+    if (dmin === null || dmax === null || !isFinite(dmin) || !isFinite(dmax)) return [-minSpan / 2, minSpan / 2];
+    let lo = dmin, hi = dmax;
+    const pad = (hi - lo) * 0.06;
+    lo -= pad;
+    hi += pad;
+    if (hi - lo < minSpan) {
+      const mid = (lo + hi) / 2;
+      lo = mid - minSpan / 2;
+      hi = mid + minSpan / 2;
+    }
+    return [lo, hi];
+  };
+}
+
+const view = { t0: 0, t1: WINDOW_S, windowS: WINDOW_S };
+const HEIGHT = 210;
+
+/// A panel of signals, each drawn as a min..max band and a mid-point line.
+/// signals: [{label, color, series, field, scale}]
+function makePanel(box, target, legend, unit, minSpan, signals) {
+  const series = [{ label: "t" }];
+  const bands = [];
+  for (const s of signals) {
+    const base = series.length;
+    const edge = { stroke: s.color + "66", width: 1, points: { show: false }, spanGaps: false };
+    series.push({ label: `${s.label} min`, ...edge }, { label: `${s.label} max`, ...edge });
+    series.push({ label: s.label, stroke: s.color, width: 1.25, points: { show: false }, spanGaps: false });
+    bands.push({ series: [base + 1, base], fill: s.color + "40" });
+  }
   const width = () => Math.max(300, target.parentElement.clientWidth - 10);
-  const series = [{ label: "t (s)" }];
-  labels.forEach((label, i) => series.push({ label, stroke: colors[i], width: 1.5, spanGaps: true }));
   const plot = new uPlot(
-    { width: width(), height: 220, series, scales: { x: { time: false } }, axes: [{ label: "t (s)" }, {}] },
-    [[], ...labels.map(() => [])],
+    {
+      width: width(),
+      height: HEIGHT,
+      series,
+      bands,
+      legend: { show: false },
+      scales: { x: { time: false, range: () => [view.t0, view.t1] }, y: { range: yRange(minSpan) } },
+      axes: [{ label: "t (s)", labelSize: 20, size: 36 }, { label: unit, labelSize: 20, size: 60 }],
+    },
+    [[], ...series.slice(1).map(() => [])],
     target,
   );
-  window.addEventListener("resize", () => plot.setSize({ width: width(), height: 220 }));
-  return plot;
+  legend.replaceChildren(
+    ...signals.map((s) => {
+      const span = document.createElement("span");
+      const i = document.createElement("i");
+      i.style.background = s.color;
+      span.append(i, s.label);
+      return span;
+    }),
+  );
+  const panel = { box, target, plot, signals, width };
+  window.addEventListener("resize", () => plot.setSize({ width: width(), height: HEIGHT }));
+  return panel;
 }
 
-const plots = {
-  deflection: {
-    plot: makePlot(el("plot-deflection"), ["truth", "estimate", "prediction"], ["#222", "#1f77b4", "#d62728"]),
-    series: ["truth", "estimate", "prediction"],
-    scale: 1000,
-  },
-  velocity: { plot: makePlot(el("plot-velocity"), ["velocity"], ["#2ca02c"]), series: ["velocity"], scale: 1 },
-  accel: { plot: makePlot(el("plot-accel"), ["accel x"], ["#9467bd"]), series: ["accel"], scale: 1 },
+const S = state.series;
+const panels = {
+  deflection: makePanel(el("plot-deflection-box"), el("plot-deflection"), el("legend-deflection"), "mm", 0.05, [
+    { label: "truth", color: "#222222", series: S.truth, field: 0, scale: 1000 },
+    { label: "estimate", color: "#1f77b4", series: S.estimate, field: 0, scale: 1000 },
+    { label: "prediction at its target time", color: "#d62728", series: S.prediction, field: 0, scale: 1000 },
+  ]),
+  velocity: makePanel(el("plot-velocity-box"), el("plot-velocity"), el("legend-velocity"), "m/s", 0.01, [
+    { label: "base_v (truth)", color: "#2ca02c", series: S.truth, field: 1, scale: 1 },
+  ]),
+  accel: makePanel(el("plot-accel-box"), el("plot-accel"), el("legend-accel"), "", 0.01, [
+    { label: "x", color: "#9467bd", series: S.accel, field: 0, scale: 1 },
+  ]),
 };
-for (const name of ["truth", "estimate", "prediction", "velocity", "accel"]) state.series[name] = new Series();
 
-function redraw() {
-  let tEnd = -Infinity;
-  for (const s of Object.values(state.series)) tEnd = Math.max(tEnd, s.last());
-  if (!isFinite(tEnd)) return;
-  const t1 = tEnd, t0 = t1 - WINDOW_S;
-  for (const s of Object.values(state.series)) s.trim(t0 - 1);
-  const xs = new Array(BUCKETS);
-  for (let b = 0; b < BUCKETS; b++) xs[b] = t0 + ((b + 0.5) * (t1 - t0)) / BUCKETS;
-  for (const p of Object.values(plots)) {
-    const ys = p.series.map((name) => state.series[name].buckets(t0, t1, BUCKETS).map((v) => (v === null ? null : v * p.scale)));
-    p.plot.setData([xs, ...ys]);
+function drawPanel(p) {
+  if (p.box.hidden) return;
+  const w = p.width();
+  if (Math.abs(p.plot.width - w) > 1) p.plot.setSize({ width: w, height: HEIGHT });
+  const span = view.t1 - view.t0;
+  const bucketS = p.signals[0].series.w;
+  // One column per CSS pixel of the plotting area, but never narrower than a bucket (an
+  // interval at least a bucket wide always holds a bucket's middle: no spurious gaps).
+  const plotPx = Math.max(50, Math.round(p.plot.bbox.width / (window.devicePixelRatio || 1)));
+  const ncol = Math.max(10, Math.min(plotPx, Math.floor(span / bucketS) - 1));
+  const cw = span / ncol;
+  const xs = new Array(ncol);
+  for (let c = 0; c < ncol; c++) xs[c] = view.t0 + (c + 0.5) * cw;
+  const data = [xs];
+  for (const s of p.signals) {
+    const lo = new Array(ncol).fill(null), hi = new Array(ncol).fill(null);
+    s.series.columns(s.field, view.t0, cw, s.scale, lo, hi);
+    const mid = lo.map((l, c) => (l === null ? null : (l + hi[c]) / 2));
+    data.push(lo, hi, mid);
   }
-  el("sim-time").textContent = `t = ${state.simTime.toFixed(2)} s`;
+  p.plot.setData(data);
 }
-setInterval(redraw, REDRAW_MS);
 
-// --- choosing what to plot from the advertised channels ---------------------------------
+let lastDraw = 0;
+function redraw(now) {
+  requestAnimationFrame(redraw);
+  if (now - lastDraw < REDRAW_MS) return;
+  lastDraw = now;
+  // The window ends at the newest data (predictions reach their horizon past "now").
+  let tEnd = -Infinity;
+  for (const s of Object.values(state.series)) tEnd = Math.max(tEnd, s.last);
+  if (!isFinite(tEnd)) return;
+  view.windowS = Number(el("window-select").value) || WINDOW_S;
+  view.t1 = tEnd;
+  view.t0 = tEnd - view.windowS;
+  for (const p of Object.values(panels)) drawPanel(p);
+  window.tipcastDebug.draws++;
+  el("sim-time").textContent = `t = ${state.simTime.toFixed(2)} s${state.graph && !state.graph.running ? " (run ended)" : ""}`;
+}
+requestAnimationFrame(redraw);
+// A hidden tab gets no animation frames; the buckets keep filling and drawing resumes with it.
 
-/// Maps a channel to the series it feeds, by message type and the contract's node names
-/// (rig, fusion, predictor, eval), so the page works for the main pipeline and for others.
-function roleOf(ch) {
+// --- choosing what to subscribe to from the advertised channels ---------------------------
+
+/// Maps a channel to what it feeds, by message type and the contract's node names (rig,
+/// fusion, predictor, eval), so the page works for the main pipeline and for others.
+function roleOf(ch, all) {
   const type = ch.schemaName.replace(/^tipcast\./, "");
   const node = ch.topic.split("/")[1] ?? "";
-  if (type === "truth") return "truth";
+  const has = (topic) => all.some((c) => c.topic === topic);
+  if (type === "truth") return all.find((c) => c.schemaName.endsWith("truth")) === ch ? "truth" : null;
   if (type === "estimate" && node.startsWith("fusion")) return "estimate";
   if (type === "prediction" && node.startsWith("predictor")) return "prediction";
-  if (type === "vector3" && ch.topic.endsWith("/accel") && node === "rig") return "accel";
-  if (type === "scalar" && ch.topic.endsWith("/error") && node.startsWith("eval")) return "error";
-  if (type === "scalar" && node === "rig" && ch.topic === "/rig/out") return "truth-scalar";
-  if (type === "scalar" && node === "fusion") return "estimate-scalar";
-  if (type === "scalar" && node === "predictor") return "prediction-scalar";
+  // The calibrated accelerometer (m/s^2) when there is one, else the rig's raw one (V).
+  if (type === "vector3" && ch.topic === "/accel/accel") return "accel";
+  if (type === "vector3" && ch.topic === "/rig/accel" && !has("/accel/accel")) return "accel";
+  if (type === "scalar" && ch.topic.endsWith("/rmse") && node.startsWith("eval")) return "rmse";
+  if (type === "scalar" && ch.topic === "/rig/out" && !all.some((c) => c.schemaName.endsWith("truth"))) return "truth-scalar";
+  if (type === "scalar" && ch.topic === "/fusion/out") return "estimate-scalar";
+  if (type === "scalar" && ch.topic === "/predictor/out") return "prediction-scalar";
+  if (type === "event") return "events";
+  if (ch.schemaName === "foxglove.CompressedImage" || type === "image") return "image";
   return null;
 }
 
+/// For history: which store a role fills, and its fields' names in the message/history.
+const FEEDS = {
+  truth: { series: "truth", source: ["tip_w", "base_v"] },
+  "truth-scalar": { series: "truth", source: ["value", null] },
+  estimate: { series: "estimate", source: ["value"] },
+  "estimate-scalar": { series: "estimate", source: ["value"] },
+  prediction: { series: "prediction", source: ["value", "t_target"] },
+  "prediction-scalar": { series: "prediction", source: ["value", "t"] },
+  accel: { series: "accel", source: ["x"] },
+};
+
 function handleMessage(ch, msg) {
   state.received++;
-  if (typeof msg.t === "number") state.simTime = Math.max(state.simTime, msg.t);
+  const t = msg.t;
+  if (typeof t === "number" && t > state.simTime) state.simTime = t;
+  let i;
   switch (ch.role) {
     case "truth":
-      state.series.truth.push(msg.t, msg.tip_w);
-      state.series.velocity.push(msg.t, msg.base_v);
+      if ((i = S.truth.slot(t)) >= 0) {
+        S.truth.put(0, i, msg.tip_w);
+        S.truth.put(1, i, msg.base_v);
+      }
       break;
     case "truth-scalar":
-      if (!state.hasTruth) state.series.truth.push(msg.t, msg.value);
+      if ((i = S.truth.slot(t)) >= 0) S.truth.put(0, i, msg.value);
       break;
     case "estimate":
     case "estimate-scalar":
-      state.series.estimate.push(msg.t, msg.value);
+      if ((i = S.estimate.slot(t)) >= 0) S.estimate.put(0, i, msg.value);
       break;
     case "prediction":
-      state.series.prediction.push(msg.t_target, msg.value);
+      if ((i = S.prediction.slot(t)) >= 0) {
+        S.prediction.put(0, i, msg.value);
+        S.prediction.put(1, i, msg.t_target);
+      }
       break;
-    case "prediction-scalar":
-      state.series.prediction.push(msg.t, msg.value);
+    case "prediction-scalar": // already retimed to its target time
+      if ((i = S.prediction.slot(t)) >= 0) {
+        S.prediction.put(0, i, msg.value);
+        S.prediction.put(1, i, t);
+      }
       break;
     case "accel":
-      state.series.accel.push(msg.t, msg.x);
+      if ((i = S.accel.slot(t)) >= 0) S.accel.put(0, i, msg.x);
       break;
-    case "error": {
-      const m = (state.metrics[ch.node] ??= { sum2: 0, max: 0, n: 0 });
-      m.sum2 += msg.value * msg.value;
-      m.max = Math.max(m.max, Math.abs(msg.value));
-      m.n++;
+    case "rmse":
+      state.metrics[ch.node] = { rmse: msg.value, t };
       break;
-    }
+    case "events":
+      if (msg.text) el("status-line").textContent = `event: ${msg.text}`;
+      break;
+    case "image":
+      onImage(ch, msg);
+      break;
+    case "column":
+      camera.columns.push([t, msg.value]);
+      if (camera.columns.length > 240) camera.columns.splice(0, 120);
+      break;
+  }
+  if (ch.firstMessage) {
+    ch.firstMessage();
+    ch.firstMessage = null;
   }
 }
 
@@ -203,13 +452,162 @@ function drawMetrics() {
   body.replaceChildren();
   for (const [name, m] of Object.entries(state.metrics)) {
     const row = body.insertRow();
-    const rmse = Math.sqrt(m.sum2 / Math.max(1, m.n));
-    for (const text of [name, (rmse * 1e3).toFixed(3), (m.max * 1e3).toFixed(3), String(m.n)]) {
-      row.insertCell().textContent = text;
-    }
+    for (const text of [name, (m.rmse * 1e3).toFixed(3), m.t.toFixed(1)]) row.insertCell().textContent = text;
   }
 }
 setInterval(drawMetrics, 500);
+
+// --- history -----------------------------------------------------------------------------
+
+/// Fills the buckets with the last WINDOW_S s of `subscribed` ([channel] with a FEEDS role),
+/// once each has had a live message (so the subscriptions were active before the server
+/// took its snapshot) or after 2 s. A server without /api/history (404) or with history off
+/// leaves the page live-only.
+async function loadHistory(c, subscribed) {
+  const setState = (s, text) => {
+    state.history = s;
+    el("history-state").textContent = `history: ${text}`;
+  };
+  await Promise.race([Promise.all(subscribed.map((ch) => ch.live)), new Promise((r) => setTimeout(r, 2000))]);
+  if (client !== c || !subscribed.length) return;
+  const topics = subscribed.map((ch) => ch.topic).join(",");
+  setState({ state: "loading" }, "loading");
+  try {
+    const r = await fetch(`/api/history?topics=${encodeURIComponent(topics)}&seconds=${WINDOW_S}`, { cache: "no-store" });
+    if (!r.ok) {
+      setState({ state: "unavailable", status: r.status }, `none (HTTP ${r.status}), live only`);
+      return;
+    }
+    const h = await r.json();
+    if (client !== c) return;
+    let buckets = 0;
+    for (const ch of subscribed) {
+      const th = h.topics?.[ch.topic];
+      if (!th) continue;
+      const feed = FEEDS[ch.role];
+      S[feed.series].mergeHistory(th, h.bucket_s, feed.source);
+      buckets += th.t.length;
+    }
+    setState({ state: "loaded", buckets, bucket_s: h.bucket_s, now_s: h.now_s, window_s: h.window_s }, `${h.window_s} s loaded`);
+  } catch (e) {
+    setState({ state: "failed", error: String(e) }, "failed, live only");
+  }
+}
+
+// --- the camera ------------------------------------------------------------------------------
+
+const camera = {
+  channels: [], // advertised image channels
+  columnChannel: new Map(), // image topic -> its tracker's column channel
+  sub: null, // {imageSub, columnSub, topic}
+  busy: false,
+  pending: null,
+  columns: [], // [t, column px] of the tracked LED
+  visible: true,
+};
+
+/// Subscribes to the chosen image channel (and its tracker's column) only while the camera
+/// panel is open and on screen.
+function updateCameraSubscription() {
+  const c = client;
+  if (!c || state.connection !== "connected") return;
+  const box = el("camera-box");
+  const topic = el("camera-select").value;
+  const want = camera.channels.length && box.open && !box.hidden && camera.visible && document.visibilityState === "visible";
+  if (camera.sub && (!want || camera.sub.topic !== topic)) {
+    c.unsubscribe(camera.sub.imageSub);
+    state.channels.delete(camera.sub.imageSub);
+    if (camera.sub.columnSub !== null) {
+      c.unsubscribe(camera.sub.columnSub);
+      state.channels.delete(camera.sub.columnSub);
+    }
+    camera.sub = null;
+    camera.columns = [];
+  }
+  if (want && !camera.sub) {
+    const ch = camera.channels.find((x) => x.topic === topic) ?? camera.channels[0];
+    const imageSub = c.subscribe(ch.id);
+    state.channels.set(imageSub, { ...ch, role: "image" });
+    const col = camera.columnChannel.get(ch.topic);
+    let columnSub = null;
+    if (col) {
+      columnSub = c.subscribe(col.id);
+      state.channels.set(columnSub, { ...col, role: "column" });
+    }
+    camera.sub = { imageSub, columnSub, topic: ch.topic };
+    state.image.topic = ch.topic;
+  }
+}
+el("camera-box").addEventListener("toggle", updateCameraSubscription);
+el("camera-select").addEventListener("change", updateCameraSubscription);
+document.addEventListener("visibilitychange", updateCameraSubscription);
+new IntersectionObserver((entries) => {
+  camera.visible = entries.some((e) => e.isIntersecting);
+  updateCameraSubscription();
+}).observe(el("camera-box"));
+
+/// The tracker's column nearest in capture time to the frame's (the tracker works on the
+/// frame, so its message has the frame's t).
+function columnFor(t) {
+  let best = null, bestDt = 0.05;
+  for (const [tc, x] of camera.columns) {
+    const dt = Math.abs(tc - t);
+    if (dt <= bestDt) {
+      best = x;
+      bestDt = dt;
+    }
+  }
+  return best;
+}
+
+function onImage(ch, msg) {
+  if (!msg.data) {
+    el("camera-info").textContent = `${msg.width ?? "?"}×${msg.height ?? "?"}, no image data on this channel`;
+    return;
+  }
+  if (camera.busy) {
+    if (camera.pending) state.image.skipped++;
+    camera.pending = msg; // decode only the newest frame once the current one is drawn
+    return;
+  }
+  decodeFrame(msg);
+}
+
+async function decodeFrame(msg) {
+  camera.busy = true;
+  try {
+    const img = new Image();
+    img.src = `data:image/${msg.format === "jpeg" ? "jpeg" : "png"};base64,${msg.data}`;
+    await img.decode();
+    const canvas = el("camera-canvas");
+    if (canvas.width !== img.naturalWidth || canvas.height !== img.naturalHeight) {
+      canvas.width = img.naturalWidth;
+      canvas.height = img.naturalHeight;
+    }
+    const g = canvas.getContext("2d");
+    g.drawImage(img, 0, 0);
+    // The LED column is sub-pixel with pixel i's centre at i, hence + 0.5 in canvas units.
+    const column = columnFor(msg.t);
+    if (column !== null) {
+      g.strokeStyle = "#ff1744";
+      g.lineWidth = Math.max(1, canvas.width / 320);
+      g.beginPath();
+      g.moveTo(column + 0.5, 0);
+      g.lineTo(column + 0.5, canvas.height);
+      g.stroke();
+    }
+    Object.assign(state.image, { frames: state.image.frames + 1, width: img.naturalWidth, height: img.naturalHeight, column, t: msg.t });
+    el("camera-info").textContent =
+      `${img.naturalWidth}×${img.naturalHeight} at t = ${msg.t.toFixed(2)} s` + (column !== null ? `, LED column ${column.toFixed(1)} px` : "");
+  } catch (e) {
+    el("camera-info").textContent = `frame not decoded: ${e.message ?? e}`;
+  } finally {
+    camera.busy = false;
+    const next = camera.pending;
+    camera.pending = null;
+    if (next) decodeFrame(next);
+  }
+}
 
 // --- the connection --------------------------------------------------------------------
 
@@ -224,6 +622,7 @@ function connect() {
   setConnection("connecting");
   state.canWrite = false;
   state.channels.clear();
+  camera.sub = null;
   const ws = new WebSocket(url.toString(), [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
   const c = new FoxgloveClient({ ws });
   client = c;
@@ -233,20 +632,62 @@ function connect() {
   });
   c.on("serverInfo", (info) => {
     el("pipeline").textContent = info.metadata?.pipeline ?? "";
+    // A new run starts from empty buckets; a reconnect to the same run keeps them (the
+    // history refills what was missed, merging is idempotent).
+    if (state.sessionId !== undefined && state.sessionId !== info.sessionId) {
+      for (const s of Object.values(S)) s.reset(s.w);
+      state.metrics = {};
+      state.simTime = 0;
+    }
     state.sessionId = info.sessionId;
     c.getParameters([], "initial");
     c.subscribeParameterUpdates([]);
   });
   c.on("advertise", (channels) => {
-    state.hasTruth = channels.some((ch) => roleOf(ch) === "truth");
+    // Subscribe first, then ask for the history (loadHistory waits for live data).
+    const withHistory = [];
     for (const ch of channels) {
-      const role = roleOf(ch);
+      const role = roleOf(ch, channels);
       if (!role) continue;
-      if (role === "truth-scalar" && state.hasTruth) continue;
+      if (role === "image") {
+        camera.channels.push(ch);
+        continue;
+      }
       const sub = c.subscribe(ch.id);
-      state.channels.set(sub, { ...ch, role, node: ch.topic.split("/")[1] });
-      if (role === "accel") el("plot-accel-box").hidden = false;
+      const entry = { ...ch, role, node: ch.topic.split("/")[1] };
+      if (FEEDS[role]) {
+        entry.live = new Promise((resolve) => (entry.firstMessage = resolve));
+        withHistory.push(entry);
+      }
+      state.channels.set(sub, entry);
+      if (role === "accel") {
+        el("plot-accel-box").hidden = false;
+        el("accel-unit").textContent = ch.topic === "/accel/accel" ? `m/s² (${ch.topic})` : `V (${ch.topic}, raw)`;
+        panels.accel.plot.axes[1].label = ch.topic === "/accel/accel" ? "m/s²" : "V";
+      }
     }
+    el("plot-velocity-box").hidden = !channels.some((ch) => roleOf(ch, channels) === "truth");
+    // The LED column of each image channel: a `column` output of the node reading it.
+    for (const ch of channels) {
+      if (!ch.topic.endsWith("/column")) continue;
+      const node = state.graph?.nodes.find((n) => `/${n.name}` === ch.topic.slice(0, -"/column".length));
+      const input = node?.inputs?.find((i) => camera.channels.some((img) => img.topic === i.topic));
+      const imageTopic = input?.topic ?? (ch.topic === "/camera/column" ? "/rig/camera" : null);
+      if (imageTopic) camera.columnChannel.set(imageTopic, ch);
+    }
+    if (camera.channels.length) {
+      const select = el("camera-select");
+      const current = select.value;
+      select.replaceChildren(...camera.channels.map((ch) => new Option(ch.topic, ch.topic)));
+      const preferred = camera.channels.find((ch) => ch.topic === current) ?? camera.channels.find((ch) => ch.topic.endsWith("/camera")) ?? camera.channels[0];
+      select.value = preferred.topic;
+      el("camera-box").hidden = false;
+      updateCameraSubscription();
+    }
+    loadHistory(c, withHistory);
+  });
+  c.on("unadvertise", (ids) => {
+    camera.channels = camera.channels.filter((ch) => !ids.includes(ch.id));
   });
   c.on("message", ({ subscriptionId, data }) => {
     const ch = state.channels.get(subscriptionId);
@@ -256,14 +697,15 @@ function connect() {
   c.on("parameterValues", ({ parameters, id }) => {
     for (const p of parameters) state.parameters.set(p.name, p.value);
     drawParameters();
-    if (id && id.startsWith("set:")) log(`set ${parameters.map((p) => `${p.name} = ${p.value}`).join(", ")}`);
+    if (id && id.startsWith("set:")) onStatus(0, `set ${parameters.map((p) => `${p.name} = ${p.value}`).join(", ")}`);
   });
   c.on("status", ({ level, message }) => {
     if (message.startsWith("token not accepted")) state.canWrite = false;
-    log(message, level);
+    onStatus(level, message);
   });
   c.on("close", () => {
     if (client !== c) return;
+    camera.channels = [];
     setConnection("disconnected");
     setTimeout(connect, retryMs);
     retryMs = Math.min(5000, retryMs * 2);
@@ -338,7 +780,7 @@ el("token-form").addEventListener("submit", (e) => {
   client?.close();
 });
 
-// --- the node table --------------------------------------------------------------------
+// --- the node table and the strip's server counters ------------------------------------
 
 async function pollGraph() {
   try {
@@ -347,15 +789,21 @@ async function pollGraph() {
     paramInfo = new Map(g.nodes.flatMap((n) => n.params.map((p) => [p.path, p])));
     const body = el("nodes").tBodies[0];
     body.replaceChildren();
+    let slowest = null;
     for (const n of g.nodes) {
       const c = n.counters;
+      if (!slowest || c.mean_ns > slowest.counters.mean_ns) slowest = n;
       const row = body.insertRow();
       for (const text of [n.name, n.kind, c.in, c.out, c.dropped, c.errors, (c.mean_ns / 1e3).toFixed(1), (c.p99_ns / 1e3).toFixed(1)]) {
         row.insertCell().textContent = String(text);
       }
     }
-    el("lateness").textContent = g.lateness.n ? `lateness mean ${(g.lateness.mean_s * 1e3).toFixed(2)} ms, max ${(g.lateness.max_s * 1e3).toFixed(2)} ms` : "";
-    if (!g.running) el("sim-time").textContent += " (run ended)";
+    el("lateness").textContent = g.lateness.n
+      ? `lateness mean ${(g.lateness.mean_s * 1e3).toFixed(2)} ms, max ${(g.lateness.max_s * 1e3).toFixed(1)} ms`
+      : "";
+    el("slowest").textContent = slowest
+      ? `slowest node ${slowest.name}: ${(slowest.counters.mean_ns / 1e3).toFixed(1)} µs mean, ${(slowest.counters.p99_ns / 1e3).toFixed(1)} µs p99`
+      : "";
     drawParameters();
   } catch {
     // the server is gone or restarting; the WebSocket reconnects
