@@ -35,9 +35,12 @@ add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp
 # The Foxglove message parsing and the HTTP routing (with the embedded dashboard) apart from
 # the server itself: the fuzz targets (tests/fuzz) need only these, and monitor_server.cpp
 # is the slowest source of the tree to compile under ASan.
-add_library(tipcast_server_protocol STATIC src/protocol.cpp src/http_routes.cpp ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp)
+add_library(tipcast_server_protocol STATIC src/protocol.cpp src/http_routes.cpp src/image_channel.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp)
+# core/src for png_frames.hpp, the PNG encoder of image channels: a private header of
+# libtipcast whose functions the shared library exports (default visibility).
 target_include_directories(tipcast_server_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/core/src)
 target_link_libraries(tipcast_server_protocol PUBLIC tipcast_core Boost::headers)
 
 add_library(tipcast_server STATIC src/monitor_server.cpp)

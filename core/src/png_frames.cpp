@@ -24,6 +24,27 @@ std::string write_gray(const std::string& path, const cv::Mat& frame) {
   return why;
 }
 
+std::vector<unsigned char> encode_gray(const cv::Mat& frame) {
+  if (frame.empty()) throw std::invalid_argument("empty frame");
+  if (frame.type() != CV_8UC1) throw std::invalid_argument("frame is not 8-bit grayscale");
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  image.width = static_cast<png_uint_32>(frame.cols);
+  image.height = static_cast<png_uint_32>(frame.rows);
+  image.format = PNG_FORMAT_GRAY;
+  image.flags = PNG_IMAGE_FLAG_FAST;
+  // libpng's bound for an uncompressed PNG of this image: one write, no retry.
+  png_alloc_size_t size = PNG_IMAGE_PNG_SIZE_MAX(image);
+  std::vector<unsigned char> out(size);
+  const bool ok = png_image_write_to_memory(&image, out.data(), &size, 0, frame.data,
+                                            static_cast<png_int_32>(frame.step[0]), nullptr) != 0;
+  const std::string why = image.message[0] != '\0' ? image.message : "cannot encode";
+  png_image_free(&image);
+  if (!ok) throw std::runtime_error("PNG encoding failed: " + why);
+  out.resize(size);
+  return out;
+}
+
 cv::Mat read_gray(const std::vector<unsigned char>& bytes, const std::string& what) {
   png_image image{};
   image.version = PNG_IMAGE_VERSION;

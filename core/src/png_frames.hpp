@@ -15,6 +15,11 @@ namespace tipcast::png_frames {
 /// Writes `frame` (CV_8UC1) to `path` as a grey PNG; returns the reason it could not, or "".
 std::string write_gray(const std::string& path, const cv::Mat& frame);
 
+/// Encodes `frame` (CV_8UC1, any row stride) as a grey PNG in memory, with the same fast
+/// compression as write_gray. Throws std::invalid_argument naming the problem for an empty
+/// frame or one that is not 8-bit grayscale, std::runtime_error when libpng fails.
+std::vector<unsigned char> encode_gray(const cv::Mat& frame);
+
 /// Decodes a whole PNG file's bytes into a CV_8UC1 image; throws std::invalid_argument
 /// with the reason ("not 8-bit grayscale", libpng's message) naming `what`.
 cv::Mat read_gray(const std::vector<unsigned char>& bytes, const std::string& what);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "image_channel.hpp"
 #include "tipcast/message_codec.hpp"
 
 namespace tipcast::server::protocol {
@@ -19,6 +20,8 @@ std::vector<Channel> make_channels(const Graph& graph) {
     c.name = "/";
     c.name.append(t.name);
     c.type = t.type;
+    c.image = t.type == MessageType::image;
+    c.frame_id = t.producer >= 0 ? graph.nodes[static_cast<std::size_t>(t.producer)].name : std::string("tipcast");
     out.push_back(std::move(c));
   }
   return out;
@@ -35,14 +38,14 @@ json server_info(const std::string& pipeline, const std::string& session_id) {
 json advertise(const std::vector<Channel>& channels) {
   json list = json::array();
   for (const Channel& c : channels) {
-    std::string schema_name = "tipcast.";
-    schema_name.append(message_type_name(c.type));
+    std::string schema_name = c.image ? kCompressedImageSchemaName : "tipcast.";
+    if (!c.image) schema_name.append(message_type_name(c.type));
     list.push_back({{"id", c.id},
                     {"topic", c.name},
                     {"encoding", "json"},
                     {"schemaName", schema_name},
                     {"schemaEncoding", "jsonschema"},
-                    {"schema", message_json_schema(c.type).dump()}});
+                    {"schema", (c.image ? compressed_image_schema() : message_json_schema(c.type)).dump()}});
   }
   return {{"op", "advertise"}, {"channels", list}};
 }

@@ -23,6 +23,10 @@ struct Channel {
   int topic = -1;
   std::string name;  ///< "/NODE/OUTPUT"
   MessageType type = MessageType::event;
+  /// An image channel (type `image`): advertised as foxglove.CompressedImage, its messages are
+  /// image_channel.hpp's compressed_image_json(msg, frame_id), not message_to_json.
+  bool image = false;
+  std::string frame_id;  ///< the publishing node's name ("tipcast" for the runtime's topics)
 };
 
 /// Channel ids are topic index + 1 (some clients treat id 0 as "none").
@@ -31,6 +35,9 @@ inline std::uint32_t channel_id_of_topic(int topic) { return static_cast<std::ui
 std::vector<Channel> make_channels(const Graph& graph);
 
 nlohmann::json server_info(const std::string& pipeline, const std::string& session_id);
+/// Every channel with encoding json and a JSON Schema: schemaName `tipcast.TYPE` and
+/// message_json_schema(TYPE), except image channels: `foxglove.CompressedImage` and
+/// compressed_image_schema().
 nlohmann::json advertise(const std::vector<Channel>& channels);
 nlohmann::json status(int level, const std::string& message);
 

@@ -5,6 +5,10 @@ tipcast_add_plugin_gtest(tipcast_server_test monitor_test.cpp)
 target_link_libraries(tipcast_server_test PRIVATE tipcast_server Boost::headers)
 tipcast_add_plugin_gtest(tipcast_server_abuse_test abuse_test.cpp)
 target_link_libraries(tipcast_server_abuse_test PRIVATE tipcast_server Boost::headers)
+# Image channels (server/src/image_channel.cpp): the Foxglove CompressedImage schema and
+# frames, decoded back (base64, PNG through core/src/png_frames) and compared pixel by pixel.
+tipcast_add_gtest(tipcast_server_image_test image_channel_test.cpp)
+target_link_libraries(tipcast_server_image_test PRIVATE tipcast_server_protocol Boost::headers)
 
 # Node.js and browser tests. They need Node.js and server/web/node_modules (and Chromium
 # for the browser test), which scripts/install-deps.sh installs; when missing they are
