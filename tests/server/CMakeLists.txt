@@ -52,8 +52,19 @@ if(TIPCAST_NODE_EXECUTABLE AND TIPCAST_CHROMIUM_EXECUTABLE AND TIPCAST_WEB_BUILT
             ${TIPCAST_CHROMIUM_EXECUTABLE} ${PROJECT_BINARY_DIR}/server_dashboard.png)
   set_tests_properties(server_browser_dashboard PROPERTIES
     ENVIRONMENT "${tipcast_node_env}" TIMEOUT 150 PASS_REGULAR_EXPRESSION "PASS")
+  # The dashboard opened 10 s into realtime default.yaml: history at once, no gap over 50 ms,
+  # no drops, a camera frame. Alone, since it checks that nothing is dropped at full rate.
+  add_test(NAME server_browser_history
+    COMMAND ${TIPCAST_NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/history_test.mjs
+            ${PROJECT_BINARY_DIR}/bin/tipcast ${PROJECT_SOURCE_DIR}/pipelines/default.yaml
+            ${TIPCAST_CHROMIUM_EXECUTABLE} ${PROJECT_BINARY_DIR}/server_dashboard_history.png)
+  set_tests_properties(server_browser_history PROPERTIES
+    ENVIRONMENT "${tipcast_node_env}" TIMEOUT 150 PASS_REGULAR_EXPRESSION "PASS" RUN_SERIAL TRUE)
 else()
   add_test(NAME server_browser_dashboard
     COMMAND ${CMAKE_COMMAND} -E echo "Chromium, Node.js, the dashboard bundle or playwright-core missing: run scripts/install-deps.sh")
   set_tests_properties(server_browser_dashboard PROPERTIES PASS_REGULAR_EXPRESSION "^PASS$")
+  add_test(NAME server_browser_history
+    COMMAND ${CMAKE_COMMAND} -E echo "Chromium, Node.js, the dashboard bundle or playwright-core missing: run scripts/install-deps.sh")
+  set_tests_properties(server_browser_history PROPERTIES PASS_REGULAR_EXPRESSION "^PASS$")
 endif()

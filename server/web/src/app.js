@@ -41,6 +41,7 @@ class Envelope {
     this.min = this.fields.map(() => new Float64Array(this.cap));
     this.max = this.fields.map(() => new Float64Array(this.cap));
     this.last = -Infinity; // newest capture time (live or history)
+    this.lastX = -Infinity; // newest value of the x field (a prediction's newest t_target)
   }
   bytes() {
     return this.cap * (8 + 4 + 16 * this.fields.length);
@@ -75,6 +76,11 @@ class Envelope {
     // NaN compares false both ways and is left out.
     if (v < this.min[f][i]) this.min[f][i] = v;
     if (v > this.max[f][i]) this.max[f][i] = v;
+    if (f === this.xf && v > this.lastX) this.lastX = v;
+  }
+  /// The newest time drawn: a prediction's reaches its horizon past the newest capture time.
+  drawnEnd() {
+    return Math.max(this.last, this.lastX);
   }
   /// Merges one topic of a GET /api/history response; `source` maps each of our fields to
   /// the response's field name.
@@ -111,7 +117,7 @@ class Envelope {
   }
   #regrid(bucketS, histEnd) {
     const old = { w: this.w, cap: this.cap, key: this.key, n: this.n, min: this.min, max: this.max };
-    const last = this.last;
+    const last = this.last, lastX = this.lastX;
     this.reset(bucketS);
     for (let s = 0; s < old.cap; s++) {
       if (!old.n[s] || old.key[s] * old.w + old.w <= histEnd) continue;
@@ -124,6 +130,7 @@ class Envelope {
       }
     }
     this.last = last;
+    this.lastX = lastX;
   }
   /// Merges field f of every bucket drawn in [t0, t0 + cw * lo.length) into its column:
   /// lo/hi are min/max (times scale), null where a column has no data.
@@ -347,7 +354,7 @@ function redraw(now) {
   lastDraw = now;
   // The window ends at the newest data (predictions reach their horizon past "now").
   let tEnd = -Infinity;
-  for (const s of Object.values(state.series)) tEnd = Math.max(tEnd, s.last);
+  for (const s of Object.values(state.series)) tEnd = Math.max(tEnd, s.drawnEnd());
   if (!isFinite(tEnd)) return;
   view.windowS = Number(el("window-select").value) || WINDOW_S;
   view.t1 = tEnd;

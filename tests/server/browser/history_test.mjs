@@ -1,0 +1,139 @@
+// Browser test of the dashboard at full rate (issue 17): Debian's Chromium driven by
+// playwright-core against `tipcast run PIPELINE --realtime` (pipelines/default.yaml), the
+// page opened 10 s into the run:
+//   - the history: within 2 s of opening, the deflection series (truth, estimate,
+//     prediction) span at least 8 s of data (the seconds before the page opened);
+//   - over the next 10 s none of them has a gap over 50 ms between non-empty buckets, from
+//     8 s before opening to the newest data (history and live merged without a hole);
+//   - no drops: the strip's drop counter stays 0, and no level-2 status;
+//   - the camera panel shows a decoded frame (width > 0) with the tracked LED column;
+//   - every panel's y axis follows its data (contains it; not uPlot's empty 0..100);
+//   - the page subscribes to what it shows, not to every channel.
+// Prints the page's receive rate and redraw rate as figures. A screenshot is saved as SCREENSHOT.
+// Usage: node history_test.mjs TIPCAST_BINARY PIPELINE.yaml CHROMIUM SCREENSHOT.png
+import { fail, startTipcast, waitFor, webRequire } from "../node/common.mjs";
+
+const { chromium } = webRequire("playwright-core");
+const [binary, pipeline, chromiumPath, screenshot] = process.argv.slice(2);
+if (!screenshot) fail("usage: history_test.mjs TIPCAST_BINARY PIPELINE CHROMIUM SCREENSHOT");
+const OPEN_AT_S = 10; // sim time at which the page opens
+const WATCH_S = 10; // how long it is watched
+const MAX_GAP_S = 0.05;
+const started = Date.now();
+const say = (text) => console.log(`${((Date.now() - started) / 1000).toFixed(1)} s ok: ${text}`);
+
+const tipcast = await startTipcast(binary, ["run", pipeline, "--realtime", "--duration", "60"]);
+let browser;
+const timer = setTimeout(async () => {
+  tipcast.proc.kill("SIGKILL");
+  fail("test took longer than 100 s");
+}, 100000);
+
+const graph = async () => (await fetch(`http://${tipcast.address}/api/graph`)).json();
+const DEFLECTION = ["truth", "estimate", "prediction"];
+
+try {
+  await waitFor(`the run to reach t = ${OPEN_AT_S} s`, async () => (await graph()).now_s >= OPEN_AT_S, 40000, 100);
+  browser = await chromium.launch({
+    executablePath: chromiumPath,
+    headless: true,
+    args: ["--no-sandbox", "--disable-background-networking", "--disable-dev-shm-usage", "--no-first-run"],
+  });
+  const page = await browser.newPage({ viewport: { width: 1400, height: 900 } });
+  const errors = [];
+  page.on("pageerror", (e) => errors.push(e.message));
+
+  // 1. History: the seconds before opening are there at once.
+  const opened = Date.now();
+  await page.goto(`http://${tipcast.address}/`);
+  // Span (s) of each deflection series' non-empty buckets, evaluated in the page.
+  const spans = `["truth", "estimate", "prediction"].map((s) => {
+    const b = window.tipcastDebug ? window.tipcastDebug.bucketTimes(s) : [];
+    return b.length ? b[b.length - 1] - b[0] : 0;
+  })`;
+  try {
+    await page.waitForFunction(`${spans}.every((s) => s >= 8)`, null, { timeout: Math.max(1, 2000 - (Date.now() - opened)) });
+  } catch {
+    const got = await page.evaluate(`({spans: ${spans}, history: window.tipcast?.history})`);
+    fail(`within 2 s of opening the deflection series span ${JSON.stringify(got.spans)} s, want >= 8 s each (history: ${JSON.stringify(got.history)})`);
+  }
+  const tOpen = await page.evaluate(() => window.tipcast.simTime);
+  say(`history: ${DEFLECTION.join(", ")} span >= 8 s within ${Date.now() - opened} ms of opening at t = ${tOpen.toFixed(2)} s ` +
+      `(${JSON.stringify(await page.evaluate(() => window.tipcast.history))})`);
+
+  // 2. Watch for WATCH_S s of wall time.
+  const before = await page.evaluate(() => ({ received: window.tipcast.received, draws: window.tipcastDebug.draws, at: performance.now() }));
+  await new Promise((r) => setTimeout(r, WATCH_S * 1000));
+  const r = await page.evaluate(
+    ({ names, tOpen }) => {
+      const d = window.tipcastDebug, t = window.tipcast;
+      const end = Math.min(t.series.truth.last, t.series.estimate.last) - 0.2;
+      const from = tOpen - 8;
+      const gaps = {};
+      for (const n of names) {
+        const b = d.bucketTimes(n, from - 1, end + 1);
+        let worst = 0, at = null, prev = from;
+        for (const x of b) {
+          if (x < from) continue;
+          if (x > end) break;
+          if (x - prev > worst) [worst, at] = [x - prev, prev];
+          prev = x;
+        }
+        if (end - prev > worst) [worst, at] = [end - prev, prev];
+        gaps[n] = { worst, at, buckets: b.length };
+      }
+      return {
+        from, end, gaps,
+        drops: t.drops, dropText: document.getElementById("drop-count").textContent,
+        level2: t.statuses.filter((s) => s.level >= 2).map((s) => s.text),
+        received: t.received, draws: d.draws, at: performance.now(),
+        image: { ...t.image, canvas: document.getElementById("camera-canvas").width },
+        ranges: Object.fromEntries(["deflection", "velocity", "accel"].map((p) => [p, { y: d.yRange(p), data: d.dataRange(p) }])),
+        topics: d.subscribedTopics(),
+        memory: d.memoryBytes(),
+      };
+    },
+    { names: DEFLECTION, tOpen },
+  );
+  const seconds = (r.at - before.at) / 1000;
+  console.log(`figures: ${((r.received - before.received) / seconds).toFixed(0)} messages/s received, ` +
+              `${((r.draws - before.draws) / seconds).toFixed(1)} redraws/s, buckets hold ${(r.memory / 1024).toFixed(0)} KiB`);
+  if (r.end - tOpen < WATCH_S - 1) fail(`the data reached only t = ${r.end.toFixed(2)} s, ${(r.end - tOpen).toFixed(2)} s after opening`);
+  for (const [n, g] of Object.entries(r.gaps)) {
+    if (g.worst > MAX_GAP_S) fail(`${n}: a gap of ${(g.worst * 1e3).toFixed(0)} ms after t = ${g.at.toFixed(3)} s (checked ${r.from.toFixed(2)} to ${r.end.toFixed(2)} s)`);
+  }
+  say(`no gap over ${MAX_GAP_S * 1e3} ms in ${DEFLECTION.join(", ")} from t = ${r.from.toFixed(2)} to ${r.end.toFixed(2)} s ` +
+      `(worst ${Object.entries(r.gaps).map(([n, g]) => `${n} ${(g.worst * 1e3).toFixed(1)} ms`).join(", ")})`);
+  if (r.drops !== 0 || r.dropText !== "0") fail(`the page reports drops: ${r.drops} (strip: ${r.dropText})`);
+  if (r.level2.length) fail(`the server sent errors: ${r.level2}`);
+  say("no drops, no errors");
+
+  for (const [p, { y, data }] of Object.entries(r.ranges)) {
+    if (!data) fail(`panel ${p} draws nothing`);
+    if (y[0] === 0 && y[1] === 100) fail(`panel ${p} has the empty 0..100 axis`);
+    if (!(y[0] <= data[0] && data[1] <= y[1])) fail(`panel ${p}: axis ${y} does not contain its data ${data}`);
+    if (y[1] - y[0] > 4 * Math.max(data[1] - data[0], 0.01)) fail(`panel ${p}: axis ${y} does not follow its data ${data}`);
+  }
+  say(`axes follow the data: ${JSON.stringify(r.ranges)}`);
+
+  const unexpected = r.topics.filter((t) => !/^\/(rig\/truth|fusion\/estimate|predictor\/prediction|accel\/accel|eval\w*\/rmse|runtime\/events|rig\/camera|camera\/column)$/.test(t));
+  if (unexpected.length) fail(`the page subscribes to channels it does not show: ${unexpected}`);
+  say(`subscribed to ${r.topics.join(", ")}`);
+
+  await page.waitForFunction(() => window.tipcast.image.frames > 0 && window.tipcast.image.width > 0 && window.tipcast.image.column !== null, null, { timeout: 10000 })
+    .catch(async () => fail(`no camera frame with the LED column: ${JSON.stringify(await page.evaluate(() => ({ ...window.tipcast.image, info: document.getElementById("camera-info").textContent })))}`));
+  const image = await page.evaluate(() => window.tipcast.image);
+  say(`camera: ${image.frames} frames of ${image.topic}, ${image.width}x${image.height}, LED column ${image.column.toFixed(1)} px`);
+
+  if (errors.length) fail(`page errors: ${errors}`);
+  await page.screenshot({ path: screenshot, timeout: 20000 });
+  say(`screenshot ${screenshot}`);
+  await browser.close();
+  await tipcast.stop();
+  clearTimeout(timer);
+  console.log("PASS");
+} catch (e) {
+  if (browser) await browser.close().catch(() => {});
+  await tipcast.stop();
+  fail(`${e.message}\n--- tipcast stderr ---\n${tipcast.stderr().slice(-3000)}`);
+}
