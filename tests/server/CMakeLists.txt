@@ -68,3 +68,12 @@ else()
     COMMAND ${CMAKE_COMMAND} -E echo "Chromium, Node.js, the dashboard bundle or playwright-core missing: run scripts/install-deps.sh")
   set_tests_properties(server_browser_history PROPERTIES PASS_REGULAR_EXPRESSION "^PASS$")
 endif()
+# The dashboard's series store (server/web/src/envelope.mjs: buckets, history merging,
+# memory bound), in Node.js without a browser.
+if(TIPCAST_NODE_EXECUTABLE)
+  add_test(NAME server_browser_envelope COMMAND ${TIPCAST_NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/envelope_test.mjs)
+  set_tests_properties(server_browser_envelope PROPERTIES TIMEOUT 30 PASS_REGULAR_EXPRESSION "PASS")
+else()
+  add_test(NAME server_browser_envelope COMMAND ${CMAKE_COMMAND} -E echo "Node.js missing: run scripts/install-deps.sh")
+  set_tests_properties(server_browser_envelope PROPERTIES PASS_REGULAR_EXPRESSION "^PASS$")
+endif()

@@ -95,16 +95,18 @@ try {
     },
     { names: DEFLECTION, tOpen },
   );
+  const g = await graph();
+  const context = `server counters ${JSON.stringify(g.server)}, lateness ${JSON.stringify(g.lateness)}`;
   const seconds = (r.at - before.at) / 1000;
   console.log(`figures: ${((r.received - before.received) / seconds).toFixed(0)} messages/s received, ` +
               `${((r.draws - before.draws) / seconds).toFixed(1)} redraws/s, buckets hold ${(r.memory / 1024).toFixed(0)} KiB`);
-  if (r.end - tOpen < WATCH_S - 1) fail(`the data reached only t = ${r.end.toFixed(2)} s, ${(r.end - tOpen).toFixed(2)} s after opening`);
+  if (r.end - tOpen < WATCH_S - 1) fail(`the data reached only t = ${r.end.toFixed(2)} s, ${(r.end - tOpen).toFixed(2)} s after opening (${context})`);
   for (const [n, g] of Object.entries(r.gaps)) {
-    if (g.worst > MAX_GAP_S) fail(`${n}: a gap of ${(g.worst * 1e3).toFixed(0)} ms after t = ${g.at.toFixed(3)} s (checked ${r.from.toFixed(2)} to ${r.end.toFixed(2)} s)`);
+    if (g.worst > MAX_GAP_S) fail(`${n}: a gap of ${(g.worst * 1e3).toFixed(0)} ms after t = ${g.at.toFixed(3)} s (checked ${r.from.toFixed(2)} to ${r.end.toFixed(2)} s; ${context})`);
   }
   say(`no gap over ${MAX_GAP_S * 1e3} ms in ${DEFLECTION.join(", ")} from t = ${r.from.toFixed(2)} to ${r.end.toFixed(2)} s ` +
       `(worst ${Object.entries(r.gaps).map(([n, g]) => `${n} ${(g.worst * 1e3).toFixed(1)} ms`).join(", ")})`);
-  if (r.drops !== 0 || r.dropText !== "0") fail(`the page reports drops: ${r.drops} (strip: ${r.dropText})`);
+  if (r.drops !== 0 || r.dropText !== "0") fail(`the page reports drops: ${r.drops} (strip: ${r.dropText}; ${context})`);
   if (r.level2.length) fail(`the server sent errors: ${r.level2}`);
   say("no drops, no errors");
 
