@@ -42,6 +42,8 @@ add_library(tipcast_server_protocol STATIC src/protocol.cpp src/http_routes.cpp 
 target_include_directories(tipcast_server_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/core/src)
 target_link_libraries(tipcast_server_protocol PUBLIC tipcast_core Boost::headers)
+# The per-topic history of GET /api/history (server/src/history.hpp).
+target_sources(tipcast_server_protocol PRIVATE src/history.cpp)
 
 add_library(tipcast_server STATIC src/monitor_server.cpp)
 target_include_directories(tipcast_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -1,6 +1,8 @@
 #include "http_routes.hpp"
 
 #include <cctype>
+#include <charconv>
+#include <cmath>
 
 #include <boost/beast/websocket/rfc6455.hpp>
 
@@ -16,6 +18,31 @@ std::string_view sv(boost::beast::string_view s) { return {s.data(), s.size()}; 
 int hex_digit(char c) {
   if (c >= '0' && c <= '9') return c - '0';
   return std::tolower(static_cast<unsigned char>(c)) - 'a' + 10;
+}
+// GET /api/history?topics=/a/b,/c/d&seconds=S
+void route_history(std::string_view target, Route& r) {
+  r.kind = Route::Kind::history;
+  if (auto topics = query_value(target, "topics")) {
+    std::string_view rest = *topics;
+    while (!rest.empty()) {
+      const auto comma = rest.find(',');
+      if (comma != 0) r.topics.emplace_back(rest.substr(0, comma));
+      if (comma == std::string_view::npos) break;
+      rest.remove_prefix(comma + 1);
+    }
+  }
+  if (auto seconds = query_value(target, "seconds")) {
+    double v = 0.0;
+    const char* end = seconds->data() + seconds->size();
+    auto [ptr, ec] = std::from_chars(seconds->data(), end, v);
+    if (seconds->empty() || ec != std::errc() || ptr != end || !std::isfinite(v) || v <= 0.0) {
+      r.kind = Route::Kind::bad_request;
+      r.error = "seconds must be a positive number of seconds, not '" + seconds->substr(0, 40) +
+                (seconds->size() > 40 ? "...'" : "'");
+      return;
+    }
+    r.seconds = v;
+  }
 }
 }  // namespace
 
@@ -56,6 +83,8 @@ Route route(const Request& request) {
     r.kind = Route::Kind::healthz;
   } else if (path == "/api/graph") {
     r.kind = Route::Kind::graph;
+  } else if (path == "/api/history") {
+    route_history(sv(request.target()), r);
   } else {
     for (const WebAsset& a : web_assets()) {
       if (a.path == path) r.asset = &a;

@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <boost/beast/core/error.hpp>
 #include <boost/beast/http.hpp>
@@ -46,10 +47,17 @@ struct Route {
     websocket,                 ///< a WebSocket upgrade on / asking for the subprotocol
     websocket_wrong_path,      ///< an upgrade elsewhere: 404
     websocket_no_subprotocol,  ///< an upgrade without foxglove.websocket.v1: 400
+    history,                   ///< GET /api/history: `topics`, `seconds`
+    bad_request,               ///< a known path with a bad query: 400 with `error` as text
   };
   Kind kind = Kind::not_found;
   const WebAsset* asset = nullptr;   ///< asset: the file
   std::optional<std::string> token;  ///< websocket: the decoded `?token=` value, if given
+  /// history: the channel names of `?topics=` (comma-separated, decoded; empty items skipped;
+  /// none: every kept topic) and `?seconds=` (a finite number > 0; none: the whole window).
+  std::vector<std::string> topics;
+  std::optional<double> seconds;
+  std::string error;  ///< bad_request: why, for the 400 body
 };
 Route route(const Request& request);
 

@@ -5,6 +5,9 @@ tipcast_add_plugin_gtest(tipcast_server_test monitor_test.cpp)
 target_link_libraries(tipcast_server_test PRIVATE tipcast_server Boost::headers)
 tipcast_add_plugin_gtest(tipcast_server_abuse_test abuse_test.cpp)
 target_link_libraries(tipcast_server_abuse_test PRIVATE tipcast_server Boost::headers)
+# The history of GET /api/history (server/src/history.cpp) and its route, without a server.
+tipcast_add_plugin_gtest(tipcast_server_history_test history_test.cpp)
+target_link_libraries(tipcast_server_history_test PRIVATE tipcast_server_protocol Boost::headers)
 # Image channels (server/src/image_channel.cpp): the Foxglove CompressedImage schema and
 # frames, decoded back (base64, PNG through core/src/png_frames) and compared pixel by pixel.
 tipcast_add_gtest(tipcast_server_image_test image_channel_test.cpp)
