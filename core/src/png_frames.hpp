@@ -15,9 +15,10 @@ namespace tipcast::png_frames {
 /// Writes `frame` (CV_8UC1) to `path` as a grey PNG; returns the reason it could not, or "".
 std::string write_gray(const std::string& path, const cv::Mat& frame);
 
-/// Encodes `frame` (CV_8UC1, any row stride) as a grey PNG in memory, with the same fast
-/// compression as write_gray. Throws std::invalid_argument naming the problem for an empty
-/// frame or one that is not 8-bit grayscale, std::runtime_error when libpng fails.
+/// Encodes `frame` (CV_8UC1, any row stride) as a grey PNG in memory, for sending (the
+/// server's image channels): Sub filter and Huffman-only deflate, the fastest setting that
+/// still compresses noisy camera frames. Throws std::invalid_argument naming the problem for
+/// an empty frame or one that is not 8-bit grayscale, std::runtime_error when libpng fails.
 std::vector<unsigned char> encode_gray(const cv::Mat& frame);
 
 /// Decodes a whole PNG file's bytes into a CV_8UC1 image; throws std::invalid_argument

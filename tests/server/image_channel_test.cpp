@@ -125,6 +125,19 @@ TEST(ImageChannel, RoiWithRowStrideAndOddSizesRoundTrip) {
   }
 }
 
+TEST(ImageChannel, IncompressibleWebcamSizedFrameRoundTrips) {
+  // Uniform 0..255 noise at the webcam's 640 x 480: deflate cannot shorten it, so the PNG
+  // is larger than the pixels (stored blocks, many IDAT chunks).
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> any(0, 255);
+  cv::Mat frame(480, 640, CV_8UC1);
+  for (auto it = frame.begin<std::uint8_t>(); it != frame.end<std::uint8_t>(); ++it) *it = static_cast<std::uint8_t>(any(rng));
+  const auto png = tipcast::png_frames::encode_gray(frame);
+  EXPECT_GT(png.size(), frame.total());
+  const json j = json::parse(server::compressed_image_json(image_message(frame, 0, 0, 0), "webcam"));
+  EXPECT_TRUE(same_pixels(tipcast::png_frames::read_gray(base64_decode(j["data"].get<std::string>()), "data"), frame));
+}
+
 TEST(ImageChannel, TimestampSplitsCaptureTimeIntoSecondsAndNanoseconds) {
   const cv::Mat frame = test_frame(8, 8, 1);
   struct Case {
