@@ -24,8 +24,11 @@
 #include <boost/beast/websocket.hpp>
 #include <spdlog/spdlog.h>
 
+#include "client_backlog.hpp"
+#include "coalescing_stream.hpp"
 #include "http_routes.hpp"
 #include "protocol.hpp"
+#include "tipcast/diagnostics.hpp"
 #include "tipcast/message_codec.hpp"
 #include "tipcast/server/monitor.hpp"
 #include "web_assets.hpp"
@@ -94,16 +97,18 @@ std::string endpoint_text(const tcp::endpoint& ep) {
 
 class WsSession;
 
+/// A data message encoded once for every client subscribed to its topic.
+struct EncodedMessage {
+  int topic;
+  std::uint64_t t_ns;
+  std::shared_ptr<const std::string> payload;
+};
+
+
 /// A message handed over by the pipeline.
 struct Handover {
   int topic;
   Message msg;
-};
-
-/// One client subscription as the fan-out sees it.
-struct SubscriberRef {
-  std::weak_ptr<WsSession> session;
-  std::uint32_t subscription;
 };
 
 /// The pipeline's side of the hand-over. The runtime's observer holds it, and it may
@@ -163,7 +168,6 @@ class Hub : public std::enable_shared_from_this<Hub> {
         channels_(protocol::make_channels(runtime.graph())),
         strand_(net::make_strand(ioc)),
         timer_(strand_),
-        topic_subs_(runtime.graph().topics.size()),
         link_(std::make_shared<HandoverLink>(runtime.graph().topics.size(), options_.handover_size)) {
     for (const auto& n : runtime.graph().nodes) last_params_.push_back(runtime.parameters(n.name));
   }
@@ -192,22 +196,9 @@ class Hub : public std::enable_shared_from_this<Hub> {
   }
   bool run_ended() const { return link_->seen_running.load() && !runtime_.running(); }
 
-  void subscribe(int topic, const std::shared_ptr<WsSession>& s, std::uint32_t id) {
-    std::lock_guard lock(subs_mutex_);
-    topic_subs_[topic].push_back(SubscriberRef{s, id});
-    link_->sub_counts[topic].fetch_add(1);
-  }
-  void unsubscribe(int topic, const WsSession* s, std::uint32_t id) {
-    std::lock_guard lock(subs_mutex_);
-    auto& list = topic_subs_[topic];
-    for (auto it = list.begin(); it != list.end(); ++it) {
-      if (it->subscription == id && it->session.lock().get() == s) {
-        list.erase(it);
-        link_->sub_counts[topic].fetch_sub(1);
-        return;
-      }
-    }
-  }
+  /// A subscription to `topic` began or ended: the hand-over only passes topics somebody
+  /// subscribed to (and those the history keeps).
+  void count_subscription(int topic, int delta) { link_->sub_counts[topic].fetch_add(delta); }
 
   bool add_session(const std::shared_ptr<WsSession>& s) {
     std::lock_guard lock(sessions_mutex_);
@@ -256,11 +247,16 @@ class Hub : public std::enable_shared_from_this<Hub> {
     s.http_requests = http_requests_.load();
     s.accept_errors = accept_errors_.load();
     s.connections_refused = connections_refused_.load();
+    s.socket_writes = socket_writes_.load();
+    s.bytes_sent = bytes_sent_.load();
+    s.images_encoded = images_encoded_.load();
+    s.history_requests = history_requests_.load();
     return s;
   }
 
   std::atomic<std::uint64_t> clients_total_{0}, clients_refused_{0}, messages_sent_{0}, client_drops_{0},
-      http_requests_{0}, accept_errors_{0}, connections_refused_{0};
+      http_requests_{0}, accept_errors_{0}, connections_refused_{0}, socket_writes_{0}, bytes_sent_{0},
+      images_encoded_{0}, history_requests_{0};
 
   /// Logs a parameter write by a client, at most one a second (a flood of writes would
   /// otherwise be a flood of log lines); the ones left out are counted in the next.
@@ -279,6 +275,8 @@ class Hub : public std::enable_shared_from_this<Hub> {
 
  private:
   void drain();
+  void deliver_image(const Handover& h, std::uint64_t t_ns, Clock::time_point now,
+                     const std::vector<std::shared_ptr<WsSession>>& sessions);
   void check_parameters();
 
   Runtime& runtime_;
@@ -289,9 +287,11 @@ class Hub : public std::enable_shared_from_this<Hub> {
   net::steady_timer timer_;
   std::atomic<bool> stopping_{false};
 
-  std::mutex subs_mutex_;
-  std::vector<std::vector<SubscriberRef>> topic_subs_;
   std::shared_ptr<HandoverLink> link_;
+  // drain()'s, on the strand; capacity kept between drains.
+  std::deque<Handover> batch_, events_;
+  std::vector<EncodedMessage> encoded_;
+  std::uint64_t ticks_ = 0;  // the timer's, on the strand
 
   std::mutex sessions_mutex_;
   std::vector<std::weak_ptr<WsSession>> sessions_;
@@ -303,25 +303,32 @@ class Hub : public std::enable_shared_from_this<Hub> {
   std::uint64_t unlogged_writes_ = 0;
 };
 
-/// A queued data message: encoded once, shared by every subscriber.
-struct DataItem {
-  std::uint64_t t_ns;
-  std::shared_ptr<const std::string> payload;
-};
-
-struct SubQueue {
-  int topic = -1;
-  std::deque<DataItem> items;
-  std::uint64_t drops_unreported = 0;
-};
+/// Bytes of data frames put into one socket write at most (more wait in the backlog, where
+/// the oldest can still be dropped for a client that falls behind).
+constexpr std::size_t kBatchBytes = 256 * 1024;
 
 /// One WebSocket client.
+///
+/// Send path: replies and statuses (`control_`) and data (`backlog_`, one per client, in
+/// publication order) wait under q_mutex_; on the session's strand, whenever no socket
+/// write is in flight, fill() frames everything waiting (replies first, data up to
+/// kBatchBytes) with Beast's synchronous write into the CoalescingStream below the
+/// WebSocket stream and flushes it as one socket write. With `coalesce: false` each frame
+/// is its own socket write (the benchmark's comparison).
 class WsSession : public std::enable_shared_from_this<WsSession> {
  public:
   WsSession(tcp::socket&& socket, std::shared_ptr<Hub> hub, bool can_write, bool bad_token)
-      : ws_(std::move(socket)), hub_(std::move(hub)), can_write_(can_write), bad_token_(bad_token) {}
+      : ws_(std::move(socket)),
+        hub_(std::move(hub)),
+        can_write_(can_write),
+        bad_token_(bad_token),
+        backlog_(hub_->options().message_backlog, hub_->options().send_buffer_limit,
+                 hub_->runtime().graph().topics.size()),
+        subs_by_topic_(hub_->runtime().graph().topics.size()) {}
 
   void start(http::request<http::string_body> req) {
+    ws_.next_layer().set_owner(weak_from_this());
+    ws_.next_layer().on_written([this](beast::error_code ec) { on_written(ec); });
     websocket::stream_base::timeout t{};
     t.handshake_timeout = std::chrono::seconds(10);
     t.idle_timeout = std::chrono::milliseconds(static_cast<std::int64_t>(hub_->options().idle_timeout_s * 1000));
@@ -336,19 +343,40 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     ws_.async_accept(req, beast::bind_front_handler(&WsSession::on_accept, shared_from_this()));
   }
 
-  /// Any thread: queues a data message for subscription `id`, dropping the oldest when full.
-  void enqueue_data(std::uint32_t id, std::uint64_t t_ns, const std::shared_ptr<const std::string>& payload) {
+  /// Any thread (the hub's drain): queues the messages of topics this client subscribed to,
+  /// one lock for the whole batch.
+  void enqueue(const std::vector<EncodedMessage>& batch) {
     std::lock_guard lock(q_mutex_);
-    auto it = queues_.find(id);
-    if (it == queues_.end()) return;
-    auto& q = it->second;
-    if (q.items.size() >= hub_->options().queue_size) {
-      q.items.pop_front();
-      ++q.drops_unreported;
-      hub_->client_drops_.fetch_add(1, std::memory_order_relaxed);
+    const std::uint64_t dropped_before = backlog_.drops_total();
+    bool queued = false;
+    for (const EncodedMessage& m : batch) {
+      for (const std::uint32_t id : subs_by_topic_[m.topic]) {
+        backlog_.push(OutgoingMessage{id, m.topic, m.t_ns, m.payload});
+        queued = true;
+      }
     }
-    q.items.push_back(DataItem{t_ns, payload});
-    kick_locked();
+    count_drops_since(dropped_before);
+    if (queued) kick_locked();
+  }
+
+  /// Any thread: true when a subscription of this client to image topic `topic` is due a
+  /// frame at `now` (image_rate per subscriber); with `take`, queues `payload` for every
+  /// due subscription and starts their next interval.
+  bool image_due(int topic, Clock::time_point now, const EncodedMessage* take) {
+    std::lock_guard lock(q_mutex_);
+    bool due = false;
+    for (const std::uint32_t id : subs_by_topic_[topic]) {
+      auto& next = next_image_[id];
+      if (now < next) continue;
+      due = true;
+      if (!take) continue;
+      next = now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / hub_->options().image_rate));
+      const std::uint64_t dropped_before = backlog_.drops_total();
+      backlog_.push(OutgoingMessage{id, topic, take->t_ns, take->payload});
+      count_drops_since(dropped_before);
+    }
+    if (due && take) kick_locked();
+    return due;
   }
 
   /// Any thread: queues a JSON text message.
@@ -368,24 +396,27 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     kick_locked();
   }
 
-  /// Any thread: tells the client how many messages it lost since the last report.
+  /// Any thread, once a second: tells the client, in one status line, how many messages it
+  /// lost since the last report and of which topics.
   void report_drops() {
-    std::string detail;
-    std::uint64_t total = 0;
+    std::vector<std::uint64_t> drops;
     {
       std::lock_guard lock(q_mutex_);
-      for (auto& [id, q] : queues_) {
-        if (q.drops_unreported == 0) continue;
-        total += q.drops_unreported;
-        if (!detail.empty()) detail += ", ";
-        detail += fmt::format("/{}: {}", hub_->runtime().graph().topics[q.topic].name, q.drops_unreported);
-        q.drops_unreported = 0;
-      }
+      drops = backlog_.take_drops();
+    }
+    std::uint64_t total = 0;
+    std::string detail;
+    for (std::size_t topic = 0; topic < drops.size(); ++topic) {
+      if (drops[topic] == 0) continue;
+      total += drops[topic];
+      if (!detail.empty()) detail += ", ";
+      detail += fmt::format("/{}: {}", hub_->runtime().graph().topics[topic].name, drops[topic]);
     }
     if (total == 0) return;
-    send_json(protocol::status(1, fmt::format("client too slow: dropped {} oldest messages ({}); queue size {} "
-                                              "per subscription",
-                                              total, detail, hub_->options().queue_size)));
+    send_json(protocol::status(
+        1, fmt::format("client too slow: dropped {} oldest messages in the last second ({}); backlog limit {} "
+                       "messages, {} MiB",
+                       total, detail, backlog_.max_messages(), backlog_.max_bytes() / (1024.0 * 1024.0))));
   }
 
   bool parameter_subscribed(const std::string& name) {
@@ -405,6 +436,10 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   }
 
  private:
+  void count_drops_since(std::uint64_t before) {
+    if (backlog_.drops_total() != before) hub_->client_drops_.fetch_add(backlog_.drops_total() - before, std::memory_order_relaxed);
+  }
+
   void kick_locked() {
     if (kick_pending_) return;
     kick_pending_ = true;
@@ -413,7 +448,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
         std::lock_guard lock(self->q_mutex_);
         self->kick_pending_ = false;
       }
-      if (!self->writing_) self->do_write();
+      self->fill();
     });
   }
 
@@ -467,63 +502,74 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     do_read();
   }
 
-  void do_write() {
-    std::unique_lock lock(q_mutex_);
-    if (overflowed_) {
-      lock.unlock();
-      spdlog::warn("monitor: closing a client that does not read its replies");
-      abort();
-      return;
+  /// On the strand: frames what waits into the stream below and writes it, unless a socket
+  /// write is in flight (its completion calls this again).
+  void fill() {
+    auto& out = ws_.next_layer();
+    if (!accepted_ || finished_ || out.writing()) return;
+    const bool coalesce = hub_->options().coalesce;
+    texts_.clear();
+    batch_.clear();
+    {
+      std::lock_guard lock(q_mutex_);
+      if (overflowed_) return;
+      // Replies and statuses go before data.
+      while (!control_.empty() && (coalesce || texts_.empty())) {
+        texts_.push_back(std::move(control_.front()));
+        control_.pop_front();
+      }
+      std::size_t bytes = 0;
+      while (!backlog_.empty() && (coalesce ? bytes < kBatchBytes : texts_.empty() && batch_.empty())) {
+        bytes += backlog_.front().payload->size();
+        batch_.push_back(backlog_.pop());
+      }
     }
-    if (!control_.empty()) {
-      text_ = std::move(control_.front());
-      control_.pop_front();
-      lock.unlock();
-      writing_ = true;
-      ws_.text(true);
-      ws_.async_write(net::buffer(text_), beast::bind_front_handler(&WsSession::on_write, shared_from_this(), false));
-      return;
+    if (texts_.empty() && batch_.empty()) return;
+    beast::error_code ec;
+    ws_.text(true);
+    for (const std::string& text : texts_) {
+      ws_.write(net::buffer(text), ec);
+      if (ec) break;
     }
-    // Round robin over the subscriptions, so a fast topic cannot starve a slow one.
-    if (queues_.empty()) return;
-    auto it = queues_.upper_bound(last_sub_);
-    for (std::size_t n = 0; n <= queues_.size(); ++n, ++it) {
-      if (it == queues_.end()) it = queues_.begin();
-      if (!it->second.items.empty()) break;
-    }
-    if (it == queues_.end() || it->second.items.empty()) return;
-    last_sub_ = it->first;
-    item_ = std::move(it->second.items.front());
-    it->second.items.pop_front();
-    lock.unlock();
-    header_ = protocol::message_data_header(last_sub_, item_.t_ns);
-    const std::array<net::const_buffer, 2> buffers{net::buffer(header_), net::buffer(*item_.payload)};
-    writing_ = true;
     ws_.binary(true);
-    ws_.async_write(buffers, beast::bind_front_handler(&WsSession::on_write, shared_from_this(), true));
+    for (std::size_t i = 0; i < batch_.size() && !ec; ++i) {
+      const auto header = protocol::message_data_header(batch_[i].subscription, batch_[i].t_ns);
+      const std::array<net::const_buffer, 2> frame{net::buffer(header), net::buffer(*batch_[i].payload)};
+      ws_.write(frame, ec);
+    }
+    in_flight_data_ = batch_.size();
+    const std::size_t before = out.pending_bytes();
+    batch_.clear();  // the bytes are in the stream's buffer: release the payloads now
+    texts_.clear();
+    if (ec) return abort();
+    in_flight_bytes_ = before;
+    out.flush();
   }
 
-  void on_write(bool data, beast::error_code ec, std::size_t) {
-    writing_ = false;
-    item_.payload.reset();
+  /// On the strand, after each socket write.
+  void on_written(beast::error_code ec) {
+    hub_->socket_writes_.fetch_add(1, std::memory_order_relaxed);
     if (ec) {
-      abort();
-      return;
+      in_flight_data_ = 0;
+      return abort();
     }
-    if (data) hub_->messages_sent_.fetch_add(1, std::memory_order_relaxed);
+    hub_->messages_sent_.fetch_add(in_flight_data_, std::memory_order_relaxed);
+    hub_->bytes_sent_.fetch_add(in_flight_bytes_, std::memory_order_relaxed);
+    in_flight_data_ = in_flight_bytes_ = 0;
     resume_reading_if_drained();
-    do_write();
+    fill();
   }
 
   void finish() {
     if (finished_) return;
     finished_ = true;
     pause_timer_.cancel();
-    for (const auto& [id, topic] : subscriptions_) hub_->unsubscribe(topic, this, id);
+    for (const auto& [id, topic] : subscriptions_) hub_->count_subscription(topic, -1);
     subscriptions_.clear();
     {
       std::lock_guard lock(q_mutex_);
-      queues_.clear();
+      for (auto& ids : subs_by_topic_) ids.clear();
+      backlog_.clear();
       control_.clear();
     }
     hub_->remove_session(this);
@@ -562,10 +608,11 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       }
       {
         std::lock_guard lock(q_mutex_);
-        queues_[s.id].topic = c->topic;
+        subs_by_topic_[c->topic].push_back(s.id);
+        next_image_[s.id] = Clock::time_point{};
       }
       subscriptions_[s.id] = c->topic;
-      hub_->subscribe(c->topic, shared_from_this(), s.id);
+      hub_->count_subscription(c->topic, +1);
     }
   }
 
@@ -576,10 +623,12 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
         error("unsubscribe: unknown subscription id " + u.text);
         continue;
       }
-      hub_->unsubscribe(it->second, this, it->first);
+      hub_->count_subscription(it->second, -1);
       {
         std::lock_guard lock(q_mutex_);
-        queues_.erase(it->first);
+        std::erase(subs_by_topic_[it->second], it->first);
+        next_image_.erase(it->first);
+        backlog_.remove_subscription(it->first);
       }
       subscriptions_.erase(it);
     }
@@ -670,52 +719,69 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     }
   }
 
-  websocket::stream<beast::tcp_stream> ws_;
+  websocket::stream<CoalescingStream> ws_;
   std::shared_ptr<Hub> hub_;
   const bool can_write_, bad_token_;
   beast::flat_buffer rbuf_;
 
   // On the session's strand.
-  bool writing_ = false, accepted_ = false, finished_ = false, paused_ = false;
+  bool accepted_ = false, finished_ = false, paused_ = false;
   net::steady_timer pause_timer_{ws_.get_executor()};
-  std::string text_;
-  DataItem item_;
-  std::array<std::uint8_t, 13> header_{};
-  std::uint32_t last_sub_ = 0;
+  std::vector<std::string> texts_;      // fill()'s scratch, capacity kept
+  std::vector<OutgoingMessage> batch_;  // fill()'s scratch, capacity kept
+  std::size_t in_flight_data_ = 0, in_flight_bytes_ = 0;
   std::map<std::uint32_t, int> subscriptions_;  // id -> topic
 
   // Under q_mutex_: shared with the fan-out.
   std::mutex q_mutex_;
   bool kick_pending_ = false, overflowed_ = false;
   std::deque<std::string> control_;
-  std::map<std::uint32_t, SubQueue> queues_;
+  ClientBacklog backlog_;
+  std::vector<std::vector<std::uint32_t>> subs_by_topic_;  // topic -> subscription ids
+  std::map<std::uint32_t, Clock::time_point> next_image_;  // image subscriptions: next frame due
   std::set<std::string> param_subs_;
 };
 
 void Hub::drain() {
-  std::deque<Handover> batch, events;
   {
     std::lock_guard lock(link_->mutex);
-    batch.swap(link_->incoming);
-    events.swap(link_->events);
+    batch_.swap(link_->incoming);
+    events_.swap(link_->events);
     link_->drain_posted = false;
   }
-  const bool saw_event = !events.empty();
-  {
-    std::lock_guard lock(subs_mutex_);
-    for (const auto* list : {&events, &batch}) {
-      for (const Handover& h : *list) {
-        const auto& subs = topic_subs_[h.topic];
-        if (subs.empty()) continue;
-        auto payload = std::make_shared<const std::string>(message_to_json(h.msg).dump());
-        const auto t = static_cast<std::uint64_t>(std::max<Time>(h.msg.t, 0));
-        for (const SubscriberRef& s : subs) {
-          if (auto p = s.session.lock()) p->enqueue_data(s.subscription, t, payload);
-        }
+  const bool saw_event = !events_.empty();
+  const auto now = Clock::now();
+  const auto sessions = this->sessions();
+  const Graph& g = runtime_.graph();
+  for (const auto* list : {&events_, &batch_}) {
+    for (const Handover& h : *list) {
+      if (link_->sub_counts[h.topic].load(std::memory_order_relaxed) == 0) continue;
+      const auto t = static_cast<std::uint64_t>(std::max<Time>(h.msg.t, 0));
+      if (g.topics[h.topic].type == MessageType::image) {
+        deliver_image(h, t, now, sessions);
+        continue;
       }
+      encoded_.push_back(EncodedMessage{h.topic, t, std::make_shared<const std::string>(message_to_json(h.msg).dump())});
     }
   }
+  if (!encoded_.empty()) {
+    for (const auto& s : sessions) s->enqueue(encoded_);
+  }
+  encoded_.clear();
+  batch_.clear();
+  events_.clear();
   if (saw_event) check_parameters();
+}
+
+/// Image frames are encoded only for a subscriber due one (image_rate a wall second each),
+/// once for all of them.
+void Hub::deliver_image(const Handover& h, std::uint64_t t_ns, Clock::time_point now,
+                        const std::vector<std::shared_ptr<WsSession>>& sessions) {
+  const bool due = std::any_of(sessions.begin(), sessions.end(), [&](const auto& s) { return s->image_due(h.topic, now, nullptr); });
+  if (!due) return;
+  const EncodedMessage encoded{h.topic, t_ns, std::make_shared<const std::string>(message_to_json(h.msg).dump())};
+  images_encoded_.fetch_add(1, std::memory_order_relaxed);
+  for (const auto& s : sessions) s->image_due(h.topic, now, &encoded);
 }
 
 void Hub::check_parameters() {
@@ -747,7 +813,10 @@ void Hub::start_timer() {
   timer_.expires_after(std::chrono::milliseconds(500));
   timer_.async_wait([self = shared_from_this()](beast::error_code ec) {
     if (ec || self->stopping_.load()) return;
-    for (const auto& s : self->sessions()) s->report_drops();
+    // Drops are reported once a second (every other tick), as one status line per client.
+    if (++self->ticks_ % 2 == 0) {
+      for (const auto& s : self->sessions()) s->report_drops();
+    }
     self->check_parameters();
     self->start_timer();
   });
@@ -1047,6 +1116,18 @@ class MonitorServerImpl final : public MonitorServer {
 void apply_server_block(const YAML::Node& block, ServerOptions& o) {
   if (!block || block.IsNull()) return;
   if (!block.IsMap()) throw std::runtime_error("server: expected a map");
+  const std::vector<std::string> keys{"listen", "max_clients", "max_connections", "max_message_bytes", "idle_timeout",
+                                      "request_timeout", "threads", "message_backlog", "send_buffer_limit", "coalesce",
+                                      "history", "history_bucket", "image_rate"};
+  for (const auto& entry : block) {
+    const auto key = entry.first.as<std::string>("");
+    if (std::find(keys.begin(), keys.end(), key) != keys.end()) continue;
+    if (key == "queue_size") {
+      throw std::runtime_error("server.queue_size: replaced by message_backlog (messages per client) and "
+                               "send_buffer_limit (bytes per client)");
+    }
+    throw std::runtime_error("server: unknown key '" + key + "'" + did_you_mean(key, keys));
+  }
   auto get = [&](const char* key, auto& out) {
     if (!block[key]) return;
     try {
@@ -1061,14 +1142,24 @@ void apply_server_block(const YAML::Node& block, ServerOptions& o) {
   get("max_message_bytes", o.max_message_bytes);
   get("idle_timeout", o.idle_timeout_s);
   get("request_timeout", o.request_timeout_s);
-  get("queue_size", o.queue_size);
   get("threads", o.threads);
+  get("message_backlog", o.message_backlog);
+  get("send_buffer_limit", o.send_buffer_limit);
+  get("coalesce", o.coalesce);
+  get("history", o.history_s);
+  get("history_bucket", o.history_bucket_s);
+  get("image_rate", o.image_rate);
   if (o.max_clients < 1) throw std::runtime_error("server.max_clients: must be at least 1");
   if (o.max_connections < 1) throw std::runtime_error("server.max_connections: must be at least 1");
   if (o.max_message_bytes < 1024) throw std::runtime_error("server.max_message_bytes: must be at least 1024");
   if (!(o.idle_timeout_s >= 1.0)) throw std::runtime_error("server.idle_timeout: must be at least 1 s");
   if (!(o.request_timeout_s >= 0.1)) throw std::runtime_error("server.request_timeout: must be at least 0.1 s");
-  if (o.queue_size < 1) throw std::runtime_error("server.queue_size: must be at least 1");
+  if (o.message_backlog < 1) throw std::runtime_error("server.message_backlog: must be at least 1");
+  if (o.send_buffer_limit < 65536) throw std::runtime_error("server.send_buffer_limit: must be at least 65536 bytes");
+  if (!(o.history_s >= 0.0 && o.history_s <= 3600.0)) throw std::runtime_error("server.history: must be 0 to 3600 s");
+  if (!(o.history_bucket_s >= 1e-4 && o.history_bucket_s <= 10.0))
+    throw std::runtime_error("server.history_bucket: must be 0.0001 to 10 s");
+  if (!(o.image_rate > 0.0 && o.image_rate <= 1000.0)) throw std::runtime_error("server.image_rate: must be above 0 and at most 1000 per s");
   if (o.threads < 1 || o.threads > 16) throw std::runtime_error("server.threads: must be 1 to 16");
 }
 

@@ -483,7 +483,11 @@ TEST(ServerAbuse, ConnectionsPastTheLimitAreRefusedAtOnce) {
 }
 
 TEST(ServerAbuse, AClientSubscribedToEverythingThatNeverReads) {
-  Served s(abuse_options(), kAbusePipeline);
+  // A backlog of 4096 messages (0.2 s of this pipeline) instead of the default 65536, so
+  // that 6 s are many backlogs and the drops dominate what the sockets and backlogs hold.
+  ServerOptions o = abuse_options();
+  o.message_backlog = 4096;
+  Served s(o, kAbusePipeline);
   Watcher w(s.port());
   Abuse abuse(s, w, "subscribe to everything, never read");
   std::vector<std::unique_ptr<Client>> sleepers;

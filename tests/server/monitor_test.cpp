@@ -371,7 +371,7 @@ nodes:
   gain: {kind: basic.gain, inputs: {in: src/out}}
 )";
   ServerOptions o = Served::make_options();
-  o.queue_size = 64;
+  o.message_backlog = 64;
   // Fast clock, 20 s simulated = 2 million messages per topic: far more than sockets buffer.
   Served s(o, kFast, tipcast::ClockMode::fast, 20.0, false);
   Client sleeper(s.port());
@@ -426,18 +426,26 @@ TEST(MonitorServerOptions, NetworkThreadsThatCannotStartAreAnError) {
 
 TEST(MonitorServerOptions, ServerBlockAndBadAddresses) {
   ServerOptions o;
-  tipcast::server::apply_server_block(YAML::Load("{listen: '127.0.0.1:9000', max_clients: 3, queue_size: 10, "
+  tipcast::server::apply_server_block(YAML::Load("{listen: '127.0.0.1:9000', max_clients: 3, message_backlog: 10, "
                                                  "idle_timeout: 5, max_message_bytes: 2048, max_connections: 7}"),
                                       o);
   EXPECT_EQ(o.listen, "127.0.0.1:9000");
   EXPECT_EQ(o.max_clients, 3u);
   EXPECT_EQ(o.max_connections, 7u);
   EXPECT_THROW(tipcast::server::apply_server_block(YAML::Load("{max_connections: 0}"), o), std::runtime_error);
-  EXPECT_EQ(o.queue_size, 10u);
+  EXPECT_EQ(o.message_backlog, 10u);
   EXPECT_EQ(o.idle_timeout_s, 5.0);
   EXPECT_EQ(o.max_message_bytes, 2048u);
   EXPECT_THROW(tipcast::server::apply_server_block(YAML::Load("{max_clients: 0}"), o), std::runtime_error);
-  EXPECT_THROW(tipcast::server::apply_server_block(YAML::Load("{queue_size: lots}"), o), std::runtime_error);
+  EXPECT_THROW(tipcast::server::apply_server_block(YAML::Load("{message_backlog: lots}"), o), std::runtime_error);
+  // A key it does not know (or the old per-subscription queue_size) is an error naming it.
+  try {
+    tipcast::server::apply_server_block(YAML::Load("{max_client: 3}"), o);
+    ADD_FAILURE() << "accepted an unknown key";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), "server: unknown key 'max_client'; did you mean 'max_clients'?");
+  }
+  EXPECT_THROW(tipcast::server::apply_server_block(YAML::Load("{queue_size: 10}"), o), std::runtime_error);
 
   tipcast::Runtime rt(tipcast_test::build_pipeline(kPipeline), tipcast::RunOptions{});
   for (const char* bad : {"nowhere", "127.0.0.1:99999", "example.com:80", "127.0.0.1:x"}) {

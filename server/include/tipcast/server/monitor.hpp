@@ -42,9 +42,18 @@ struct ServerOptions {
   std::size_t max_message_bytes = 1 << 16;  ///< largest incoming WebSocket message or HTTP request
   double idle_timeout_s = 30.0;           ///< close a client silent this long (pings at half of it)
   double request_timeout_s = 10.0;        ///< a whole HTTP request (headers and body) must arrive within this
-  std::size_t queue_size = 1024;          ///< messages queued per subscription before dropping the oldest
   std::size_t handover_size = 65536;      ///< messages the pipeline may hand over before the oldest is dropped
   int threads = 2;                        ///< network threads
+  // A client's backlog: the messages encoded for it and not yet written to its socket. Past
+  // either bound the oldest are dropped, counted, and reported to it once a second.
+  std::size_t message_backlog = 65536;     ///< messages waiting per client
+  std::size_t send_buffer_limit = 16 << 20;  ///< bytes (payloads) waiting per client
+  /// Many frames per socket write (true), or one write per frame as before 2026-12 (for
+  /// the benchmark's comparison only).
+  bool coalesce = true;
+  double history_s = 30.0;         ///< GET /api/history keeps this much of every numeric topic; 0: off
+  double history_bucket_s = 0.01;  ///< its resolution: min and max of every field per bucket
+  double image_rate = 10.0;        ///< image channel frames per wall second per subscriber, at most
 };
 
 /// Reads the pipeline's `server:` block into `options`: listen, max_clients, max_connections,
@@ -63,6 +72,10 @@ struct ServerStats {
   std::uint64_t http_requests = 0;
   std::uint64_t accept_errors = 0;    ///< failed accepts (out of file descriptors), retried after 100 ms
   std::uint64_t connections_refused = 0;  ///< HTTP connections closed at once: max_connections were open
+  std::uint64_t socket_writes = 0;        ///< WebSocket socket writes (each carries one frame or more)
+  std::uint64_t bytes_sent = 0;           ///< bytes written to WebSocket sockets
+  std::uint64_t images_encoded = 0;       ///< image channel frames encoded (PNG, base64)
+  std::uint64_t history_requests = 0;     ///< GET /api/history answered
 };
 
 class MonitorServer {
