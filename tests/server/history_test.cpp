@@ -338,41 +338,52 @@ TEST(HistoryAdd, AllocatesNothing) {
 
 TEST(HistoryThreads, OneThreadAddsWhileAnotherReadsConsistentDocuments) {
   History h(graph(), 1.0, 0.01);
-  constexpr std::int64_t kSamples = 11'000 * 3;  // 3 s: the ring wraps three times
+  // At least 3 s (the ring wraps three times), and on until the reader has read 3 times.
+  constexpr std::int64_t kSamples = 11'000 * 3;
   std::atomic<bool> done{false};
+  std::atomic<int> reads{0};
+  std::int64_t last = 0;
   std::thread writer([&] {
-    for (std::int64_t i = 0; i < kSamples; ++i) {
+    std::int64_t i = 0;
+    for (; i < kSamples || reads.load() < 3; ++i) {
       h.add(kAccel, accel(i));
       if (i % 11 == 0) h.add(kVoltage, msg(accel_time(i), tipcast::Scalar{static_cast<double>(i)}));
       if (i % 1100 == 0) h.add(kEvents, msg(accel_time(i), tipcast::make_event("tick")));
     }
+    last = i - 1;
     done = true;
   });
-  int reads = 0;
-  while (!done || reads < 3) {
-    const json doc = h.to_json({}, std::nullopt, 0.0);
-    ++reads;
+  // The checks of one document; the first broken one, or nothing.
+  const auto broken = [](const json& doc) -> std::string {
     for (const char* channel : {"/rig/accel", "/rig/voltage"}) {
       const json& a = topic(doc, channel);
-      ASSERT_LE(a["t"].size(), 100u);
+      const int most = std::string(channel) == "/rig/accel" ? 110 : 10;
+      if (a["t"].size() > 100u) return std::string(channel) + ": more buckets than the ring";
       for (std::size_t i = 0; i < a["t"].size(); ++i) {
-        if (i > 0) {
-          ASSERT_LT(a["t"][i - 1].get<double>(), a["t"][i].get<double>());
+        if (i > 0 && !(a["t"][i - 1].get<double>() < a["t"][i].get<double>())) return std::string(channel) + ": t not increasing";
+        if (a["n"][i].get<int>() < 1 || a["n"][i].get<int>() > most) return std::string(channel) + ": n " + a["n"][i].dump();
+        for (const auto& [field, lo] : a["min"].items()) {
+          if (!(lo[i].get<double>() <= a["max"][field][i].get<double>())) return std::string(channel) + ": min > max";
         }
-        ASSERT_GE(a["n"][i].get<int>(), 1);
-        ASSERT_LE(a["n"][i].get<int>(), std::string(channel) == "/rig/accel" ? 110 : 10);
-        for (const auto& [field, lo] : a["min"].items()) ASSERT_LE(lo[i].get<double>(), a["max"][field][i].get<double>());
       }
     }
-    ASSERT_LE(doc["events"].size(), History::kMaxEvents);
+    if (doc["events"].size() > History::kMaxEvents) return "too many events";
+    return {};
+  };
+  std::string error;
+  while (!done) {
+    const std::string e = broken(h.to_json({}, std::nullopt, 0.0));
+    if (error.empty()) error = e;
+    ++reads;
   }
   writer.join();
-  const json last = h.to_json({}, std::nullopt, 3.0);
-  EXPECT_EQ(topic(last, "/rig/accel")["t"].size(), 100u);
-  EXPECT_EQ(topic(last, "/rig/accel")["n"].back(), 110);
-  EXPECT_EQ(topic(last, "/rig/accel")["max"]["z"].back(), kSamples - 1);
-  EXPECT_EQ(last["events"].size(), 30u);
-  EXPECT_GE(reads, 3);
+  EXPECT_EQ(error, "");
+  const json after = h.to_json({}, std::nullopt, 3.0);
+  EXPECT_EQ(topic(after, "/rig/accel")["t"].size(), 100u);
+  EXPECT_EQ(topic(after, "/rig/accel")["max"]["z"].back(), last);
+  EXPECT_EQ(topic(after, "/rig/accel")["n"].back(), last % 110 + 1);
+  EXPECT_EQ(after["events"].size(), std::min<std::size_t>(History::kMaxEvents, last / 1100 + 1));
+  EXPECT_GE(reads.load(), 3);
 }
 
 TEST(HistoryConstruct, RefusesWindowsAndBucketsItCannotKeep) {
