@@ -8,7 +8,9 @@
 #       --voltage--> model (model.mflm, thesis) ------+                        --> eval_fusion
 #
 # Switch the fusion type while it runs (`/fusion/type` over the server, 1-5) or with
-# --set fusion.type=N; change the horizon with --set args.horizon=S.
+# --set fusion.type=N; change the horizon with --set args.horizon=S. args.drive: step (the
+# voltage step, as below) or cycle (a repeating 40 s cycle of steps, stops and reversals, which
+# `make run` uses with --forever); the predictor is given the same input as the rig.
 name: default
 clock: realtime
 duration: 25
@@ -20,12 +22,14 @@ args:
   horizon: 0.15
   step_start: 1.0
   step_duration: 10.0
+  drive: step
 server:
   listen: 127.0.0.1:8765
 nodes:
   rig:
     kind: rig.mflm
-    params: {voltage: "${voltage}", payload: "${payload}", step_start: "${step_start}", step_duration: "${step_duration}"}
+    params: {voltage: "${voltage}", payload: "${payload}", step_start: "${step_start}", step_duration: "${step_duration}",
+             drive: "${drive}"}
   accel:
     kind: signal.accel_calibration
     inputs: {raw: rig/accel}
@@ -58,6 +62,7 @@ nodes:
       payload: "${payload}"
       step_start: "${step_start}"
       step_duration: "${step_duration}"
+      drive: "${drive}"
     inputs: {estimate: fusion/estimate}
   eval:
     kind: eval.prediction_error

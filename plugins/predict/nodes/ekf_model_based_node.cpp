@@ -9,7 +9,7 @@
 //   x(t + h) = Phi(h) x + S(t)                                                   (eq. 5.28)
 // Phi the beam's transition over h (D.12's frequency and damping), S the forced response
 // over [t, t + h] to the platform acceleration of the thesis's platform model (eq. 3.48,
-// 5.29) run ahead with the known voltage step (or, with `voltage` connected, with the
+// 5.29) run ahead with the known input (`drive`: the voltage step or the drive cycle) (or, with `voltage` connected, with the
 // latest measured voltage held: a recording knows no schedule) (horizon.hpp: O(1) per sample, equal to the
 // naive sum). `type` 4 adds S ("modelled input"); type 3 has no modelled input (section
 // 5.2.1), so its horizon is the beam's free response alone. (D.14's listing adds the

@@ -10,7 +10,7 @@
 //   voltage  (scalar, V)      --+                   --> estimate   (w, w', var w now)
 //                                                   --> platform   (v, a, var v now)
 //                                                   --> frequency  (omega estimate, rad/s, 10 Hz)
-//   voltage is optional: without it the schedule (`voltage`, `step_start`, `step_duration`)
+//   voltage is optional: without it the schedule (`drive`, `voltage`, `step_start`, `step_duration`)
 //   gives the input now and over the horizon, as the thesis's predictors know it; with it the
 //   latest measured voltage is used and held over the horizon (a recording knows no schedule).
 //

@@ -11,8 +11,8 @@
 // ("A dlate + pos_diff"); without `displacement`, the last three frames' parabola
 // extrapolated to now (D.13's interp1 'spline'). Then
 //   w(t + h) = dlate + [w_model(t + h) - w_model(t)]
-// with w_model the thesis's model (eq. 3.48 and 3.128) run ahead with the known voltage
-// step. Predictions are made at each displacement sample (or each camera frame without it).
+// with w_model the thesis's model (eq. 3.48 and 3.128) run ahead with the known input
+// (`drive`: the voltage step or the drive cycle). Predictions are made at each displacement sample (or each camera frame without it).
 //
 // Nothing is predicted before the first camera deflection: inputs arriving for `warn_after`
 // s without one give a warning (Context::warn) saying so, as does a whole run without a

@@ -1,5 +1,8 @@
 // What the thesis's predictors share (Appendix D.13-D.15): the input voltage schedule they
 // know in advance, the thesis's MFLM model run ahead with it, and the beam's horizon.
+// The schedule is the rig's (rig.mflm): `drive: step`, the step of `voltage` from
+// `step_start` for `step_duration`; `drive: cycle`, the repeating drive cycle of
+// tipcast/drive_cycle.hpp, the one definition the rig uses too.
 #pragma once
 
 #include <cmath>
@@ -7,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include "tipcast/drive_cycle.hpp"
 #include "tipcast/models/beam.hpp"
 #include "tipcast/node.hpp"
 #include "tipcast/predict/horizon.hpp"
@@ -18,6 +22,7 @@ namespace tipcast::predict {
 /// for the ones that run the thesis's model ahead (model_grid).
 struct ScheduleParams {
   Param<double> horizon, voltage, step_start, step_duration, payload, grid, warn_after;
+  Param<std::string> drive;
 
   void declare(NodeSpec& spec, bool model_grid = true) {
     spec.param(horizon, "horizon", 0.15, "how far ahead to predict (the thesis's predict-ahead point, section 5.9)")
@@ -27,6 +32,10 @@ struct ScheduleParams {
     spec.param(voltage, "voltage", 2.68, "step input voltage the model is run ahead with (args.voltage)").unit("V").range(-24, 24);
     spec.param(step_start, "step_start", 1.0, "when the step starts (args.step_start)").unit("s").min(0);
     spec.param(step_duration, "step_duration", 10.0, "how long the step lasts (args.step_duration; negative: for ever)").unit("s");
+    spec.param(drive, "drive", "step",
+               "the rig's input (args.drive): step (voltage from step_start for step_duration) or cycle "
+               "(the repeating 40 s drive cycle of rig.mflm, levels multiples of voltage)")
+        .choices({"step", "cycle"});
     spec.param(payload, "payload", 0.0, "tip payload (args.payload)").unit("kg").range(0, 1);
     if (model_grid) spec.param(grid, "grid", 1e-3, "step of the model and of the horizon sum").unit("s").range(1e-5, 0.05);
     spec.param(warn_after, "warn_after", 1.0, "inputs arriving this long with nothing predicted: a warning saying what is missing")
@@ -37,6 +46,7 @@ struct ScheduleParams {
   /// The voltage at time t (s) by the schedule.
   ModelLookahead::Schedule schedule() const {
     const double v = voltage, t0 = step_start, d = step_duration;
+    if (drive.get() == "cycle") return [v](double t) { return drive_cycle_voltage(t, v); };
     return [v, t0, d](double t) { return (t >= t0 && (d < 0 || t < t0 + d)) ? v : 0.0; };
   }
 

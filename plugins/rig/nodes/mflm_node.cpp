@@ -16,8 +16,27 @@
 // the last one, to be delivered at its t_avail. The webcam (webcam.hpp) does the same with
 // the platform position across its 33 ms exposure.
 //
-// Input: a step (`voltage` from `step_start` for `step_duration`), or `voltage_profile`
-// [t0, V0, t1, V1, ...] when given. `disturbances` is a YAML list of
+// Input (`drive`): `step` (the default), a step (`voltage` from `step_start` for
+// `step_duration`), or `voltage_profile` [t0, V0, t1, V1, ...] when given; `cycle`, the
+// repeating 40 s drive cycle of tipcast/drive_cycle.hpp (the predictors know the same one),
+// its levels multiples of `voltage` (`step_start`, `step_duration` unused; a
+// `voltage_profile` with it is refused):
+//
+//   | from (s) | to (s) | x voltage | V at 2.68 | what                          |
+//   |  0       |  1     |  0        |  0        | at rest                       |
+//   |  1       |  7     |  1        |  2.68     | forward                       |
+//   |  7       | 10     |  0        |  0        | stop                          |
+//   | 10       | 16     | -1        | -2.68     | reverse                       |
+//   | 16       | 19     |  0        |  0        | stop                          |
+//   | 19       | 24     |  0.5      |  1.34     | slow forward                  |
+//   | 24       | 26     |  0        |  0        | stop                          |
+//   | 26       | 31     | -0.5      | -1.34     | slow reverse                  |
+//   | 31       | 33     |  0        |  0        | stop                          |
+//   | 33       | 36     |  1.25     |  3.35     | fast forward                  |
+//   | 36       | 39     | -1.25     | -3.35     | reversal with no stop between |
+//   | 39       | 40     |  0        |  0        | stop, then it starts again    |
+//
+// `disturbances` is a YAML list of
 //   {kind: halt, t: 8, duration: 4}             platform held still (section 6.2.4)
 //   {kind: push, t: 5, impulse: 0.2, duration: 0.02}   force pulse, N s forward
 //   {kind: payload, t: 12, payload: 0.03}       tip payload changes, kg
@@ -43,6 +62,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "tipcast/drive_cycle.hpp"
 #include "tipcast/node.hpp"
 #include "tipcast/plugin.hpp"
 #include "tipcast/rig/accelerometer.hpp"
@@ -82,6 +102,10 @@ class MflmNode final : public Node {
     spec.param(profile_, "voltage_profile", std::vector<double>{},
                "scripted input [t0, V0, t1, V1, ...] (s, V) replacing the step when given; 0 V before t0")
         .range(-1e6, 1e6);
+    spec.param(drive_, "drive", "step",
+               "motor input: step (voltage from step_start for step_duration, or voltage_profile), or cycle "
+               "(the repeating 40 s drive cycle: steps of 0.5 to 1.25 x voltage both ways, stops, reversals; args.drive)")
+        .choices({"step", "cycle"});
     spec.param(profile_mode_, "profile_interpolation", "hold", "hold each profile value, or linear between points")
         .choices({"hold", "linear"});
     spec.param(disturbances_, "disturbances", std::string("[]"),
@@ -138,7 +162,10 @@ class MflmNode final : public Node {
     }
     if (!(p.rolling_static >= p.rolling_coulomb)) throw ConfigError("rolling_static must be at least rolling_coulomb", "rolling_static");
     VoltageFunction v;
-    if (!profile_->empty()) {
+    if (drive_.get() == "cycle") {
+      if (!profile_->empty()) throw ConfigError("voltage_profile cannot be used with drive: cycle", "voltage_profile");
+      v = [volts = voltage_.get()](double t) { return drive_cycle_voltage(t, volts); };
+    } else if (!profile_->empty()) {
       if (profile_->size() % 2 != 0) throw ConfigError("voltage_profile needs (t, V) pairs", "voltage_profile");
       std::vector<std::pair<double, double>> pts;
       for (std::size_t i = 0; i < profile_->size(); i += 2) pts.emplace_back(profile_.get()[i], profile_.get()[i + 1]);
@@ -329,7 +356,7 @@ class MflmNode final : public Node {
   Param<double> voltage_, step_start_, step_duration_, initial_w_, truth_rate_, encoder_rate_, voltage_rate_, counts_per_rev_,
       encoder_error_rate_;
   Param<std::vector<double>> profile_, table_mass_, table_omega_;
-  Param<std::string> profile_mode_;
+  Param<std::string> profile_mode_, drive_;
   Param<YamlText> disturbances_;
   Param<std::int64_t> modes_;
   Param<bool> hold_base_;
