@@ -1,6 +1,7 @@
 // tipcast run: validate, then run a pipeline with optional recording, summary and server.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <csignal>
 #include <cstring>
@@ -8,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <thread>
 #include <variant>
 
@@ -24,14 +26,31 @@ namespace tipcast::cli {
 
 namespace {
 
-/// One line on a terminal rewritten in place; on a pipe, a line per 10% of the run.
+/// The duration of a --forever run: the run ends by a stop request, not by reaching it.
+/// Half the largest Time (146 years), so that a node adding a period to the end time, or
+/// taking it through double seconds and back, cannot overflow.
+constexpr Time kForever = std::numeric_limits<Time>::max() / 2;
+
+/// One line on a terminal rewritten in place; on a pipe, a line per 10% of the run, or,
+/// for a run without an end (--forever), the simulated time alone, a line per 10 s of wall time.
 class ProgressLine {
  public:
-  explicit ProgressLine(bool enabled) : enabled_(enabled), tty_(isatty(STDERR_FILENO) == 1) {}
+  ProgressLine(bool enabled, bool endless)
+      : enabled_(enabled), endless_(endless), tty_(isatty(STDERR_FILENO) == 1) {}
   void update(Time now, Time end, double wall_s) {
     if (!enabled_ || end <= 0) return;
     const double sim = time_to_seconds(now), total = time_to_seconds(end);
     const double factor = wall_s > 0 ? sim / wall_s : 0.0;
+    if (endless_) {
+      if (tty_) {
+        std::fprintf(stderr, "\r[tipcast] %10.2f s simulated  x%.1f realtime  (Ctrl-C stops) ", sim, factor);
+        shown_ = true;
+      } else if (wall_s >= next_line_wall_s_) {
+        next_line_wall_s_ = wall_s + 10.0;
+        if (sim > 0) std::fprintf(stderr, "[tipcast] %.2f s simulated  x%.1f realtime\n", sim, factor);
+      }
+      return;
+    }
     if (tty_) {
       std::fprintf(stderr, "\r[tipcast] %8.2f / %.2f s simulated  x%.1f realtime ", sim, total, factor);
       shown_ = true;
@@ -48,9 +67,10 @@ class ProgressLine {
   }
 
  private:
-  bool enabled_, tty_;
+  bool enabled_, endless_, tty_;
   bool shown_ = false;
   int last_decile_ = 0;
+  double next_line_wall_s_ = 10.0;
 };
 
 /// Why FILE cannot be written, or empty: checked before the run, so that a typo in an
@@ -72,6 +92,12 @@ std::string unwritable_reason(const std::string& file) {
 
 int run_command(const RunArgs& args) {
   if (args.quiet) spdlog::set_level(spdlog::level::warn);
+  if (args.forever && args.duration_s) {
+    std::fprintf(stderr,
+                 "tipcast run: error: --duration and --forever exclude each other (--forever runs until Ctrl-C or "
+                 "SIGTERM)\n");
+    return kExitBadConfig;
+  }
   if (!args.summary_json.empty()) {
     if (const auto why = unwritable_reason(args.summary_json); !why.empty()) {
       std::fprintf(stderr, "tipcast: error: --summary-json %s: cannot write the summary: %s\n",
@@ -85,7 +111,7 @@ int run_command(const RunArgs& args) {
 
   RunOptions options;
   options.clock = args.fast ? ClockMode::fast : args.realtime ? ClockMode::realtime : graph.config.clock;
-  options.duration = seconds_to_time(args.duration_s.value_or(graph.config.duration_s));
+  options.duration = args.forever ? kForever : seconds_to_time(args.duration_s.value_or(graph.config.duration_s));
   options.realtime_speed = graph.realtime_speed;
 
   // Recording: check the topic list before anything starts.
@@ -154,7 +180,7 @@ int run_command(const RunArgs& args) {
   }
 
   const auto wall_start = std::chrono::steady_clock::now();
-  ProgressLine progress(!args.quiet);
+  ProgressLine progress(!args.quiet, args.forever);
   options.progress = [&](Time now, Time end) {
     progress.update(now, end, std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count());
   };
@@ -163,11 +189,20 @@ int run_command(const RunArgs& args) {
   Runtime runtime(std::move(graph), options);
   // From here to the end (the recording's close and the summary included) a stop request
   // stops the run; a second one ends the process at once.
-  StopSignalWatcher stop_watcher([&runtime](int sig) {
-    spdlog::warn("{} received: stopping and flushing (send it again to quit at once)",
-                 sig == SIGINT ? "SIGINT" : "SIGTERM");
+  // With --forever the first one is how the run is meant to end, not a warning.
+  StopSignalWatcher stop_watcher([&runtime, forever = args.forever](int sig) {
+    spdlog::log(forever ? spdlog::level::info : spdlog::level::warn,
+                "{} received: stopping and flushing (send it again to quit at once)", sig == SIGINT ? "SIGINT" : "SIGTERM");
     runtime.request_stop();
   });
+  // A --forever run whose sources all finish (a replay) ends by itself; the runtime then
+  // reports the end time it was given. The last message's time is where it really ended.
+  Time last_message_t = 0;
+  if (args.forever) {
+    runtime.add_observer([&last_message_t](int, const Topic&, const Message& msg) {
+      last_message_t = std::max({last_message_t, msg.t, msg.t_avail});
+    });
+  }
 
   std::string record_error;
   if (recorder) {
@@ -217,11 +252,18 @@ int run_command(const RunArgs& args) {
     }
   }
 
-  spdlog::info("running {} ({} clock, {} s)", pipeline_name, options.clock == ClockMode::fast ? "fast" : "realtime",
-               time_to_seconds(options.duration));
+  const char* clock_name = options.clock == ClockMode::fast ? "fast" : "realtime";
+  if (args.forever) {
+    spdlog::info("running {} ({} clock) until Ctrl-C or SIGTERM{}", pipeline_name, clock_name,
+                 options.clock == ClockMode::fast ? ", as fast as the machine can" : "");
+    if (monitor) spdlog::info("open http://{}/ in a browser; Ctrl-C stops the run", monitor->address());
+  } else {
+    spdlog::info("running {} ({} clock, {} s)", pipeline_name, clock_name, time_to_seconds(options.duration));
+  }
   RunResult result;
   result = runtime.run();
   progress.done();
+  if (args.forever && !result.interrupted && result.sim_end == options.duration) result.sim_end = last_message_t;
   monitor.reset();
   if (recorder) {
     try {
@@ -267,7 +309,10 @@ int run_command(const RunArgs& args) {
     std::fprintf(stderr, "tipcast: error: %s\n", result.error.c_str());
     return kExitRunFailed;
   }
-  if (result.interrupted) {
+  if (result.interrupted && args.forever) {
+    spdlog::info("stopped by {} at t={} s; outputs flushed", stop_signal_received() == SIGTERM ? "SIGTERM" : "SIGINT",
+                 format_time(result.sim_end));
+  } else if (result.interrupted) {
     spdlog::warn("interrupted at t={} s; outputs flushed", format_time(result.sim_end));
     return kExitRunFailed;
   }

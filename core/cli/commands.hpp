@@ -19,6 +19,7 @@ struct RunArgs {
   std::string file;
   std::vector<std::string> sets;
   std::optional<double> duration_s;
+  bool forever = false;  ///< run until SIGINT/SIGTERM, which then end it cleanly (exit 0)
   bool fast = false;
   bool realtime = false;
   std::string record_dir;

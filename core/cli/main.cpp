@@ -85,6 +85,9 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--set", run.sets, "override NODE.PARAM=VALUE or args.NAME=VALUE (repeatable)");
   run_cmd->add_option("--duration", run.duration_s, "simulated seconds to run (overrides the file)")
       ->check(positive_seconds);
+  run_cmd->add_flag("--forever", run.forever,
+                    "run until Ctrl-C or SIGTERM, which end it cleanly (exit 0) instead of the file's duration; "
+                    "with --fast it runs flat out until stopped");
   auto* fast = run_cmd->add_flag("--fast", run.fast, "run on simulated time as fast as possible");
   auto* realtime = run_cmd->add_flag("--realtime", run.realtime, "pace the run to the wall clock");
   fast->excludes(realtime);

@@ -8,7 +8,8 @@ tipcast_add_gtest(tipcast_cli_tests
   recording_test.cpp
   sweep_test.cpp
   faults_test.cpp
-  signals_test.cpp)
+  signals_test.cpp
+  forever_test.cpp)
 # The image round trip writes its source frames with OpenCV.
 target_link_libraries(tipcast_cli_tests PRIVATE opencv_core opencv_imgcodecs)
 # Fault injection (faults_test.cpp) runs the binary with the test-only coretest plugin.
