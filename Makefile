@@ -30,8 +30,11 @@ build: deps
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS)
 	cmake --build $(BUILD) -j$(JOBS)
 
+# Until Ctrl-C, on the repeating drive cycle, so that the dashboard has something to show
+# whenever it is opened (docs/pipelines.md: --forever, drive).
 run: build
-	$(BUILD)/bin/tipcast run pipelines/default.yaml
+	@echo "tipcast: dashboard on http://127.0.0.1:8765/ while it runs; Ctrl-C stops it"
+	$(BUILD)/bin/tipcast run pipelines/default.yaml --forever --set args.drive=cycle
 
 test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
