@@ -1,0 +1,56 @@
+// The same-process reference every benchmark prints next to its figures (issue 22): one
+// predict and update step of a fixed-size Eigen 2-state Kalman filter (position and
+// velocity, constant-velocity model at 11 kHz, one position measurement), in ns. Figures
+// divided by it compare across machines and across loads of a shared machine, since both
+// were measured in the same process within seconds of each other.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace tipcast::bench {
+
+/// Median over `batches` of the mean time of one step over `steps` steps, in ns.
+inline double kalman2_reference_ns(int batches = 9, int steps = 200000) {
+  using M2 = Eigen::Matrix2d;
+  using V2 = Eigen::Vector2d;
+  using R2 = Eigen::RowVector2d;
+  constexpr double dt = 1.0 / 11000;
+  M2 F;
+  F << 1.0, dt, 0.0, 1.0;
+  M2 Q;
+  Q << dt * dt * dt / 3, dt * dt / 2, dt * dt / 2, dt;
+  Q *= 1e-2;
+  const R2 H(1.0, 0.0);
+  constexpr double R = 1e-6;
+  std::array<double, 1024> z{};  // measurements precomputed so the loop times the filter only
+  for (std::size_t i = 0; i < z.size(); ++i) z[i] = 0.01 * std::sin(0.02 * static_cast<double>(i));
+
+  std::vector<double> per_step;
+  volatile double sink = 0.0;
+  for (int b = 0; b < batches; ++b) {
+    V2 x = V2::Zero();
+    M2 P = M2::Identity();
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < steps; ++i) {
+      x = F * x;
+      P = F * P * F.transpose() + Q;
+      const double S = (H * P * H.transpose())(0, 0) + R;
+      const V2 K = P * H.transpose() / S;
+      x += K * (z[static_cast<std::size_t>(i) & (z.size() - 1)] - (H * x)(0, 0));
+      P = (M2::Identity() - K * H) * P;
+    }
+    const auto t1 = std::chrono::steady_clock::now();
+    sink = sink + x(0) + P(0, 0);  // the result is used: the loop cannot be dropped
+    per_step.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / steps);
+  }
+  std::sort(per_step.begin(), per_step.end());
+  return per_step[per_step.size() / 2];
+}
+
+}  // namespace tipcast::bench
