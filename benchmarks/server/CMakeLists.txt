@@ -12,6 +12,12 @@ target_compile_definitions(tipcast_bench_server PRIVATE TIPCAST_PLUGIN_DIR="${TI
 set_target_properties(tipcast_bench_server PROPERTIES BUILD_RPATH "${PROJECT_BINARY_DIR}/lib")
 add_dependencies(tipcast_bench_server tipcast_plugins)
 
+# tipcast_bench_image: the cost of one image-channel frame (PNG and base64 CompressedImage
+# JSON) for the rig's own camera and webcam frames (Google Benchmark).
+add_executable(tipcast_bench_image image_bench.cpp)
+target_link_libraries(tipcast_bench_image PRIVATE tipcast_server_protocol tipcast_rig_library benchmark::benchmark)
+set_target_properties(tipcast_bench_image PROPERTIES BUILD_RPATH "${PROJECT_BINARY_DIR}/lib")
+
 # The --quick slice completes and prints its table and JSON (no timing is asserted).
 if(TIPCAST_BUILD_TESTS)
   add_test(NAME bench_server_fanout_quick
