@@ -71,6 +71,21 @@ TEST(CliForever, FastRunsFlatOutUntilStopped) {
   EXPECT_GT(j["metrics"]["eval"]["n"].get<double>(), 1000.0);
 }
 
+TEST(CliForever, ARunWhoseSourcesFinishEndsByItselfWhereTheyStopped) {
+  // The runtime reports the end time it was given when its queue runs dry; a --forever run
+  // says where its last message was instead of 146 years.
+  TempDir tmp;
+  write_file(tmp / "finite.yaml", "name: finite\nclock: fast\nduration: 1\nnodes:\n"
+                                  "  rig: {kind: basic.signal, params: {shape: sine, rate: 1000, stop: 3.5}}\n"
+                                  "  gain: {kind: basic.gain, inputs: {in: rig/out}}\n");
+  const auto r = run_fast(tmp / "finite.yaml", {"--forever", "--summary-json", (tmp / "s.json").string()});
+  ASSERT_EQ(r.exit_code, 0) << describe(r);
+  const auto j = read_json(tmp / "s.json");
+  EXPECT_DOUBLE_EQ(j["sim_duration_s"].get<double>(), 3.5);
+  EXPECT_EQ(j["interrupted"], false);
+  EXPECT_EQ(j["nodes"]["gain"]["out"].get<double>(), 3501.0);
+}
+
 TEST(CliForever, PrintsWhereToLookAndHowToStop) {
   TempDir tmp;
   write_file(tmp / "short.yaml", kShortPipeline);
