@@ -26,7 +26,9 @@
 
 #include "client_backlog.hpp"
 #include "coalescing_stream.hpp"
+#include "history.hpp"
 #include "http_routes.hpp"
+#include "image_channel.hpp"
 #include "protocol.hpp"
 #include "tipcast/diagnostics.hpp"
 #include "tipcast/message_codec.hpp"
@@ -115,14 +117,14 @@ struct Handover {
 /// outlive the server's threads and io_context, so it holds no Asio object: the server
 /// installs a function that schedules a drain and removes it on shutdown.
 struct HandoverLink {
-  explicit HandoverLink(std::size_t topics, std::size_t capacity)
-      : sub_counts(std::make_unique<std::atomic<int>[]>(topics)), capacity(capacity) {}
+  HandoverLink(std::size_t topics, std::size_t capacity)
+      : sub_counts(std::make_unique<std::atomic<int>[]>(topics)), kept(topics, false), capacity(capacity) {}
 
   /// Called by the observer on the run thread: a short lock, never the network.
   void offer(int topic, const Message& msg) {
     if (detached.load(std::memory_order_relaxed)) return;
     if (!seen_running.load(std::memory_order_relaxed)) seen_running.store(true);
-    if (topic != 0 && sub_counts[topic].load(std::memory_order_relaxed) == 0) return;
+    if (topic != 0 && sub_counts[topic].load(std::memory_order_relaxed) == 0 && !kept[topic]) return;
     std::lock_guard lock(mutex);
     if (!schedule_drain) return;
     // Events (parameter changes, faults) are rare and matter: they have their own queue,
@@ -148,6 +150,7 @@ struct HandoverLink {
   }
 
   std::unique_ptr<std::atomic<int>[]> sub_counts;  ///< subscriptions per topic
+  std::vector<bool> kept;  ///< topics the history keeps: handed over whether subscribed or not (set before the run)
   const std::size_t capacity;
   std::atomic<bool> detached{false}, seen_running{false};
   std::atomic<std::uint64_t> drops{0};
@@ -170,6 +173,22 @@ class Hub : public std::enable_shared_from_this<Hub> {
         timer_(strand_),
         link_(std::make_shared<HandoverLink>(runtime.graph().topics.size(), options_.handover_size)) {
     for (const auto& n : runtime.graph().nodes) last_params_.push_back(runtime.parameters(n.name));
+    if (options_.history_s > 0) {
+      history_ = std::make_unique<History>(runtime.graph(), options_.history_s, options_.history_bucket_s);
+      for (std::size_t t = 0; t < runtime.graph().topics.size(); ++t) link_->kept[t] = history_->keeps(static_cast<int>(t));
+    }
+  }
+
+  /// GET /api/history's answer: the status and the body.
+  std::pair<http::status, std::string> history_response(const http_routes::Route& route) {
+    if (!history_) return {http::status::not_found, "history is off (server.history: 0)\n"};
+    try {
+      json doc = history_->to_json(route.topics, route.seconds, time_to_seconds(runtime_.now()));
+      history_requests_.fetch_add(1, std::memory_order_relaxed);
+      return {http::status::ok, doc.dump()};
+    } catch (const std::invalid_argument& e) {
+      return {http::status::bad_request, std::string(e.what()) + "\n"};
+    }
   }
 
   /// Connects the hand-over to this hub's strand (after construction: needs shared_from_this).
@@ -250,13 +269,14 @@ class Hub : public std::enable_shared_from_this<Hub> {
     s.socket_writes = socket_writes_.load();
     s.bytes_sent = bytes_sent_.load();
     s.images_encoded = images_encoded_.load();
+    s.image_errors = image_errors_.load();
     s.history_requests = history_requests_.load();
     return s;
   }
 
   std::atomic<std::uint64_t> clients_total_{0}, clients_refused_{0}, messages_sent_{0}, client_drops_{0},
       http_requests_{0}, accept_errors_{0}, connections_refused_{0}, socket_writes_{0}, bytes_sent_{0},
-      images_encoded_{0}, history_requests_{0};
+      images_encoded_{0}, history_requests_{0}, image_errors_{0};
 
   /// Logs a parameter write by a client, at most one a second (a flood of writes would
   /// otherwise be a flood of log lines); the ones left out are counted in the next.
@@ -291,6 +311,8 @@ class Hub : public std::enable_shared_from_this<Hub> {
   // drain()'s, on the strand; capacity kept between drains.
   std::deque<Handover> batch_, events_;
   std::vector<EncodedMessage> encoded_;
+  std::unique_ptr<History> history_;
+  std::map<int, bool> image_error_said_;  // drain()'s, on the strand
   std::uint64_t ticks_ = 0;  // the timer's, on the strand
 
   std::mutex sessions_mutex_;
@@ -351,7 +373,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     bool queued = false;
     for (const EncodedMessage& m : batch) {
       for (const std::uint32_t id : subs_by_topic_[m.topic]) {
-        backlog_.push(OutgoingMessage{id, m.topic, m.t_ns, m.payload});
+        backlog_.push(id, m.t_ns, m.payload);
         queued = true;
       }
     }
@@ -372,7 +394,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       if (!take) continue;
       next = now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / hub_->options().image_rate));
       const std::uint64_t dropped_before = backlog_.drops_total();
-      backlog_.push(OutgoingMessage{id, topic, take->t_ns, take->payload});
+      backlog_.push(id, take->t_ns, take->payload);
       count_drops_since(dropped_before);
     }
     if (due && take) kick_locked();
@@ -520,7 +542,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       }
       std::size_t bytes = 0;
       while (!backlog_.empty() && (coalesce ? bytes < kBatchBytes : texts_.empty() && batch_.empty())) {
-        bytes += backlog_.front().payload->size();
+        bytes += backlog_.next_bytes();
         batch_.push_back(backlog_.pop());
       }
     }
@@ -609,6 +631,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       {
         std::lock_guard lock(q_mutex_);
         subs_by_topic_[c->topic].push_back(s.id);
+        backlog_.add_subscription(s.id, c->topic);
         next_image_[s.id] = Clock::time_point{};
       }
       subscriptions_[s.id] = c->topic;
@@ -755,6 +778,7 @@ void Hub::drain() {
   const Graph& g = runtime_.graph();
   for (const auto* list : {&events_, &batch_}) {
     for (const Handover& h : *list) {
+      if (history_) history_->add(h.topic, h.msg);
       if (link_->sub_counts[h.topic].load(std::memory_order_relaxed) == 0) continue;
       const auto t = static_cast<std::uint64_t>(std::max<Time>(h.msg.t, 0));
       if (g.topics[h.topic].type == MessageType::image) {
@@ -779,7 +803,20 @@ void Hub::deliver_image(const Handover& h, std::uint64_t t_ns, Clock::time_point
                         const std::vector<std::shared_ptr<WsSession>>& sessions) {
   const bool due = std::any_of(sessions.begin(), sessions.end(), [&](const auto& s) { return s->image_due(h.topic, now, nullptr); });
   if (!due) return;
-  const EncodedMessage encoded{h.topic, t_ns, std::make_shared<const std::string>(message_to_json(h.msg).dump())};
+  const protocol::Channel* channel = find_channel(protocol::channel_id_of_topic(h.topic));
+  std::shared_ptr<const std::string> payload;
+  try {
+    payload = std::make_shared<const std::string>(compressed_image_json(h.msg, channel ? channel->frame_id : "tipcast"));
+  } catch (const std::invalid_argument& e) {
+    // A frame that is not an 8-bit grey image: counted, and said once per topic.
+    image_errors_.fetch_add(1, std::memory_order_relaxed);
+    if (!image_error_said_[h.topic]) {
+      image_error_said_[h.topic] = true;
+      spdlog::warn("monitor: /{}: cannot encode a frame ({}); such frames are skipped", runtime_.graph().topics[h.topic].name, e.what());
+    }
+    return;
+  }
+  const EncodedMessage encoded{h.topic, t_ns, std::move(payload)};
   images_encoded_.fetch_add(1, std::memory_order_relaxed);
   for (const auto& s : sessions) s->image_due(h.topic, now, &encoded);
 }
@@ -929,6 +966,15 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     } else if (route.kind == Kind::graph) {
       res->set(http::field::content_type, "application/json");
       res->body() = protocol::graph_json(hub_->runtime(), hub_->stats(), hub_->session_id()).dump();
+    } else if (route.kind == Kind::history) {
+      auto [status, body] = hub_->history_response(route);
+      res->result(status);
+      res->set(http::field::content_type, status == http::status::ok ? "application/json" : "text/plain");
+      res->body() = std::move(body);
+    } else if (route.kind == Kind::bad_request) {
+      res->result(http::status::bad_request);
+      res->set(http::field::content_type, "text/plain");
+      res->body() = route.error + "\n";
     } else if (route.kind == Kind::asset) {
       res->set(http::field::content_type, bsv(route.asset->content_type));
       res->body() = std::string(route.asset->body);
@@ -1159,6 +1205,11 @@ void apply_server_block(const YAML::Node& block, ServerOptions& o) {
   if (!(o.history_s >= 0.0 && o.history_s <= 3600.0)) throw std::runtime_error("server.history: must be 0 to 3600 s");
   if (!(o.history_bucket_s >= 1e-4 && o.history_bucket_s <= 10.0))
     throw std::runtime_error("server.history_bucket: must be 0.0001 to 10 s");
+  if (o.history_s > 0 && !(o.history_bucket_s <= o.history_s && o.history_s / o.history_bucket_s <= History::kMaxBuckets)) {
+    throw std::runtime_error(fmt::format("server.history_bucket: must be at most server.history and give at most {} "
+                                         "buckets ({} s / {} s)",
+                                         History::kMaxBuckets, o.history_s, o.history_bucket_s));
+  }
   if (!(o.image_rate > 0.0 && o.image_rate <= 1000.0)) throw std::runtime_error("server.image_rate: must be above 0 and at most 1000 per s");
   if (o.threads < 1 || o.threads > 16) throw std::runtime_error("server.threads: must be 1 to 16");
 }

@@ -308,7 +308,12 @@ json graph_json(const Runtime& runtime, const ServerStats& stats, const std::str
             {"client_drops", stats.client_drops},
             {"handover_drops", stats.handover_drops},
             {"http_requests", stats.http_requests},
-            {"connections_refused", stats.connections_refused}}}};
+            {"connections_refused", stats.connections_refused},
+            {"socket_writes", stats.socket_writes},
+            {"bytes_sent", stats.bytes_sent},
+            {"images_encoded", stats.images_encoded},
+            {"image_errors", stats.image_errors},
+            {"history_requests", stats.history_requests}}}};
 }
 
 }  // namespace tipcast::server::protocol

@@ -12,6 +12,9 @@ target_link_libraries(tipcast_server_history_test PRIVATE tipcast_server_protoco
 # frames, decoded back (base64, PNG through core/src/png_frames) and compared pixel by pixel.
 tipcast_add_gtest(tipcast_server_image_test image_channel_test.cpp)
 target_link_libraries(tipcast_server_image_test PRIVATE tipcast_server_protocol Boost::headers)
+# One client's backlog (server/src/client_backlog.hpp): order, bounds, what is dropped first.
+tipcast_add_gtest(tipcast_server_backlog_test backlog_test.cpp)
+target_include_directories(tipcast_server_backlog_test PRIVATE ${PROJECT_SOURCE_DIR}/server/src)
 
 # Node.js and browser tests. They need Node.js and server/web/node_modules (and Chromium
 # for the browser test), which scripts/install-deps.sh installs; when missing they are

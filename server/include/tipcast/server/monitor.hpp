@@ -75,6 +75,7 @@ struct ServerStats {
   std::uint64_t socket_writes = 0;        ///< WebSocket socket writes (each carries one frame or more)
   std::uint64_t bytes_sent = 0;           ///< bytes written to WebSocket sockets
   std::uint64_t images_encoded = 0;       ///< image channel frames encoded (PNG, base64)
+  std::uint64_t image_errors = 0;         ///< image frames that could not be encoded (not 8-bit grey), skipped
   std::uint64_t history_requests = 0;     ///< GET /api/history answered
 };
 
