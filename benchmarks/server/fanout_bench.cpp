@@ -28,7 +28,10 @@
 //              sees, on the run thread (one steady_clock read and a histogram increment per
 //              message: a few tens of ns), past the warm-up; p99 and max, and the p99 minus
 //              the 0-client run's.
-//              RunResult's max over every event is in the JSON too.
+//              RunResult's max over every event is in the JSON too. runq: the pipeline
+//              thread's time runnable but waiting for a CPU (schedstat's second field) during
+//              the run: lateness with a large runq is CPU starvation (a loaded machine, or the
+//              server's threads taking both cores), lateness without it is waiting on a lock.
 //   server CPU the CPU time of the server's threads over the run and the drain that follows,
 //              over the messages the clients received (all channels). The server's threads are
 //              the threads that start_monitor() created (the tasks of /proc/self/task that
@@ -37,6 +40,8 @@
 //              thread and is not in it.
 //   msg/write  the server's MessageData frames per socket write (ServerStats::socket_writes;
 //              "-" when the server does not count them).
+//   errors     a client whose reading ends with an error (a frame it cannot parse, a close)
+//              before the server is stopped is named after its row.
 //   client CPU all client threads' CPU (CLOCK_THREAD_CPUTIME_ID, each on its own thread) as a
 //              share of one core over the run: near 100 % per client thread means the clients,
 //              not the server, set the pace.
@@ -169,6 +174,8 @@ struct BenchClient {
   Histogram latency;
   std::atomic<std::uint64_t> frames{0};  ///< MessageData frames, all channels
   std::uint64_t unparsed = 0;            ///< MessageData without a readable seq or subscription
+  std::string error;                     ///< why its reading ended (a protocol error, a close)
+  std::int64_t error_ns = 0;             ///< when
 };
 
 std::uint64_t seq_of(std::string_view payload) {
@@ -181,7 +188,11 @@ std::uint64_t seq_of(std::string_view payload) {
 
 void read_loop(BenchClient& c, const Deliveries& del) {
   c.ws.async_read(c.buf, [&c, &del](beast::error_code ec, std::size_t) {
-    if (ec) return;
+    if (ec) {
+      c.error = ec.message();
+      c.error_ns = now_ns();
+      return;
+    }
     const std::int64_t now = now_ns();
     const auto data = c.buf.data();
     const auto* b = static_cast<const unsigned char*>(data.data());
@@ -247,6 +258,14 @@ std::int64_t task_cpu_ns(int tid) {
   return in ? ns : 0;
 }
 
+/// This thread's time waiting on a run queue (runnable, not running) in ns: schedstat's second field.
+std::int64_t runqueue_wait_ns() {
+  std::ifstream in("/proc/thread-self/schedstat");
+  std::int64_t cpu = 0, wait = 0;
+  in >> cpu >> wait;
+  return in ? wait : 0;
+}
+
 std::int64_t tasks_cpu_ns(const std::vector<int>& tids) {
   std::int64_t sum = 0;
   for (int t : tids) sum += task_cpu_ns(t);
@@ -265,13 +284,15 @@ struct RunFigures {
   std::string error;
   double received_min = 0, received_mean = 0;
   std::uint64_t published = 0, lost_max = 0, out_of_order = 0, unparsed = 0;
+  int read_errors = 0;        ///< clients whose reading ended before the server was stopped
+  std::string first_read_error;
   std::uint64_t delivered = 0;  ///< MessageData frames the clients received, all channels
   double lat_p50_us = 0, lat_p99_us = 0, lat_max_us = 0;
   std::uint64_t lat_n = 0, untracked = 0;
   double late_p99_ms = 0, late_max_ms = 0, run_late_mean_ms = 0, run_late_max_ms = 0;
   double server_cpu_ms = 0, server_ns_per_msg = 0;
   int server_threads = 0;
-  double client_cpu_share = 0, pipeline_cpu_ms = 0, wall_s = 0;
+  double client_cpu_share = 0, pipeline_cpu_ms = 0, pipeline_runqueue_ms = 0, wall_s = 0;
   tipcast::server::ServerStats stats;
   std::vector<std::uint64_t> topic_counts;
 };
@@ -386,10 +407,12 @@ RunFigures run_once(Bench& bench, const RunSpec& spec) {
     });
   }
   const std::int64_t pipeline_cpu0 = thread_cpu_ns();
+  const std::int64_t pipeline_wait0 = runqueue_wait_ns();
   const std::int64_t wall0 = now_ns();
   run_start_ns = now_ns();  // the runtime's wall start is a few us later: lateness errs high by that
   const tipcast::RunResult r = runtime.run();
   f.pipeline_cpu_ms = static_cast<double>(thread_cpu_ns() - pipeline_cpu0) / 1e6;
+  f.pipeline_runqueue_ms = static_cast<double>(runqueue_wait_ns() - pipeline_wait0) / 1e6;
   if (!r.ok) {
     f.ok = false;
     f.error = r.error;
@@ -413,6 +436,7 @@ RunFigures run_once(Bench& bench, const RunSpec& spec) {
   f.wall_s = static_cast<double>(now_ns() - wall0) / 1e9;
   f.stats = server->stats();
   f.server_cpu_ms = static_cast<double>(tasks_cpu_ns(server_tids) - server_cpu0) / 1e6;
+  const std::int64_t stopping_ns = now_ns();
   server.reset();
   ioc.stop();
   for (auto& t : readers) t.join();
@@ -441,6 +465,9 @@ RunFigures run_once(Bench& bench, const RunSpec& spec) {
     f.lost_max = std::max(f.lost_max, published - got);
     f.delivered += c->frames.load();
     f.unparsed += c->unparsed;
+    if (!c->error.empty() && c->error_ns < stopping_ns) {
+      if (f.read_errors++ == 0) f.first_read_error = c->error;
+    }
     lat.merge(c->latency);
   }
   f.lat_n = lat.count();
@@ -466,6 +493,8 @@ json to_json(const RunFigures& f, double ref_ns, double late_p99_ref_ms) {
           {"lost_max", f.lost_max},
           {"out_of_order", f.out_of_order},
           {"unparsed", f.unparsed},
+          {"read_errors", f.read_errors},
+          {"first_read_error", f.first_read_error},
           {"delivered", f.delivered},
           {"latency_p50_us", f.lat_p50_us},
           {"latency_p99_us", f.lat_p99_us},
@@ -491,14 +520,16 @@ json to_json(const RunFigures& f, double ref_ns, double late_p99_ref_ms) {
           {"server_handover_drops", f.stats.handover_drops},
           {"client_cpu_share", f.client_cpu_share},
           {"pipeline_cpu_ms", f.pipeline_cpu_ms},
+          {"pipeline_runqueue_wait_ms", f.pipeline_runqueue_ms},
           {"wall_s", f.wall_s}};
 }
 
 std::string row(const RunFigures& f, double ref_ns, double late_p99_ref_ms) {
   const std::string who = f.spec.clients == 0 ? "-" : (f.spec.all_channels ? "all" : "/rig/accel");
   if (f.spec.clients == 0) {
-    return fmt::format("{:>7}  {:<10}  {:<8}  {:>8}  {:>21}  {:>6.2f} {:>7.2f}  {:>8}  {:>8}  {:>6}  {:>9}  {:>8}  {:>6}",
-                       0, who, "-", "-", "-", f.late_p99_ms, f.late_max_ms, "-", "-", "-", "-", "-", "-");
+    return fmt::format("{:>7}  {:<10}  {:<8}  {:>8}  {:>21}  {:>6.2f} {:>7.2f}  {:>8}  {:>6.0f}  {:>8}  {:>6}  {:>9}  {:>8}  {:>6}",
+                       0, who, "-", "-", "-", f.late_p99_ms, f.late_max_ms, "-", f.pipeline_runqueue_ms, "-", "-", "-",
+                       "-", "-");
   }
   const std::string lat = fmt::format("{:.0f} / {:.0f} / {:.0f}", f.lat_p50_us, f.lat_p99_us, f.lat_max_us);
   const std::string per_write =
@@ -506,11 +537,14 @@ std::string row(const RunFigures& f, double ref_ns, double late_p99_ref_ms) {
           ? fmt::format("{:.1f}", static_cast<double>(f.stats.messages_sent) / static_cast<double>(socket_writes(f.stats)))
           : std::string("-");
   return fmt::format(
-      "{:>7}  {:<10}  {:<8}  {:>7.2f}%  {:>21}  {:>6.2f} {:>7.2f}  {:>+8.2f}  {:>8.0f}  {:>6.1f}  {:>9}  {:>8}  {:>5.0f}%{}",
+      "{:>7}  {:<10}  {:<8}  {:>7.2f}%  {:>21}  {:>6.2f} {:>7.2f}  {:>+8.2f}  {:>6.0f}  {:>8.0f}  {:>6.1f}  {:>9}  {:>8}  "
+      "{:>5.0f}%{}",
       f.spec.clients, who, f.spec.coalesce ? "on" : "off", f.received_min * 100, lat, f.late_p99_ms, f.late_max_ms,
-      f.late_p99_ms - late_p99_ref_ms, f.server_ns_per_msg, ref_ns > 0 ? f.server_ns_per_msg / ref_ns : 0.0,
+      f.late_p99_ms - late_p99_ref_ms, f.pipeline_runqueue_ms, f.server_ns_per_msg, ref_ns > 0 ? f.server_ns_per_msg / ref_ns : 0.0,
       per_write, f.stats.client_drops + f.stats.handover_drops, f.client_cpu_share * 100,
-      f.ok ? "" : "  run failed: " + f.error);
+      (f.ok ? std::string() : "  run failed: " + f.error) +
+          (f.read_errors ? fmt::format("  {} client(s) stopped reading: {}", f.read_errors, f.first_read_error)
+                         : std::string()));
 }
 
 }  // namespace
@@ -585,17 +619,17 @@ int main(int argc, char** argv) {
                bench.load_after);
     fmt::print("reference: Eigen 2-state Kalman predict+update {:.1f} ns (before the runs {:.1f}, after {:.1f})\n\n", ref,
                ref_before, ref_after);
-    fmt::print("{:>7}  {:<10}  {:<8}  {:>8}  {:>21}  {:>14}  {:>8}  {:>8}  {:>6}  {:>9}  {:>8}  {:>6}\n", "clients",
-               "channels", "coalesce", "received", "latency p50/p99/max", "lateness p99/max", "d p99", "srv ns", "x ref",
-               "msg/write", "drops", "client");
-    fmt::print("{:>7}  {:<10}  {:<8}  {:>8}  {:>21}  {:>14}  {:>8}  {:>8}  {:>6}  {:>9}  {:>8}  {:>6}\n", "", "", "",
-               "min", "us", "ms", "ms", "/msg", "", "", "", "cpu");
+    fmt::print("{:>7}  {:<10}  {:<8}  {:>8}  {:>21}  {:>14}  {:>8}  {:>6}  {:>8}  {:>6}  {:>9}  {:>8}  {:>6}\n",
+               "clients", "channels", "coalesce", "received", "latency p50/p99/max", "lateness p99/max", "d p99", "runq",
+               "srv ns", "x ref", "msg/write", "drops", "client");
+    fmt::print("{:>7}  {:<10}  {:<8}  {:>8}  {:>21}  {:>14}  {:>8}  {:>6}  {:>8}  {:>6}  {:>9}  {:>8}  {:>6}\n", "", "", "",
+               "min", "us", "ms", "ms", "ms", "/msg", "", "", "", "cpu");
     fmt::print("{}\n", row(none, ref, none.late_p99_ms));
     for (const auto& f : runs) fmt::print("{}\n", row(f, ref, none.late_p99_ms));
     fmt::print(
         "\nreceived: min over clients of messages received / published, non-image channels (per-topic seq); latency: "
         "runtime's delivery to the client's read handler;\nlateness: the pipeline's delivery after t_avail's wall time, "
-        "d p99 = minus the run without clients; srv ns/msg: server threads' CPU per delivered message (x ref: over the\n"
+        "d p99 = minus the run without clients;\nrunq: the pipeline thread's time runnable but not running (CPU starvation); srv ns/msg: server threads' CPU per delivered message (x ref: over the\n"
         "reference); msg/write: ServerStats messages_sent / socket_writes ('-': not counted); drops: client + hand-over "
         "drops; client cpu: the client threads' CPU over one core.\n");
 
