@@ -33,6 +33,7 @@ const state = {
   },
   received: 0,
   drops: 0, // messages the server dropped for this page ("client too slow" statuses)
+  seqGaps: 0, // messages missing from the per-topic seq of what arrived (image channels skip by design)
   errors: 0, // level-2 statuses
   statuses: [], // the last 100 statuses, {level, text}
   metrics: {},
@@ -210,8 +211,9 @@ function redraw(now) {
   for (const s of Object.values(state.series)) tEnd = Math.max(tEnd, s.drawnEnd());
   if (!isFinite(tEnd)) return;
   view.windowS = Number(el("window-select").value) || WINDOW_S;
-  view.t1 = tEnd;
-  view.t0 = tEnd - view.windowS;
+  // Until the run is a window long the axis spans its start to now, so the data fill it.
+  view.t0 = Math.max(0, tEnd - view.windowS);
+  view.t1 = Math.max(tEnd, view.t0 + 0.5);
   for (const p of Object.values(panels)) drawPanel(p);
   window.tipcastDebug.draws++;
   el("sim-time").textContent = `t = ${state.simTime.toFixed(2)} s${state.graph && !state.graph.running ? " (run ended)" : ""}`;
@@ -255,6 +257,15 @@ const FEEDS = {
 
 function handleMessage(ch, msg) {
   state.received++;
+  // The page's own drop count: every channel but images has a gap-free seq for a client
+  // that keeps up, so a jump counts the messages lost whatever the server said.
+  const seq = msg.seq;
+  if (ch.lastSeq !== undefined && seq > ch.lastSeq + 1 && ch.role !== "image") {
+    state.seqGaps += seq - ch.lastSeq - 1;
+    el("seq-gaps").textContent = String(state.seqGaps);
+    el("drops").className = "bad";
+  }
+  ch.lastSeq = seq;
   const t = msg.t;
   if (typeof t === "number" && t > state.simTime) state.simTime = t;
   let i;
@@ -301,10 +312,6 @@ function handleMessage(ch, msg) {
       if (camera.columns.length > 240) camera.columns.splice(0, 120);
       break;
   }
-  if (ch.firstMessage) {
-    ch.firstMessage();
-    ch.firstMessage = null;
-  }
 }
 
 function drawMetrics() {
@@ -317,40 +324,84 @@ function drawMetrics() {
 }
 setInterval(drawMetrics, 500);
 
-// --- history -----------------------------------------------------------------------------
+// --- the series: history buckets polled, or live messages ----------------------------------
 
-/// Fills the buckets with the last WINDOW_S s of `subscribed` ([channel] with a FEEDS role),
-/// once each has had a live message (so the subscriptions were active before the server
-/// took its snapshot) or after 2 s. A server without /api/history (404) or with history off
-/// leaves the page live-only.
-async function loadHistory(c, subscribed) {
-  const setState = (s, text) => {
-    state.history = s;
-    el("history-state").textContent = `history: ${text}`;
+// Why the plotted series are not WebSocket subscriptions when the server has a history:
+// Chromium delivers each WebSocket message to the page as its own event, and on the 2-core
+// build machine (under load) it takes about 6,000 small messages a second (measured with a
+// bare page and a plain ws server blasting 160-byte frames; 8 kB frames: 2,000/s, i.e. it
+// is per message, not per byte), while the deflection, velocity and accelerometer series of
+// default.yaml are 35,000 messages a second; a Node.js client takes all 35,000 from the same
+// server. So the page asks the server for what it draws, the 10 ms min/max buckets of
+// GET /api/history, ten times a second for the seconds since its last answer, and merges
+// them (repeated and partial buckets merge exactly, see Envelope.mergeHistory): the cost no
+// longer depends on the message rate, nothing is dropped and there is no gap. Against a
+// server without /api/history (404, or history off) the page subscribes to the series over
+// the WebSocket instead and counts a bucket update per message.
+const POLL_MS = 100;
+
+/// The plotted channels ([channel with a FEEDS role]): the whole window once, then polls.
+async function startSeries(c, entries) {
+  const h = state.history;
+  const setText = (text) => (el("history-state").textContent = `history: ${text}`);
+  if (!entries.length) return;
+  Object.assign(h, { state: "loading", polls: 0, holes: 0, rate: 1 });
+  setText("loading");
+  const topics = entries.map((ch) => ch.topic).join(",");
+  const get = async (seconds) => {
+    const r = await fetch(`/api/history?topics=${encodeURIComponent(topics)}&seconds=${seconds.toFixed(3)}`, { cache: "no-store" });
+    if (!r.ok) return { status: r.status };
+    return { h: await r.json(), at: performance.now() };
   };
-  await Promise.race([Promise.all(subscribed.map((ch) => ch.live)), new Promise((r) => setTimeout(r, 2000))]);
-  if (client !== c || !subscribed.length) return;
-  const topics = subscribed.map((ch) => ch.topic).join(",");
-  setState({ state: "loading" }, "loading");
+  let first;
   try {
-    const r = await fetch(`/api/history?topics=${encodeURIComponent(topics)}&seconds=${WINDOW_S}`, { cache: "no-store" });
-    if (!r.ok) {
-      setState({ state: "unavailable", status: r.status }, `none (HTTP ${r.status}), live only`);
-      return;
-    }
-    const h = await r.json();
-    if (client !== c) return;
-    let buckets = 0;
-    for (const ch of subscribed) {
-      const th = h.topics?.[ch.topic];
-      if (!th) continue;
-      const feed = FEEDS[ch.role];
-      S[feed.series].mergeHistory(th, h.bucket_s, feed.source);
-      buckets += th.t.length;
-    }
-    setState({ state: "loaded", buckets, bucket_s: h.bucket_s, now_s: h.now_s, window_s: h.window_s }, `${h.window_s} s loaded`);
+    first = await get(WINDOW_S);
   } catch (e) {
-    setState({ state: "failed", error: String(e) }, "failed, live only");
+    first = { status: String(e) };
+  }
+  if (client !== c) return;
+  if (!first.h || !(first.h.window_s > 0)) {
+    // No history: the series come live over the WebSocket.
+    Object.assign(h, { state: "unavailable", status: first.status ?? "off" });
+    setText(`none (${first.status ? `HTTP ${first.status}` : "off"}), live`);
+    for (const ch of entries) state.channels.set(c.subscribe(ch.id), ch);
+    return;
+  }
+  const merge = (resp) => {
+    for (const ch of entries) {
+      const th = resp.h.topics?.[ch.topic];
+      if (th) S[FEEDS[ch.role].series].mergeHistory(th, resp.h.bucket_s, FEEDS[ch.role].source);
+    }
+  };
+  merge(first);
+  // covered: the server time up to which every bucket was received; latest: the newest answer.
+  let covered = first.h.now_s, latest = first;
+  Object.assign(h, { state: "loaded", window_s: first.h.window_s, bucket_s: first.h.bucket_s, now_s: first.h.now_s, buckets: entries.reduce((n, ch) => n + (first.h.topics?.[ch.topic]?.t.length ?? 0), 0) });
+  setText(`${first.h.window_s} s loaded, polled`);
+  while (client === c) {
+    await new Promise((r) => setTimeout(r, POLL_MS));
+    if (client !== c) return;
+    // Ask for everything since `covered`: what the server has added since its last answer
+    // (its clock runs at `rate` s per wall second, measured), with a margin.
+    const since = latest.h.now_s - covered + (h.rate * (performance.now() - latest.at)) / 1000;
+    const seconds = Math.min(first.h.window_s, since * 1.5 + 0.1);
+    let resp;
+    try {
+      resp = await get(seconds);
+    } catch {
+      continue; // the server is gone or busy; the next poll asks for more
+    }
+    if (client !== c || !resp.h) continue;
+    merge(resp);
+    const dt = (resp.at - latest.at) / 1000;
+    if (dt > 0.02) h.rate = 0.7 * h.rate + 0.3 * Math.max(0, (resp.h.now_s - latest.h.now_s) / dt);
+    // The answer covers [now - seconds, now]; if that starts after `covered` a hole is left
+    // (the next poll asks for it again while the server still holds it).
+    if (resp.h.now_s - Math.min(seconds, resp.h.window_s) <= covered + resp.h.bucket_s) covered = resp.h.now_s;
+    else h.holes++;
+    latest = resp;
+    h.polls++;
+    h.now_s = resp.h.now_s;
   }
 }
 
@@ -504,8 +555,8 @@ function connect() {
     c.subscribeParameterUpdates([]);
   });
   c.on("advertise", (channels) => {
-    // Subscribe first, then ask for the history (loadHistory waits for live data).
-    const withHistory = [];
+    // The plotted series come from the history (startSeries), the rest by subscription.
+    const series = [];
     for (const ch of channels) {
       const role = roleOf(ch, channels);
       if (!role) continue;
@@ -513,13 +564,9 @@ function connect() {
         camera.channels.push(ch);
         continue;
       }
-      const sub = c.subscribe(ch.id);
       const entry = { ...ch, role, node: ch.topic.split("/")[1] };
-      if (FEEDS[role]) {
-        entry.live = new Promise((resolve) => (entry.firstMessage = resolve));
-        withHistory.push(entry);
-      }
-      state.channels.set(sub, entry);
+      if (FEEDS[role]) series.push(entry);
+      else state.channels.set(c.subscribe(ch.id), entry);
       if (role === "accel") {
         el("plot-accel-box").hidden = false;
         el("accel-unit").textContent = ch.topic === "/accel/accel" ? `m/s² (${ch.topic})` : `V (${ch.topic}, raw)`;
@@ -544,7 +591,7 @@ function connect() {
       el("camera-box").hidden = false;
       updateCameraSubscription();
     }
-    loadHistory(c, withHistory);
+    startSeries(c, series);
   });
   c.on("unadvertise", (ids) => {
     camera.channels = camera.channels.filter((ch) => !ids.includes(ch.id));

@@ -13,7 +13,7 @@ export class Envelope {
   constructor(fields, bucketS = BUCKET_S, xField = null) {
     this.fields = fields;
     this.xf = xField === null ? -1 : fields.indexOf(xField);
-    this.total = 0; // messages added live
+    this.total = 0; // messages counted into the buckets (live, or by the history's counts)
     this.stale = 0; // live messages older than the ring holds, not shown
     this.reset(bucketS);
   }
@@ -69,18 +69,20 @@ export class Envelope {
   /// Merges one topic of a GET /api/history response; `source` maps each of our fields to
   /// the response's field name.
   ///
-  /// Why merging is exact: we subscribed before asking for the history (and waited for the
-  /// first live message, so the subscription was active before the server took its
-  /// snapshot), so every message is in the live buckets, the history's, or both. A bucket in
-  /// both holds the min/max of two overlapping sets of the same bucket's messages, and
-  /// min/max of the union is min(min), max(max): merging is idempotent, counting an overlap
-  /// twice changes nothing. That holds only for whole buckets on the same grid; our grid is
-  /// the server's (k = t / bucket_s, from t = 0). If the server's bucket differs from ours,
-  /// the ring is rebuilt on its grid: live buckets that end before the history's newest
-  /// bucket ends are dropped (the history holds those messages), newer ones are moved whole
-  /// into the new bucket holding their start (drawn at most one old bucket width early).
-  /// The message count n is not idempotent; max(n) keeps "non-empty" right, which is all it
-  /// is used for.
+  /// Why merging is exact: the page merges answers that overlap (each poll asks for a little
+  /// more than the seconds since the last, and the newest bucket of an answer is usually
+  /// still filling), and the same holds for live messages merged with a history. A bucket
+  /// in both holds the min/max of two overlapping sets of the same bucket's messages (a
+  /// later answer's bucket is a superset of an earlier one's), and min/max of the union is
+  /// min(min), max(max): merging is idempotent, counting an overlap twice changes nothing.
+  /// That holds only for whole buckets on the same grid; our grid is the server's
+  /// (k = t / bucket_s, from t = 0). If the server's bucket differs from ours, the ring is
+  /// rebuilt on its grid: our buckets that end before the answer's newest bucket ends are
+  /// dropped (the answer holds those messages, when it reaches back that far), newer ones
+  /// are moved whole into the new bucket holding their start (drawn at most one old bucket
+  /// width early). The count n is not idempotent: a bucket keeps the larger of the two
+  /// counts (exact for a later answer, a lower bound for live plus history), and `total`
+  /// grows by what that adds.
   mergeHistory(h, bucketS, source) {
     if (!h.t.length) return;
     const histEnd = h.t[h.t.length - 1] + bucketS;
@@ -89,7 +91,10 @@ export class Envelope {
     for (let j = 0; j < h.t.length; j++) {
       const i = this.slotOf(Math.round(h.t[j] / this.w));
       if (i < 0) continue;
-      this.n[i] = Math.max(this.n[i], h.n[j]);
+      if (h.n[j] > this.n[i]) {
+        this.total += h.n[j] - this.n[i];
+        this.n[i] = h.n[j];
+      }
       for (let f = 0; f < cols.length; f++) {
         const [mn, mx] = cols[f];
         if (!mn) continue;

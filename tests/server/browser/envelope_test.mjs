@@ -4,6 +4,8 @@
 //   - a GET /api/history response merged into live buckets that overlap it (the bucket the
 //     snapshot cut in two, and more) gives the same buckets as one store fed every sample,
 //     and merging it a second time changes nothing (min/max merging is idempotent);
+//   - answers polled every 0.1 s for the last 0.25 s, cut mid-bucket, merged one after
+//     another give the same buckets and message count as all samples;
 //   - a history on a coarser grid than the live buckets leaves no gap and loses no extreme;
 //   - memory is fixed: 100 s at 11 kHz keeps the same bytes and at most the window;
 //   - a prediction is drawn at its t_target; a message older than the ring is counted stale.
@@ -98,6 +100,24 @@ const buckets = (env) => {
   const times = page.bucketTimes(0, 6);
   const gap = Math.max(...times.slice(1).map((t, i) => t - times[i]));
   check(gap < 0.0101, `history + live: a gap of ${gap} s`);
+}
+
+// Polling: answers every 0.1 s for the last 0.25 s, each cut mid-bucket at its own
+// snapshot time, merged one after another: the same buckets and count as all samples.
+{
+  const all = new Envelope(["value"]);
+  feed(all, samples(0, 4));
+  const page = new Envelope(["value"]);
+  for (let now = 0.0137; now < 4; now += 0.1003) {
+    const from = Math.floor(Math.max(0, now - 0.25) / 0.01) * 0.01; // the server sends whole buckets from here
+    page.mergeHistory(history(samples(from, now), 0.01), 0.01, ["value"]);
+  }
+  page.mergeHistory(history(samples(3.8, 4), 0.01), 0.01, ["value"]);
+  const a = buckets(all), b = buckets(page);
+  let differ = 0;
+  for (const [k, v] of a) if (!b.has(k) || b.get(k)[0] !== v[0] || b.get(k)[1] !== v[1]) differ++;
+  check(a.size === b.size && differ === 0, `polling: ${differ} buckets differ, ${b.size} vs ${a.size}`);
+  check(page.total === all.total, `polling: total ${page.total}, want ${all.total}`);
 }
 
 // A coarser server grid (0.02 s): the store moves to it; no gap, no lost extreme.
