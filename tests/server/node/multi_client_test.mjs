@@ -13,10 +13,13 @@
 //     /api/graph's server.messages_sent equals the messages the clients received, in sum.
 // A gap is a gap: no allowance for a loaded machine. So that the test's own clients are not the
 // slow readers on a loaded 2-core machine, each client runs on its own worker thread (as real
-// clients are separate processes) and does little per message: `seq` and `t` are read from
-// the bytes, and every 1000th message of a subscription is also JSON-parsed and checked.
+// clients are separate processes) and does little per message beyond what the official
+// client does (about 2 us): `seq` is read from the bytes and `t` from the frame's timestamp;
+// every 1000th message of a subscription is also JSON-parsed and checked against them.
 // Usage: node multi_client_test.mjs TIPCAST_BINARY PIPELINE.yaml
 // The npm packages are those of server/web (TIPCAST_WEB_DIR), installed by install-deps.sh.
+import { readFileSync } from "node:fs";
+import { loadavg } from "node:os";
 import { isMainThread, parentPort, Worker, workerData } from "node:worker_threads";
 import { fail, startTipcast, waitFor, webRequire } from "./common.mjs";
 
@@ -40,7 +43,6 @@ function runClient({ address, name, all, imageTopics }) {
   const { FoxgloveClient } = webRequire("@foxglove/ws-protocol");
   const WebSocket = webRequire("ws");
   const SEQ_KEY = Buffer.from('"seq":');
-  const T_KEY = Buffer.from('"t":');
   const decoder = new TextDecoder();
   const ws = new WebSocket(`ws://${address}/`, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
   const client = new FoxgloveClient({ ws });
@@ -50,7 +52,7 @@ function runClient({ address, name, all, imageTopics }) {
   client.on("status", (s) => c.statuses.push({ level: s.level, message: s.message }));
   client.on("close", () => (c.closed = true));
   client.on("error", () => {});
-  client.on("message", ({ subscriptionId, data }) => {
+  client.on("message", ({ subscriptionId, timestamp, data }) => {
     const s = c.subs.get(subscriptionId);
     if (!s) {
       ++c.unknown;
@@ -58,10 +60,10 @@ function runClient({ address, name, all, imageTopics }) {
     }
     const buf = Buffer.from(data.buffer, data.byteOffset, data.byteLength);
     const seq = numberAfter(buf, SEQ_KEY);
-    const t = numberAfter(buf, T_KEY);
+    const t = Number(timestamp) / 1e9;  // the frame's timestamp is the message's t, in ns
     if (s.n % 1000 === 0) {
       const m = JSON.parse(decoder.decode(data));
-      if (m.seq !== seq || m.t !== t) c.bad.push(`${s.topic}: read seq ${seq} t ${t} from ${JSON.stringify(m).slice(0, 200)}`);
+      if (m.seq !== seq || Math.abs(m.t - t) > 1e-9) c.bad.push(`${s.topic}: read seq ${seq} t ${t} from ${JSON.stringify(m).slice(0, 200)}`);
     }
     if (!Number.isInteger(seq)) return c.bad.push(`${s.topic}: no integer seq in ${buf.toString("utf8", 0, 200)}`);
     ++s.n;
@@ -215,6 +217,14 @@ async function main() {
     }
     console.log(`server: ${JSON.stringify(server)}; now_s ${nowS.toFixed(2)} at the end of the window`);
     console.log(`slow client: received ${readWhilePaused} messages while paused`);
+    // Who had the CPU: a loaded machine shows here, not as an allowance in the checks.
+    const cpu = process.cpuUsage();
+    const ticks = readFileSync(`/proc/${tipcast.proc.pid}/stat`, "utf8").split(") ")[1].split(" ");
+    console.log(
+      `CPU: the clients ${((cpu.user + cpu.system) / 1e6).toFixed(1)} s, tipcast ` +
+        `${((Number(ticks[11]) + Number(ticks[12])) / 100).toFixed(1)} s, in ${process.uptime().toFixed(1)} s; ` +
+        `load average ${loadavg().map((l) => l.toFixed(1)).join(" ")}`,
+    );
 
     for (const c of reading) {
       for (const s of c.report.subs) {
