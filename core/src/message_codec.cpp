@@ -196,7 +196,12 @@ Message parse_csv_row(MessageType type, std::span<const std::string_view> f, con
 }
 
 nlohmann::json message_to_json(const Message& msg) {
-  nlohmann::json j;
+  nlohmann::json j = nlohmann::json::object();
+  assign_message_json(msg, j);
+  return j;
+}
+
+void assign_message_json(const Message& msg, nlohmann::json& j) {
   j["t"] = time_to_seconds(msg.t);
   j["t_avail"] = time_to_seconds(msg.t_avail);
   j["seq"] = msg.seq;
@@ -234,7 +239,6 @@ nlohmann::json message_to_json(const Message& msg) {
     void operator()(const Event& p) const { j["text"] = p.str(); }
   };
   std::visit(Visitor{j}, msg.payload);
-  return j;
 }
 
 nlohmann::json message_json_schema(MessageType type) {

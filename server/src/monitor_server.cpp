@@ -47,7 +47,9 @@ using tcp = net::ip::tcp;
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
-constexpr std::size_t kMaxControlQueue = 4096;  // replies a client has not read: beyond, close it
+constexpr std::size_t kMaxControlQueue = 4096;
+// How often the hub takes what the pipeline handed over: the latency it adds is at most this.
+constexpr auto kPumpInterval = std::chrono::milliseconds(1);  // replies a client has not read: beyond, close it
 // Unread replies at which the server stops reading a client's requests until they are sent
 // (TCP then holds the client back), and the level below which it reads again.
 constexpr std::size_t kPauseReadingAt = 256, kResumeReadingBelow = 64;
@@ -114,8 +116,10 @@ struct Handover {
 };
 
 /// The pipeline's side of the hand-over. The runtime's observer holds it, and it may
-/// outlive the server's threads and io_context, so it holds no Asio object: the server
-/// installs a function that schedules a drain and removes it on shutdown.
+/// outlive the server's threads and io_context, so it holds no Asio object. The run thread
+/// only appends under a short lock, never wakes a server thread (a wake-up is a system call
+/// and, on a virtual machine, a context switch costing more than the message): the hub
+/// drains it on its own clock, every kPumpInterval.
 struct HandoverLink {
   HandoverLink(std::size_t topics, std::size_t capacity)
       : sub_counts(std::make_unique<std::atomic<int>[]>(topics)), kept(topics, false), capacity(capacity) {}
@@ -126,7 +130,7 @@ struct HandoverLink {
     if (!seen_running.load(std::memory_order_relaxed)) seen_running.store(true);
     if (topic != 0 && sub_counts[topic].load(std::memory_order_relaxed) == 0 && !kept[topic]) return;
     std::lock_guard lock(mutex);
-    if (!schedule_drain) return;
+    if (!attached) return;
     // Events (parameter changes, faults) are rare and matter: they have their own queue,
     // so a flood of data cannot push them out.
     auto& queue = topic == 0 ? events : incoming;
@@ -135,16 +139,12 @@ struct HandoverLink {
       drops.fetch_add(1, std::memory_order_relaxed);
     }
     queue.push_back(Handover{topic, msg});
-    if (!drain_posted) {
-      drain_posted = true;
-      schedule_drain();
-    }
   }
 
   void detach() {
     detached.store(true);
     std::lock_guard lock(mutex);
-    schedule_drain = nullptr;
+    attached = false;
     incoming.clear();
     events.clear();
   }
@@ -156,8 +156,7 @@ struct HandoverLink {
   std::atomic<std::uint64_t> drops{0};
   std::mutex mutex;
   std::deque<Handover> incoming, events;
-  bool drain_posted = false;
-  std::function<void()> schedule_drain;
+  bool attached = false;
 };
 
 /// Shared state of the server: the runtime, the channels, the subscriptions and the
@@ -173,6 +172,7 @@ class Hub : public std::enable_shared_from_this<Hub> {
         timer_(strand_),
         link_(std::make_shared<HandoverLink>(runtime.graph().topics.size(), options_.handover_size)) {
     for (const auto& n : runtime.graph().nodes) last_params_.push_back(runtime.parameters(n.name));
+    topic_json_.resize(runtime.graph().topics.size());
     if (options_.history_s > 0) {
       history_ = std::make_unique<History>(runtime.graph(), options_.history_s, options_.history_bucket_s);
       for (std::size_t t = 0; t < runtime.graph().topics.size(); ++t) link_->kept[t] = history_->keeps(static_cast<int>(t));
@@ -191,15 +191,13 @@ class Hub : public std::enable_shared_from_this<Hub> {
     }
   }
 
-  /// Connects the hand-over to this hub's strand (after construction: needs shared_from_this).
+  /// Opens the hand-over and starts draining it every kPumpInterval on this hub's strand.
   std::shared_ptr<HandoverLink> link() {
-    std::weak_ptr<Hub> weak = shared_from_this();
-    std::lock_guard lock(link_->mutex);
-    link_->schedule_drain = [this, weak] {
-      net::post(strand_, [weak] {
-        if (auto self = weak.lock()) self->drain();
-      });
-    };
+    {
+      std::lock_guard lock(link_->mutex);
+      link_->attached = true;
+    }
+    net::post(strand_, [self = shared_from_this()] { self->pump(); });
     return link_;
   }
 
@@ -252,7 +250,10 @@ class Hub : public std::enable_shared_from_this<Hub> {
   void stop() {
     stopping_.store(true);
     link_->detach();
-    net::post(strand_, [self = shared_from_this()] { self->timer_.cancel(); });
+    net::post(strand_, [self = shared_from_this()] {
+      self->timer_.cancel();
+      self->pump_timer_.cancel();
+    });
   }
 
   ServerStats stats() {
@@ -294,6 +295,7 @@ class Hub : public std::enable_shared_from_this<Hub> {
   }
 
  private:
+  void pump();
   void drain();
   void deliver_image(const Handover& h, std::uint64_t t_ns, Clock::time_point now,
                      const std::vector<std::shared_ptr<WsSession>>& sessions);
@@ -305,12 +307,14 @@ class Hub : public std::enable_shared_from_this<Hub> {
   const std::vector<protocol::Channel> channels_;
   net::strand<net::io_context::executor_type> strand_;
   net::steady_timer timer_;
+  net::steady_timer pump_timer_{strand_};
   std::atomic<bool> stopping_{false};
 
   std::shared_ptr<HandoverLink> link_;
   // drain()'s, on the strand; capacity kept between drains.
   std::deque<Handover> batch_, events_;
   std::vector<EncodedMessage> encoded_;
+  std::vector<json> topic_json_;  // one object per topic, refilled per message (assign_message_json)
   std::unique_ptr<History> history_;
   std::map<int, bool> image_error_said_;  // drain()'s, on the strand
   std::uint64_t ticks_ = 0;  // the timer's, on the strand
@@ -765,12 +769,22 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   std::set<std::string> param_subs_;
 };
 
+/// The hub's clock: drains the hand-over every kPumpInterval (about a thousand wake-ups a
+/// second, whatever the message rate: each client then gets one socket write per interval
+/// with everything published in it).
+void Hub::pump() {
+  drain();
+  pump_timer_.expires_after(kPumpInterval);
+  pump_timer_.async_wait([self = shared_from_this()](beast::error_code ec) {
+    if (!ec && !self->stopping_.load()) self->pump();
+  });
+}
+
 void Hub::drain() {
   {
     std::lock_guard lock(link_->mutex);
     batch_.swap(link_->incoming);
     events_.swap(link_->events);
-    link_->drain_posted = false;
   }
   const bool saw_event = !events_.empty();
   const auto now = Clock::now();
@@ -785,7 +799,10 @@ void Hub::drain() {
         deliver_image(h, t, now, sessions);
         continue;
       }
-      encoded_.push_back(EncodedMessage{h.topic, t, std::make_shared<const std::string>(message_to_json(h.msg).dump())});
+      json& doc = topic_json_[h.topic];
+      if (!doc.is_object() || doc.size() == 0 || h.msg.type() != g.topics[h.topic].type) doc = json::object();
+      assign_message_json(h.msg, doc);
+      encoded_.push_back(EncodedMessage{h.topic, t, std::make_shared<const std::string>(doc.dump())});
     }
   }
   if (!encoded_.empty()) {

@@ -385,6 +385,28 @@ TEST(CoreCodec, JsonForm) {
   EXPECT_EQ(v.at("z"), 3.0);
 }
 
+// assign_message_json refills an object a previous message of the type left: the same
+// document as message_to_json, field for field and byte for byte once dumped.
+TEST(CoreCodec, AssignMessageJsonReusesAnObjectAndGivesTheSameDocument) {
+  const std::vector<std::pair<Message, Message>> pairs = {
+      {msg(1, Scalar{1.5}), msg(2, Scalar{-2.25})},
+      {msg(1, Vector3{1, 2, 3}), msg(3, Vector3{4, 5, 6e-9})},
+      {msg(1, Truth{1, 2, 3, 4, 5, 6}), msg(9, Truth{-1, 0, 1e300, 4, 5, 0.1})},
+      {msg(1, Estimate{1, 2, 3}), msg(2, Estimate{0.001, -2, 7})},
+      {msg(1, Prediction{5, 2, 3}), msg(2, Prediction{7'000'000'001, 0.5, 1})},
+      {msg(1, Count{2}), msg(2, Count{-9})},
+      {msg(1, make_event("first")), msg(2, make_event("second, longer"))}};
+  for (auto [first, second] : pairs) {
+    second.seq = 41;
+    nlohmann::json reused = nlohmann::json::object();
+    assign_message_json(first, reused);
+    EXPECT_EQ(reused, message_to_json(first));
+    assign_message_json(second, reused);
+    EXPECT_EQ(reused, message_to_json(second));
+    EXPECT_EQ(reused.dump(), message_to_json(second).dump());
+  }
+}
+
 TEST(CoreCodec, JsonSchemaDescribesTheJsonForm) {
   const std::vector<Message> samples = {
       msg(0, Scalar{1}),          msg(0, Vector3{1, 2, 3}),         msg(0, Count{2}),

@@ -40,6 +40,11 @@ std::vector<std::string> split_csv_line(std::string_view line);
 /// Images are described by their size, not their pixels.
 nlohmann::json message_to_json(const Message& msg);
 
+/// message_to_json's fields written into `j`. When `j` already has them (it is the result
+/// of a previous message of the same type) nothing is allocated but an event's text: the
+/// server reuses one object per topic, so a message costs its numbers, not a fresh tree.
+void assign_message_json(const Message& msg, nlohmann::json& j);
+
 /// JSON Schema (draft 2020-12) of message_to_json's output for a type.
 nlohmann::json message_json_schema(MessageType type);
 
