@@ -367,24 +367,45 @@ async function startSeries(c, entries) {
     for (const ch of entries) state.channels.set(c.subscribe(ch.id), ch);
     return;
   }
-  const merge = (resp) => {
+  // covered[topic]: the start of the newest bucket received with nothing missing before it
+  // (that bucket was likely still filling; asked for again, it comes whole). An answer for
+  // `seconds` lists the whole buckets back from the server's newest (at most its now), at
+  // least floor(seconds / bucket_s) of them; it continues ours when that reaches back to the
+  // oldest topic's covered bucket. Otherwise a hole is left and the next poll asks back
+  // that far again, while the server still holds it.
+  const covered = new Map();
+  const merge = (resp, seconds) => {
+    const w = resp.h.bucket_s;
+    let newest = Math.floor(resp.h.now_s / w + 1e-9) * w;
     for (const ch of entries) {
       const th = resp.h.topics?.[ch.topic];
-      if (th) S[FEEDS[ch.role].series].mergeHistory(th, resp.h.bucket_s, FEEDS[ch.role].source);
+      if (!th || !th.t.length) continue;
+      S[FEEDS[ch.role].series].mergeHistory(th, w, FEEDS[ch.role].source);
+      newest = Math.max(newest, th.t[th.t.length - 1]);
     }
+    const reaches = newest - (Math.floor(seconds / w + 1e-9) - 1) * w;
+    if (seconds < resp.h.window_s && covered.size && reaches > Math.min(...covered.values()) + 1e-9) return false;
+    // A topic without a bucket in an answer that reached back to its last one published
+    // nothing since: it is covered up to the newest bucket.
+    for (const ch of entries) {
+      const th = resp.h.topics?.[ch.topic];
+      covered.set(ch.topic, th && th.t.length ? th.t[th.t.length - 1] : newest);
+    }
+    return true;
   };
-  merge(first);
-  // covered: the server time up to which every bucket was received; latest: the newest answer.
-  let covered = first.h.now_s, latest = first;
+  const coveredFrom = () => Math.min(...covered.values());
+  merge(first, WINDOW_S);
+  let latest = first;
   Object.assign(h, { state: "loaded", window_s: first.h.window_s, bucket_s: first.h.bucket_s, now_s: first.h.now_s, buckets: entries.reduce((n, ch) => n + (first.h.topics?.[ch.topic]?.t.length ?? 0), 0) });
   setText(`${first.h.window_s} s loaded, polled`);
   while (client === c) {
     await new Promise((r) => setTimeout(r, POLL_MS));
     if (client !== c) return;
-    // Ask for everything since `covered`: what the server has added since its last answer
-    // (its clock runs at `rate` s per wall second, measured), with a margin.
-    const since = latest.h.now_s - covered + (h.rate * (performance.now() - latest.at)) / 1000;
-    const seconds = Math.min(first.h.window_s, since * 1.5 + 0.1);
+    // Ask back to the oldest topic's last bucket: the server's time since its last answer
+    // (its clock runs at `rate` s per wall second, measured) plus that, with a margin.
+    const behind = covered.size ? Math.max(0, latest.h.now_s - coveredFrom()) : first.h.window_s;
+    const since = behind + (h.rate * (performance.now() - latest.at)) / 1000;
+    const seconds = Math.min(first.h.window_s, since * 2 + 0.25);
     let resp;
     try {
       resp = await get(seconds);
@@ -392,13 +413,9 @@ async function startSeries(c, entries) {
       continue; // the server is gone or busy; the next poll asks for more
     }
     if (client !== c || !resp.h) continue;
-    merge(resp);
+    if (!merge(resp, seconds)) h.holes++;
     const dt = (resp.at - latest.at) / 1000;
     if (dt > 0.02) h.rate = 0.7 * h.rate + 0.3 * Math.max(0, (resp.h.now_s - latest.h.now_s) / dt);
-    // The answer covers [now - seconds, now]; if that starts after `covered` a hole is left
-    // (the next poll asks for it again while the server still holds it).
-    if (resp.h.now_s - Math.min(seconds, resp.h.window_s) <= covered + resp.h.bucket_s) covered = resp.h.now_s;
-    else h.holes++;
     latest = resp;
     h.polls++;
     h.now_s = resp.h.now_s;

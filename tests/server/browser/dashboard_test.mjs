@@ -1,6 +1,7 @@
 // Browser test of the dashboard: Debian's Chromium driven by playwright-core (headless,
 // --no-sandbox, no background networking) against `tipcast run PIPELINE`:
 //   - the page loads and connects;
+//   - without /api/history (answered 404 here) the plotted series are subscribed live;
 //   - the plots fill with data (truth, estimate, prediction) and the node table fills;
 //   - the switch works end to end: the fusion type select (when the pipeline has
 //     /fusion/type, asking for the token) or else the fusion's runtime gain in the
@@ -38,6 +39,9 @@ try {
   const page = await browser.newPage({ viewport: { width: 1400, height: 900 } });
   const errors = [];
   page.on("pageerror", (e) => errors.push(e.message));
+  // As against a server without history: the page falls back to subscribing to the plotted
+  // series over the WebSocket (history_test.mjs covers the history path).
+  await page.route("**/api/history*", (route) => route.fulfill({ status: 404, contentType: "text/plain", body: "not found" }));
   await page.goto(`http://${tipcast.address}/`);
   await page.waitForFunction(() => window.tipcast?.connection === "connected", null, { timeout: 20000 });
   say("page loaded and connected");
@@ -51,7 +55,9 @@ try {
   await page.waitForFunction(() => document.querySelectorAll("#metrics tbody tr").length >= 1, null, { timeout: 10000 });
   const canvases = await page.locator("#plots canvas").count();
   if (canvases < 2) fail(`only ${canvases} plot canvases`);
-  say("plots, node table and metrics filled");
+  const mode = await page.evaluate(() => window.tipcast.history);
+  if (mode.state !== "unavailable" || mode.status !== 404) fail(`the page's history state is ${JSON.stringify(mode)}, want unavailable (404)`);
+  say("plots (live, no history), node table and metrics filled");
 
   const hasType = await page.evaluate(() => window.tipcast.parameters.has("/fusion/type"));
   if (hasType) {

@@ -4,10 +4,12 @@
 //   - the history: within 2 s of opening, the deflection series (truth, estimate,
 //     prediction) span at least 8 s of data (the seconds before the page opened);
 //   - over the next 10 s none of them has a gap over 50 ms between non-empty buckets, from
-//     8 s before opening to the newest data (history and live merged without a hole);
+//     8 s before opening to the newest data (history and live merged without a hole), even
+//     though two of the page's polls are held back 1.5 s (the holes they leave are closed);
 //   - no drops: the strip's drop counter (the server's statuses) stays 0, no message is
 //     missing from the topics' seq, and no level-2 status;
-//   - the camera panel shows a decoded frame (width > 0) with the tracked LED column;
+//   - the camera panel shows a decoded frame (width > 0) with the tracked LED column, and
+//     its channel is unsubscribed while the panel is closed;
 //   - every panel's y axis follows its data (contains it; not uPlot's empty 0..100), and the
 //     velocity of the platform at rest (a flat 0) gets a small range around 0;
 //   - the page subscribes to what it shows, not to every channel.
@@ -70,7 +72,17 @@ try {
   if (!problems.length) say(`history: ${DEFLECTION.join(", ")} span >= 8 s within ${Date.now() - opened} ms of opening at t = ${tOpen.toFixed(2)} s ` +
       `(${JSON.stringify(await page.evaluate(() => window.tipcast.history))})`);
 
-  // 2. Watch for WATCH_S s of wall time.
+  // 2. Watch for WATCH_S s of wall time. Two of the page's polls are held back 1.5 s on the
+  // way to the server, so their answers start after what the page had: it must see the hole
+  // and ask back far enough to close it.
+  let polls = 0, delayed = 0;
+  await page.route("**/api/history*", async (route) => {
+    if (++polls % 12 === 0 && delayed < 2) {
+      delayed++;
+      await new Promise((r) => setTimeout(r, 1500));
+    }
+    await route.continue();
+  });
   const before = await page.evaluate(() => ({ received: window.tipcast.received, draws: window.tipcastDebug.draws, polls: window.tipcast.history.polls ?? 0, at: performance.now() }));
   await new Promise((r) => setTimeout(r, WATCH_S * 1000));
   const r = await page.evaluate(
@@ -123,8 +135,10 @@ try {
   for (const [n, g] of Object.entries(r.gaps)) {
     if (g.worst > MAX_GAP_S) problem(`${n}: a gap of ${(g.worst * 1e3).toFixed(0)} ms after t = ${g.at.toFixed(3)} s (checked ${r.from.toFixed(2)} to ${r.end.toFixed(2)} s; ${context})`);
   }
+  if (delayed < 2 || r.history.holes < 1) problem(`the held-back polls left no hole to close (${delayed} held back, ${r.history.holes} holes seen)`);
   if (problems.length === before_) say(`no gap over ${MAX_GAP_S * 1e3} ms in ${DEFLECTION.join(", ")} from t = ${r.from.toFixed(2)} to ${r.end.toFixed(2)} s ` +
-      `(worst ${Object.entries(r.gaps).map(([n, g]) => `${n} ${(g.worst * 1e3).toFixed(1)} ms`).join(", ")})`);
+      `(worst ${Object.entries(r.gaps).map(([n, g]) => `${n} ${(g.worst * 1e3).toFixed(1)} ms`).join(", ")}; ` +
+      `${r.history.holes} holes from ${delayed} polls held back 1.5 s, closed)`);
 
   before_ = problems.length;
   for (const [p, { y, data }] of Object.entries(r.ranges)) {
@@ -158,6 +172,22 @@ try {
   const image = await page.evaluate(() => ({ ...window.tipcast.image, info: document.getElementById("camera-info").textContent }));
   if (!imageShown) problem(`no camera frame with the LED column: ${JSON.stringify(image)}`);
   else say(`camera: ${image.frames} frames of ${image.topic}, ${image.width}x${image.height}, LED column ${image.column.toFixed(1)} px`);
+
+  // The image channel is subscribed only while the camera panel is open.
+  await page.locator("#camera-box summary").click({ position: { x: 5, y: 5 } });
+  const closed = await page
+    .waitForFunction(() => !window.tipcastDebug.subscribedTopics().includes(window.tipcast.image.topic), null, { timeout: 5000 })
+    .then(() => true, () => false);
+  const framesClosed = await page.evaluate(() => window.tipcast.image.frames);
+  await page.waitForTimeout(1000);
+  const framesLater = await page.evaluate(() => window.tipcast.image.frames);
+  if (!closed || framesLater > framesClosed + 1) problem(`the camera panel closed, the page still gets frames (${framesClosed} -> ${framesLater}; subscribed: ${closed ? "no" : "yes"})`);
+  await page.locator("#camera-box summary").click({ position: { x: 5, y: 5 } });
+  const reopened = await page
+    .waitForFunction((n) => window.tipcast.image.frames > n, framesLater, { timeout: 5000 })
+    .then(() => true, () => false);
+  if (!reopened) problem("the camera panel opened again, no new frame");
+  if (closed && reopened && framesLater <= framesClosed + 1) say(`camera unsubscribed while its panel is closed (${framesClosed} -> ${framesLater} frames in 1 s), frames again once opened`);
 
   if (errors.length) problem(`page errors: ${errors}`);
   await page.screenshot({ path: screenshot, timeout: 20000 });
