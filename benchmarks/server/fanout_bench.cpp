@@ -32,6 +32,7 @@
 //              thread's time runnable but waiting for a CPU (schedstat's second field) during
 //              the run: lateness with a large runq is CPU starvation (a loaded machine, or the
 //              server's threads taking both cores), lateness without it is waiting on a lock.
+//              The JSON has the same for the server's and the clients' threads.
 //   server CPU the CPU time of the server's threads over the run and the drain that follows,
 //              over the messages the clients received (all channels). The server's threads are
 //              the threads that start_monitor() created (the tasks of /proc/self/task that
@@ -250,12 +251,12 @@ std::set<int> task_ids() {
   return ids;
 }
 
-/// CPU time of a thread of this process in ns (schedstat), 0 once it has ended.
-std::int64_t task_cpu_ns(int tid) {
+/// CPU time and run-queue wait of a thread of this process in ns (schedstat), 0 once it has ended.
+std::pair<std::int64_t, std::int64_t> task_schedstat(int tid) {
   std::ifstream in(fmt::format("/proc/self/task/{}/schedstat", tid));
-  std::int64_t ns = 0;
-  in >> ns;
-  return in ? ns : 0;
+  std::int64_t cpu = 0, wait = 0;
+  in >> cpu >> wait;
+  return in ? std::pair{cpu, wait} : std::pair<std::int64_t, std::int64_t>{0, 0};
 }
 
 /// This thread's time waiting on a run queue (runnable, not running) in ns: schedstat's second field.
@@ -266,9 +267,13 @@ std::int64_t runqueue_wait_ns() {
   return in ? wait : 0;
 }
 
-std::int64_t tasks_cpu_ns(const std::vector<int>& tids) {
-  std::int64_t sum = 0;
-  for (int t : tids) sum += task_cpu_ns(t);
+std::pair<std::int64_t, std::int64_t> tasks_schedstat(const std::vector<int>& tids) {
+  std::pair<std::int64_t, std::int64_t> sum{0, 0};
+  for (int t : tids) {
+    const auto [cpu, wait] = task_schedstat(t);
+    sum.first += cpu;
+    sum.second += wait;
+  }
   return sum;
 }
 
@@ -293,6 +298,7 @@ struct RunFigures {
   double server_cpu_ms = 0, server_ns_per_msg = 0;
   int server_threads = 0;
   double client_cpu_share = 0, pipeline_cpu_ms = 0, pipeline_runqueue_ms = 0, wall_s = 0;
+  double server_runqueue_ms = 0, client_runqueue_ms = 0;  ///< summed over their threads
   tipcast::server::ServerStats stats;
   std::vector<std::uint64_t> topic_counts;
 };
@@ -396,14 +402,16 @@ RunFigures run_once(Bench& bench, const RunSpec& spec) {
   }
   for (auto& c : cs) read_loop(*c, del);
 
-  const std::int64_t server_cpu0 = tasks_cpu_ns(server_tids);
+  const auto [server_cpu0, server_wait0] = tasks_schedstat(server_tids);
   std::vector<std::int64_t> client_cpu(spec.clients > 0 ? bench.client_threads : 0, 0);
+  std::vector<std::int64_t> client_wait(client_cpu.size(), 0);
   std::vector<std::thread> readers;
   for (std::size_t i = 0; i < client_cpu.size(); ++i) {
-    readers.emplace_back([&ioc, &client_cpu, i] {
-      const std::int64_t cpu0 = thread_cpu_ns();
+    readers.emplace_back([&ioc, &client_cpu, &client_wait, i] {
+      const std::int64_t cpu0 = thread_cpu_ns(), wait0 = runqueue_wait_ns();
       ioc.run();
       client_cpu[i] = thread_cpu_ns() - cpu0;
+      client_wait[i] = runqueue_wait_ns() - wait0;
     });
   }
   const std::int64_t pipeline_cpu0 = thread_cpu_ns();
@@ -435,7 +443,9 @@ RunFigures run_once(Bench& bench, const RunSpec& spec) {
   }
   f.wall_s = static_cast<double>(now_ns() - wall0) / 1e9;
   f.stats = server->stats();
-  f.server_cpu_ms = static_cast<double>(tasks_cpu_ns(server_tids) - server_cpu0) / 1e6;
+  const auto [server_cpu1, server_wait1] = tasks_schedstat(server_tids);
+  f.server_cpu_ms = static_cast<double>(server_cpu1 - server_cpu0) / 1e6;
+  f.server_runqueue_ms = static_cast<double>(server_wait1 - server_wait0) / 1e6;
   const std::int64_t stopping_ns = now_ns();
   server.reset();
   ioc.stop();
@@ -477,6 +487,7 @@ RunFigures run_once(Bench& bench, const RunSpec& spec) {
   f.server_ns_per_msg = f.delivered ? f.server_cpu_ms * 1e6 / static_cast<double>(f.delivered) : 0.0;
   std::int64_t clients_cpu = 0;
   for (auto v : client_cpu) clients_cpu += v;
+  for (auto v : client_wait) f.client_runqueue_ms += static_cast<double>(v) / 1e6;
   f.client_cpu_share = f.wall_s > 0 ? static_cast<double>(clients_cpu) / 1e9 / f.wall_s : 0.0;
   return f;
 }
@@ -521,6 +532,8 @@ json to_json(const RunFigures& f, double ref_ns, double late_p99_ref_ms) {
           {"client_cpu_share", f.client_cpu_share},
           {"pipeline_cpu_ms", f.pipeline_cpu_ms},
           {"pipeline_runqueue_wait_ms", f.pipeline_runqueue_ms},
+          {"server_runqueue_wait_ms", f.server_runqueue_ms},
+          {"client_runqueue_wait_ms", f.client_runqueue_ms},
           {"wall_s", f.wall_s}};
 }
 
