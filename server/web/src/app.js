@@ -347,7 +347,7 @@ async function startSeries(c, entries) {
   if (!entries.length) return;
   Object.assign(h, { state: "loading", polls: 0, holes: 0, rate: 1 });
   setText("loading");
-  const topics = entries.map((ch) => ch.topic).join(",");
+  let topics = entries.map((ch) => ch.topic).join(",");
   const get = async (seconds) => {
     const r = await fetch(`/api/history?topics=${encodeURIComponent(topics)}&seconds=${seconds.toFixed(3)}`, { cache: "no-store" });
     if (!r.ok) return { status: r.status };
@@ -367,6 +367,11 @@ async function startSeries(c, entries) {
     for (const ch of entries) state.channels.set(c.subscribe(ch.id), ch);
     return;
   }
+  // A topic the history does not keep comes live.
+  const unknown = new Set(first.h.unknown ?? []);
+  for (const ch of entries.filter((e) => unknown.has(e.topic))) state.channels.set(c.subscribe(ch.id), ch);
+  entries = entries.filter((e) => !unknown.has(e.topic));
+  topics = entries.map((ch) => ch.topic).join(",");
   // covered[topic]: the start of the newest bucket received with nothing missing before it
   // (that bucket was likely still filling; asked for again, it comes whole). An answer for
   // `seconds` lists the whole buckets back from the server's newest (at most its now), at
