@@ -62,14 +62,16 @@ try {
     const b = window.tipcastDebug ? window.tipcastDebug.bucketTimes(s) : [];
     return b.length ? b[b.length - 1] - b[0] : 0;
   })`;
+  let shownAfter = null;
   try {
     await page.waitForFunction(`${spans}.every((s) => s >= 8)`, null, { timeout: Math.max(1, 2000 - (Date.now() - opened)) });
+    shownAfter = Date.now() - opened;
   } catch {
     const got = await page.evaluate(`({spans: ${spans}, history: window.tipcast?.history})`);
     problem(`within 2 s of opening the deflection series span ${JSON.stringify(got.spans)} s, want >= 8 s each (history: ${JSON.stringify(got.history)})`);
   }
   const tOpen = await page.evaluate(() => window.tipcast.simTime);
-  if (!problems.length) say(`history: ${DEFLECTION.join(", ")} span >= 8 s within ${Date.now() - opened} ms of opening at t = ${tOpen.toFixed(2)} s ` +
+  if (!problems.length) say(`history: ${DEFLECTION.join(", ")} span >= 8 s ${shownAfter} ms after opening at t = ${tOpen.toFixed(2)} s ` +
       `(${JSON.stringify(await page.evaluate(() => window.tipcast.history))})`);
 
   // 2. Watch for WATCH_S s of wall time. Two of the page's polls are held back 1.5 s on the
@@ -184,9 +186,9 @@ try {
   if (!closed || framesLater > framesClosed + 1) problem(`the camera panel closed, the page still gets frames (${framesClosed} -> ${framesLater}; subscribed: ${closed ? "no" : "yes"})`);
   await page.locator("#camera-box summary").click({ position: { x: 5, y: 5 } });
   const reopened = await page
-    .waitForFunction((n) => window.tipcast.image.frames > n, framesLater, { timeout: 5000 })
+    .waitForFunction((n) => window.tipcast.image.frames > n && window.tipcast.image.column !== null, framesLater, { timeout: 5000 })
     .then(() => true, () => false);
-  if (!reopened) problem("the camera panel opened again, no new frame");
+  if (!reopened) problem("the camera panel opened again, no new frame with the LED column");
   if (closed && reopened && framesLater <= framesClosed + 1) say(`camera unsubscribed while its panel is closed (${framesClosed} -> ${framesLater} frames in 1 s), frames again once opened`);
 
   if (errors.length) problem(`page errors: ${errors}`);
