@@ -5,7 +5,8 @@ file(GLOB rig_library_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/
 add_library(tipcast_rig_library STATIC ${rig_library_sources})
 target_include_directories(tipcast_rig_library PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # imgproc renders the webcam's and the camera's frames (it used to arrive unnamed, through imgcodecs).
-target_link_libraries(tipcast_rig_library PUBLIC tipcast_core Eigen3::Eigen yaml-cpp opencv_imgproc)
+# tipcast_model_library: the drive cycle the predictors know too (models/drive_cycle.hpp).
+target_link_libraries(tipcast_rig_library PUBLIC tipcast_core tipcast_model_library Eigen3::Eigen yaml-cpp opencv_imgproc)
 set_target_properties(tipcast_rig_library PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 file(GLOB rig_node_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/nodes/*.cpp)

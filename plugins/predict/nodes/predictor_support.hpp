@@ -2,7 +2,7 @@
 // know in advance, the thesis's MFLM model run ahead with it, and the beam's horizon.
 // The schedule is the rig's (rig.mflm): `drive: step`, the step of `voltage` from
 // `step_start` for `step_duration`; `drive: cycle`, the repeating drive cycle of
-// tipcast/drive_cycle.hpp, the one definition the rig uses too.
+// tipcast/models/drive_cycle.hpp, the one definition the rig uses too.
 #pragma once
 
 #include <cmath>
@@ -10,7 +10,7 @@
 #include <sstream>
 #include <string>
 
-#include "tipcast/drive_cycle.hpp"
+#include "tipcast/models/drive_cycle.hpp"
 #include "tipcast/models/beam.hpp"
 #include "tipcast/node.hpp"
 #include "tipcast/predict/horizon.hpp"

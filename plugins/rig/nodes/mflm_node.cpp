@@ -18,7 +18,7 @@
 //
 // Input (`drive`): `step` (the default), a step (`voltage` from `step_start` for
 // `step_duration`), or `voltage_profile` [t0, V0, t1, V1, ...] when given; `cycle`, the
-// repeating 40 s drive cycle of tipcast/drive_cycle.hpp (the predictors know the same one),
+// repeating 40 s drive cycle of tipcast/models/drive_cycle.hpp (the predictors know the same one),
 // its levels multiples of `voltage` (`step_start`, `step_duration` unused; a
 // `voltage_profile` with it is refused):
 //
@@ -62,7 +62,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "tipcast/drive_cycle.hpp"
+#include "tipcast/models/drive_cycle.hpp"
 #include "tipcast/node.hpp"
 #include "tipcast/plugin.hpp"
 #include "tipcast/rig/accelerometer.hpp"

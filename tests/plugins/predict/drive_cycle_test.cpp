@@ -1,5 +1,5 @@
 // The predictors' `drive` (issue 17): with `drive: cycle` the input they know in advance
-// is the rig's drive cycle (tipcast/drive_cycle.hpp), the same one rig.mflm runs; with
+// is the rig's drive cycle (tipcast/models/drive_cycle.hpp), the same one rig.mflm runs; with
 // `drive: step` (the default) the step as before.
 #include <gtest/gtest.h>
 
@@ -11,7 +11,7 @@
 
 #include "harness.hpp"
 #include "test_support.hpp"
-#include "tipcast/drive_cycle.hpp"
+#include "tipcast/models/drive_cycle.hpp"
 
 namespace {
 

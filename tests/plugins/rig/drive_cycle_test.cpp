@@ -1,5 +1,5 @@
 // rig.mflm's `drive` (issue 17): `step`, the default, is the rig as it always was, bit for
-// bit; `cycle` follows the table of tipcast/drive_cycle.hpp (and of the node's header),
+// bit; `cycle` follows the table of tipcast/models/drive_cycle.hpp (and of the node's header),
 // repeating every 40 s, and drives the platform forward and back.
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "test_support.hpp"
-#include "tipcast/drive_cycle.hpp"
+#include "tipcast/models/drive_cycle.hpp"
 
 namespace {
 
@@ -73,7 +73,7 @@ TEST(RigDriveCycle, CycleFollowsTheTableAndRepeatsEvery40s) {
     ++compared;
   }
   EXPECT_GT(compared, 40000);
-  // The same function the predictors use (tipcast/drive_cycle.hpp), sample for sample.
+  // The same function the predictors use (tipcast/models/drive_cycle.hpp), sample for sample.
   for (std::size_t k = 0; k < v.size(); k += 7) ASSERT_EQ(v[k][1], tipcast::drive_cycle_voltage(v[k][0], 2.68)) << v[k][0];
   // It really drives the platform both ways and brings it back near where it started.
   const auto truth = tipcast_test::read_numeric_csv(tmp / "rec" / "rig.truth.csv");

@@ -1,8 +1,7 @@
 // The repeating drive cycle (issue 17): the motor input that `drive: cycle` gives the
 // simulated rig (rig.mflm) and that the predictors (predict.*) know in advance, defined
-// once here so that both use the same one. Neither plugin family links the other, and
-// both link the core: hence this header, which nothing in the core includes (it is not in
-// the precompiled header).
+// once here so that both use the same one: the models family's, which both link (the
+// rig for this header only).
 //
 // One cycle lasts kDriveCyclePeriod = 40 s and repeats from t = 0 for as long as the run
 // goes. The levels are multiples of the step voltage (`voltage`, args.voltage): at the
