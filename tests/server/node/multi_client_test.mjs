@@ -6,11 +6,13 @@
 //     every steady topic still flows in the second half of the window, and none of them is
 //     told it is too slow;
 //   - 1 client subscribed to every channel stops reading for 4 s (its TCP socket paused): the
-//     server drops its oldest messages, counts them (/api/graph server.client_drops > 0, equal
-//     to the sum of the level-1 "client too slow: dropped N ..." statuses it gets once it reads
-//     again, and at least the seq gaps it sees) and keeps it connected;
-//   - after every client has unsubscribed and the server has written what it had queued,
-//     /api/graph's server.messages_sent equals the messages the clients received, in sum.
+//     server drops its oldest messages, counts them (/api/graph server.client_drops > 0), tells
+//     it so (level-1 "client too slow: dropped N ..." statuses once it reads again, N in all at
+//     least the seq gaps it sees) and keeps it connected;
+//   - the counters agree with the clients: server.client_drops is the sum of the drops the
+//     clients were told of, server.handover_drops is 0, and once every client has unsubscribed
+//     and the server has written what it had queued, server.messages_sent is the sum of the
+//     messages the clients received.
 // A gap is a gap: no allowance for a loaded machine. So that the test's own clients are not the
 // slow readers on a loaded 2-core machine, each client runs on its own worker thread (as real
 // clients are separate processes) and does little per message beyond what the official
@@ -187,13 +189,13 @@ async function main() {
       200,
     ).catch(() => {});
 
-    const errors = [];
+    const errors = [], details = [];  // details: per topic, listed after the rest
     const tooSlow = (r) => r.statuses.filter((s) => /client too slow/.test(s.message));
     for (const c of clients) {
       const r = await c.call("report");
       let gaps = 0, largest = 0, missing = 0, imageGaps = 0, images = 0;
       for (const s of r.subs) {
-        if (s.disorder.length) errors.push(`${c.name} ${s.topic}: seq not increasing: ${s.disorder.slice(0, 3).join(", ")}`);
+        if (s.disorder.length) details.push(`${c.name} ${s.topic}: seq not increasing: ${s.disorder.slice(0, 3).join(", ")}`);
         if (s.image) {
           images += s.n;
           imageGaps += s.missing;
@@ -228,24 +230,26 @@ async function main() {
 
     for (const c of reading) {
       for (const s of c.report.subs) {
-        if (s.n === 0 && !eventTopics.has(s.topic)) errors.push(`${c.name} ${s.topic}: no message in ${WINDOW_MS / 1000} s`);
+        if (s.n === 0 && !eventTopics.has(s.topic)) details.push(`${c.name} ${s.topic}: no message in ${WINDOW_MS / 1000} s`);
         if (!s.image && s.gaps) {
-          errors.push(`${c.name} ${s.topic}: ${s.gaps} gaps, ${s.missing} messages missing, largest ${s.largest} (${s.where.join(", ")})`);
+          details.push(`${c.name} ${s.topic}: ${s.gaps} gaps, ${s.missing} messages missing, largest ${s.largest} (${s.where.join(", ")})`);
         }
         // A steady topic (over 2 messages a second) still flows in the window's second half.
         if (!s.image && s.n > 2 * (WINDOW_MS / 1000) && !(s.lastT >= nowS - WINDOW_MS / 2000)) {
-          errors.push(`${c.name} ${s.topic}: the last message is from t = ${s.lastT} s, the window ended at ${nowS.toFixed(2)} s`);
+          details.push(`${c.name} ${s.topic}: the last message is from t = ${s.lastT} s, the window ended at ${nowS.toFixed(2)} s`);
         }
       }
       if (tooSlow(c.report).length) errors.push(`${c.name}: told it is too slow: ${tooSlow(c.report)[0].message}`);
     }
     if (!(server.client_drops > 0)) errors.push(`server.client_drops ${server.client_drops}: the slow client was not dropped`);
     if (!tooSlow(slow.report).some((s) => s.level === 1)) errors.push("the slow client got no level-1 'client too slow' status");
-    if (slow.drops !== server.client_drops) {
-      errors.push(`the slow client was told of ${slow.drops} drops, server.client_drops is ${server.client_drops}`);
+    const told = clients.reduce((sum, c) => sum + c.drops, 0);
+    if (told !== server.client_drops) errors.push(`the clients were told of ${told} drops, server.client_drops is ${server.client_drops}`);
+    for (const c of clients) {
+      if (c.missing > c.drops) errors.push(`${c.name} misses ${c.missing} messages and was told of ${c.drops} drops`);
     }
-    if (slow.missing > server.client_drops) {
-      errors.push(`the slow client misses ${slow.missing} messages, server.client_drops is only ${server.client_drops}`);
+    if (server.handover_drops) {
+      errors.push(`server.handover_drops ${server.handover_drops}: messages lost before any client (the server did not take them)`);
     }
     if (server.messages_sent !== received) {
       errors.push(`server.messages_sent ${server.messages_sent} != ${received} messages received by the clients`);
@@ -256,7 +260,9 @@ async function main() {
     clearTimeout(timer);
     await Promise.all(workers.map((w) => w.terminate()));
     if (exit.code !== 1) errors.push(`tipcast, stopped by SIGTERM, ended with ${JSON.stringify(exit)}, not exit 1`);
-    if (errors.length) fail(`${errors.length} problems:\n  ${errors.slice(0, 60).join("\n  ")}`);
+    if (errors.length || details.length) {
+      fail(`${errors.length + details.length} problems:\n  ${[...errors, ...details].slice(0, 60).join("\n  ")}`);
+    }
     console.log("PASS");
   } catch (e) {
     await tipcast.stop();
