@@ -630,7 +630,7 @@ int main(int argc, char** argv) {
                static_cast<std::uint64_t>(static_cast<double>(per_s) / (bench.warmup + bench.seconds)),
                none.topic_counts.size(), bench.client_threads, std::thread::hardware_concurrency(), bench.load_before,
                bench.load_after);
-    fmt::print("reference: Eigen 2-state Kalman predict+update {:.1f} ns (before the runs {:.1f}, after {:.1f})\n\n", ref,
+    fmt::print("reference: Eigen 2-state Kalman predict+update {:.1f} ns of CPU (before the runs {:.1f}, after {:.1f})\n\n", ref,
                ref_before, ref_after);
     fmt::print("{:>7}  {:<10}  {:<8}  {:>8}  {:>21}  {:>14}  {:>8}  {:>6}  {:>8}  {:>6}  {:>9}  {:>8}  {:>6}\n",
                "clients", "channels", "coalesce", "received", "latency p50/p99/max", "lateness p99/max", "d p99", "runq",
