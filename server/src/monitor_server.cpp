@@ -101,6 +101,15 @@ std::string endpoint_text(const tcp::endpoint& ep) {
 
 class WsSession;
 
+/// Signals are the application's business (tipcast run takes SIGINT and SIGTERM on a thread
+/// of its own): the server's threads never let one land on them.
+void block_signals() {
+  sigset_t set;
+  sigemptyset(&set);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2, SIGPIPE, SIGALRM, SIGCHLD}) sigaddset(&set, sig);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+}
+
 /// A data message encoded once for every client subscribed to its topic.
 struct EncodedMessage {
   int topic;
@@ -247,8 +256,34 @@ class Hub : public std::enable_shared_from_this<Hub> {
   }
 
   void start_timer();
+
+  ~Hub() {
+    worker_guard_.reset();
+    worker_ioc_.stop();
+    if (worker_.joinable()) {
+      if (worker_.get_id() == std::this_thread::get_id()) {
+        worker_.detach();
+      } else {
+        worker_.join();
+      }
+    }
+  }
+
+  /// Starts the worker thread (throws std::system_error when it cannot).
+  void start_worker() {
+    worker_ = std::thread([this] {
+      block_signals();
+      worker_ioc_.run();
+    });
+  }
+  /// Runs `job` on the worker thread, away from the network threads.
+  void off_network(std::function<void()> job) { net::post(worker_ioc_, std::move(job)); }
+
   void stop() {
     stopping_.store(true);
+    worker_guard_.reset();
+    worker_ioc_.stop();
+    if (worker_.joinable()) worker_.join();
     link_->detach();
     net::post(strand_, [self = shared_from_this()] {
       self->timer_.cancel();
@@ -316,6 +351,9 @@ class Hub : public std::enable_shared_from_this<Hub> {
   std::vector<EncodedMessage> encoded_;
   std::vector<json> topic_json_;  // one object per topic, refilled per message (assign_message_json)
   std::unique_ptr<History> history_;
+  net::io_context worker_ioc_;
+  net::executor_work_guard<net::io_context::executor_type> worker_guard_{net::make_work_guard(worker_ioc_)};
+  std::thread worker_;
   std::map<int, bool> image_error_said_;  // drain()'s, on the strand
   std::uint64_t ticks_ = 0;  // the timer's, on the strand
 
@@ -984,10 +1022,18 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       res->set(http::field::content_type, "application/json");
       res->body() = protocol::graph_json(hub_->runtime(), hub_->stats(), hub_->session_id()).dump();
     } else if (route.kind == Kind::history) {
-      auto [status, body] = hub_->history_response(route);
-      res->result(status);
-      res->set(http::field::content_type, status == http::status::ok ? "application/json" : "text/plain");
-      res->body() = std::move(body);
+      // A 30 s history is about a megabyte of JSON (100-200 ms here): built on the worker
+      // thread, so that the network threads keep every client's writes going meanwhile.
+      hub_->off_network([self = shared_from_this(), route, res, head]() mutable {
+        auto [status, body] = self->hub_->history_response(route);
+        net::post(self->stream_.get_executor(), [self, res, head, status, body = std::move(body)]() mutable {
+          res->result(status);
+          res->set(http::field::content_type, status == http::status::ok ? "application/json" : "text/plain");
+          res->body() = std::move(body);
+          self->send(res, head);
+        });
+      });
+      return;
     } else if (route.kind == Kind::bad_request) {
       res->result(http::status::bad_request);
       res->set(http::field::content_type, "text/plain");
@@ -1000,6 +1046,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       res->set(http::field::content_type, "text/plain");
       res->body() = "not found\n";
     }
+    send(res, head);
+  }
+
+  void send(const std::shared_ptr<http::response<http::string_body>>& res, bool head) {
     res->prepare_payload();
     if (head) res->body().clear();
     const bool keep = res->keep_alive();
@@ -1065,6 +1115,12 @@ class MonitorServerImpl final : public MonitorServer {
     hub_->start_timer();
     do_accept();
     const int n = std::max(1, options.threads);
+    try {
+      hub_->start_worker();
+    } catch (const std::system_error& e) {
+      shut_down();
+      throw std::runtime_error(std::string("monitor: cannot start the worker thread: ") + e.what());
+    }
     for (int i = 0; i < n; ++i) {
       try {
         start_network_thread();
@@ -1086,12 +1142,7 @@ class MonitorServerImpl final : public MonitorServer {
  private:
   void start_network_thread() {
     threads_.emplace_back([this] {
-      // Signals are the application's business (tipcast run takes SIGINT and SIGTERM on a
-      // thread of its own): never let one land on a network thread.
-      sigset_t set;
-      sigemptyset(&set);
-      for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2, SIGPIPE, SIGALRM, SIGCHLD}) sigaddset(&set, sig);
-      pthread_sigmask(SIG_BLOCK, &set, nullptr);
+      block_signals();
       ioc_.run();
     });
   }
