@@ -13,6 +13,7 @@
 //     only for its own path, 405 exactly for methods other than GET and HEAD, a decoded
 //     token no longer than the target;
 //   - the answer the session builds for a route (status, keep-alive, body) serialises.
+#include <cmath>
 #include <algorithm>
 #include <sstream>
 #include <string>
@@ -52,6 +53,10 @@ bool answer(const routes::Request& req, const routes::Route& r) {
   }
   if (r.token) FUZZ_CHECK(r.token->size() <= target.size());
   if (r.kind == Kind::websocket) FUZZ_CHECK(path == "/");
+  // The history's query: only on its path; a refused one says why; an accepted `seconds` is usable.
+  if (r.kind == Kind::history || r.kind == Kind::bad_request) FUZZ_CHECK(path == "/api/history");
+  if (r.kind == Kind::bad_request) FUZZ_CHECK(!r.error.empty());
+  if (r.seconds) FUZZ_CHECK(std::isfinite(*r.seconds) && *r.seconds > 0);
 
   http::response<http::string_body> res;
   bool keep = false;
