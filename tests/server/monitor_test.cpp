@@ -2,6 +2,8 @@
 // Foxglove WebSocket handshake, advertise/subscribe and the MessageData frame layout,
 // parameters with and without the token, every error path, limits, and a client that
 // never reads. Each test runs a small pipeline in-process on its own free port.
+#include <map>
+#include <cstring>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -358,6 +360,93 @@ TEST(MonitorParameters, RefusedWritesSayWhy) {
   expect_refused({{"name", "gain.gain"}, {"value", 1.0}}, "unknown parameter");
   expect_refused({{"name", "/gain/gain"}}, "cannot be unset");
   EXPECT_EQ(std::get<double>(s.runtime().parameters("gain").at("gain")), 1.0);
+}
+
+// A client that reads gets every message of a 20 kHz topic, in order, and they reach it many
+// frames to a socket write (the server drains the pipeline every millisecond and writes what
+// waits for a client at once); with coalesce off each frame is its own write.
+TEST(MonitorSendPath, AClientThatReadsGetsEveryMessageManyFramesPerWrite) {
+  constexpr const char* kBurst = R"(
+name: burst
+clock: realtime
+duration: 600
+nodes:
+  src: {kind: basic.signal, params: {shape: sine, rate: 20000}}
+  slow: {kind: basic.signal, params: {shape: constant, amplitude: 1, rate: 50}}
+)";
+  for (const bool coalesce : {true, false}) {
+    ServerOptions o = Served::make_options();
+    o.coalesce = coalesce;
+    Served s(o, kBurst, tipcast::ClockMode::realtime, 600, false);
+    Client c(s.port());
+    const json adv = c.handshake_messages();
+    const std::uint32_t fast = c.channel(adv, "/src/out"), slow = c.channel(adv, "/slow/out");
+    c.send({{"op", "subscribe"}, {"subscriptions", {{{"id", 1}, {"channelId", fast}}, {{"id", 2}, {"channelId", slow}}}}});
+    c.send({{"op", "getParameters"}, {"parameterNames", {"/slow/rate"}}, {"id", "sync"}});
+    c.read_op("parameterValues");
+    s.start();
+    std::map<std::uint32_t, std::uint64_t> next_seq;
+    std::uint64_t received = 0, gaps = 0;
+    while (received < 30000) {
+      const auto f = c.read_binary();
+      ASSERT_GE(f.data.size(), 13u);
+      std::uint32_t sub = 0;
+      std::memcpy(&sub, f.data.data() + 1, 4);
+      const json m = json::parse(f.data.substr(13));
+      const std::uint64_t seq = m["seq"];
+      if (next_seq.count(sub) && seq != next_seq[sub]) ++gaps;
+      next_seq[sub] = seq + 1;
+      ++received;
+    }
+    const auto st = s.server().stats();
+    s.stop();
+    EXPECT_EQ(gaps, 0u) << "coalesce " << coalesce;
+    EXPECT_EQ(st.client_drops, 0u) << "coalesce " << coalesce;
+    EXPECT_TRUE(next_seq.count(2)) << "the slow topic is not starved";
+    ASSERT_GT(st.socket_writes, 0u);
+    const double per_write = static_cast<double>(st.messages_sent) / static_cast<double>(st.socket_writes);
+    std::printf("coalesce %d: %llu messages in %llu socket writes (%.1f per write)\n", coalesce,
+                static_cast<unsigned long long>(st.messages_sent), static_cast<unsigned long long>(st.socket_writes), per_write);
+    if (coalesce) {
+      EXPECT_GT(per_write, 4.0) << "20 messages a millisecond go out together";
+    } else {
+      EXPECT_LE(per_write, 1.0) << "one frame per write";
+    }
+  }
+}
+
+// GET /api/history: the min/max buckets of what the pipeline published, subscribed or not;
+// a bad query is a 400 saying why; with the history off, 404.
+TEST(MonitorHttp, HistoryAnswersTheRecentBucketsOfEveryNumericTopic) {
+  Served s;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (s.runtime().now() < tipcast::seconds_to_time(0.5) && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_GE(s.runtime().now(), tipcast::seconds_to_time(0.5));
+  auto r = http_get(s.port(), "/api/history?topics=/gain/out,/no/such&seconds=10");
+  ASSERT_EQ(r.result(), http::status::ok) << r.body();
+  EXPECT_EQ(r[http::field::content_type], "application/json");
+  const json h = json::parse(r.body());
+  EXPECT_EQ(h["window_s"], 30.0);
+  EXPECT_EQ(h["unknown"], json::array({"/no/such"}));
+  const json& gain = h["topics"]["/gain/out"];
+  EXPECT_EQ(gain["type"], "scalar");
+  EXPECT_EQ(gain["fields"], json::array({"value"}));
+  ASSERT_GE(gain["t"].size(), 40u) << "0.5 s of a 200 Hz topic in 10 ms buckets";
+  for (std::size_t i = 0; i < gain["t"].size(); ++i) {
+    EXPECT_EQ(gain["min"]["value"][i], 1.0);
+    EXPECT_EQ(gain["max"]["value"][i], 1.0);
+  }
+  EXPECT_EQ(s.server().stats().history_requests, 1u);
+  const auto bad = http_get(s.port(), "/api/history?seconds=soon");
+  EXPECT_EQ(bad.result(), http::status::bad_request);
+  EXPECT_NE(bad.body().find("seconds"), std::string::npos) << bad.body();
+
+  ServerOptions off = Served::make_options();
+  off.history_s = 0;
+  Served without(off);
+  EXPECT_EQ(http_get(without.port(), "/api/history").result(), http::status::not_found);
 }
 
 // A client that subscribes to a fast topic and never reads: the pipeline still runs to its
