@@ -48,10 +48,13 @@ function runClient({ address, name, all, imageTopics }) {
   const decoder = new TextDecoder();
   const ws = new WebSocket(`ws://${address}/`, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
   const client = new FoxgloveClient({ ws });
-  const c = { info: null, channels: [], statuses: [], subs: new Map(), closed: false, unknown: 0, bad: [], received: 0 };
+  const c = { info: null, channels: [], statuses: [], subs: new Map(), closed: false, unknown: 0, bad: [], received: 0, told: 0 };
   client.on("serverInfo", (i) => (c.info = i));
   client.on("advertise", (chs) => c.channels.push(...chs));
-  client.on("status", (s) => c.statuses.push({ level: s.level, message: s.message }));
+  client.on("status", (s) => {
+    c.statuses.push({ level: s.level, message: s.message });
+    c.told += Number(s.message.match(/client too slow: dropped (\d+)/)?.[1] ?? 0);
+  });
   client.on("close", () => (c.closed = true));
   client.on("error", () => {});
   client.on("message", ({ subscriptionId, timestamp, data }) => {
@@ -100,7 +103,7 @@ function runClient({ address, name, all, imageTopics }) {
       for (const id of c.subs.keys()) client.unsubscribe(id);
       return {};
     },
-    count: () => ({ received: c.received }),
+    count: () => ({ received: c.received, told: c.told }),
     report: () => ({ ...c, info: undefined, channels: undefined, subs: [...c.subs.values()] }),
     close: () => (client.close(), {}),
   };
@@ -173,17 +176,18 @@ async function main() {
     await sleep(Math.max(0, WINDOW_MS - (Date.now() - t0)));
 
     // End of the window: where the run is, then every client unsubscribes; the server writes
-    // what it had queued and no more, so messages_sent settles at what the clients received.
+    // what it had queued and no more, so messages_sent settles at what the clients received,
+    // and reports the last drops within a second, so client_drops settles at what they were told.
     const nowS = (await graphOf()).now_s;
     await each("unsubscribe");
-    const total = async () => (await each("count")).reduce((sum, r) => sum + r.received, 0);
     let server = null, received = 0;
     await waitFor(
-      "server.messages_sent to equal the messages received",
+      "server.messages_sent and client_drops to equal what the clients received and were told",
       async () => {
         server = (await graphOf()).server;
-        received = await total();
-        return server.messages_sent === received;
+        const counts = await each("count");
+        received = counts.reduce((sum, r) => sum + r.received, 0);
+        return server.messages_sent === received && server.client_drops === counts.reduce((sum, r) => sum + r.told, 0);
       },
       5000,
       200,
