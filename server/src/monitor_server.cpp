@@ -49,7 +49,8 @@ using Clock = std::chrono::steady_clock;
 
 constexpr std::size_t kMaxControlQueue = 4096;
 // How often the hub takes what the pipeline handed over: the latency it adds is at most this.
-constexpr auto kPumpInterval = std::chrono::milliseconds(1);  // replies a client has not read: beyond, close it
+constexpr auto kPumpInterval = std::chrono::milliseconds(1);
+constexpr auto kIdlePumpInterval = std::chrono::milliseconds(10);  // no WebSocket client connected  // replies a client has not read: beyond, close it
 // Unread replies at which the server stops reading a client's requests until they are sent
 // (TCP then holds the client back), and the level below which it reads again.
 constexpr std::size_t kPauseReadingAt = 256, kResumeReadingBelow = 64;
@@ -191,6 +192,7 @@ class Hub : public std::enable_shared_from_this<Hub> {
   /// GET /api/history's answer: the status and the body.
   std::pair<http::status, std::string> history_response(const http_routes::Route& route) {
     if (!history_) return {http::status::not_found, "history is off (server.history: 0)\n"};
+    // Up to kIdlePumpInterval of messages may still wait in the hand-over: not seen here.
     try {
       json doc = history_->to_json(route.topics, route.seconds, time_to_seconds(runtime_.now()));
       history_requests_.fetch_add(1, std::memory_order_relaxed);
@@ -812,7 +814,9 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 /// with everything published in it).
 void Hub::pump() {
   drain();
-  pump_timer_.expires_after(kPumpInterval);
+  // Without clients only the history needs the messages, and it is read on request: a
+  // tenth of the wake-ups.
+  pump_timer_.expires_after(session_count() > 0 ? kPumpInterval : kIdlePumpInterval);
   pump_timer_.async_wait([self = shared_from_this()](beast::error_code ec) {
     if (!ec && !self->stopping_.load()) self->pump();
   });
