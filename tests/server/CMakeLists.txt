@@ -40,8 +40,10 @@ if(TIPCAST_NODE_EXECUTABLE AND EXISTS ${tipcast_web_dir}/node_modules/@foxglove/
   add_test(NAME server_node_multi_client
     COMMAND ${TIPCAST_NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/node/multi_client_test.mjs
             ${PROJECT_BINARY_DIR}/bin/tipcast ${PROJECT_SOURCE_DIR}/pipelines/default.yaml)
+  # Alone: its six clients and the realtime run take most of a 2-core machine, and a client
+  # starved by another test would be "too slow" for real.
   set_tests_properties(server_node_multi_client PROPERTIES
-    ENVIRONMENT "${tipcast_node_env}" TIMEOUT 60 PASS_REGULAR_EXPRESSION "PASS")
+    ENVIRONMENT "${tipcast_node_env}" TIMEOUT 60 PASS_REGULAR_EXPRESSION "PASS" RUN_SERIAL TRUE)
 else()
   add_test(NAME server_node_foxglove_client_default
     COMMAND ${CMAKE_COMMAND} -E echo "Node.js or server/web/node_modules missing: run scripts/install-deps.sh")

@@ -1,6 +1,6 @@
 // Node.js test of the monitoring server with several official @foxglove/ws-protocol clients
 // at once over the `ws` package, against 10 s of `tipcast run PIPELINE --realtime` (issue 17):
-//   - 3 clients subscribed to every channel and 2 to /predictor/prediction and
+//   - 2 clients subscribed to every channel and 2 to /predictor/prediction and
 //     /fusion/estimate ("reading" clients): on every subscription each message's per-topic
 //     `seq` is the previous one + 1 (image channels, rate-limited by design: only increasing),
 //     every steady topic still flows in the second half of the window, and none of them is
@@ -18,6 +18,9 @@
 // clients are separate processes) and does little per message beyond what the official
 // client does (about 2 us): `seq` is read from the bytes and `t` from the frame's timestamp;
 // every 1000th message of a subscription is also JSON-parsed and checked against them.
+// Two clients on every channel, not more: the official client costs 2-3 us a message, and
+// 2 x 72,000 messages a second already take most of a core next to tipcast's (ctest runs the
+// test alone, RUN_SERIAL, for that reason).
 // Usage: node multi_client_test.mjs TIPCAST_BINARY PIPELINE.yaml
 // The npm packages are those of server/web (TIPCAST_WEB_DIR), installed by install-deps.sh.
 import { readFileSync } from "node:fs";
@@ -152,7 +155,7 @@ async function main() {
       workers.push(w);
       return client;
     };
-    const reading = [...[0, 1, 2].map((i) => start(`all-${i}`, true)), ...[0, 1].map((i) => start(`pair-${i}`, false))];
+    const reading = [...[0, 1].map((i) => start(`all-${i}`, true)), ...[0, 1].map((i) => start(`pair-${i}`, false))];
     const slow = start("slow", true);
     const clients = [...reading, slow];
     const each = (cmd) => Promise.all(clients.map((c) => c.call(cmd)));
