@@ -93,6 +93,11 @@ try {
   const reply = await waitFor("the setParameters reply", () => writer.seen.params.find((p) => p.id === "set"));
   if (reply.parameters[0]?.value !== to) fail(`reply ${JSON.stringify(reply)}`);
   if (writer.seen.statuses.some((s) => s.level === 2)) fail(`write refused: ${JSON.stringify(writer.seen.statuses)}`);
+  // Read-your-writes: right after the reply, another client reads the new value back (it
+  // used to read the old one in about 1 run of 3, before the node had applied it).
+  reader.client.getParameters([param.path], "after-set");
+  const readBack = await waitFor("getParameters right after the set", () => reader.seen.params.find((p) => p.id === "after-set"));
+  if (readBack.parameters[0]?.value !== to) fail(`read back ${JSON.stringify(readBack)} right after setting ${to}`);
   await waitFor("the parameter push", () =>
     reader.seen.params.some((p) => !p.id && p.parameters.some((e) => e.name === param.path && e.value === to)),
   );
