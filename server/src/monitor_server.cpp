@@ -1234,19 +1234,9 @@ class MonitorServerImpl final : public MonitorServer {
 void apply_server_block(const YAML::Node& block, ServerOptions& o) {
   if (!block || block.IsNull()) return;
   if (!block.IsMap()) throw std::runtime_error("server: expected a map");
-  const std::vector<std::string> keys{"listen", "max_clients", "max_connections", "max_message_bytes", "idle_timeout",
-                                      "request_timeout", "threads", "message_backlog", "send_buffer_limit", "coalesce",
-                                      "history", "history_bucket", "image_rate"};
-  for (const auto& entry : block) {
-    const auto key = entry.first.as<std::string>("");
-    if (std::find(keys.begin(), keys.end(), key) != keys.end()) continue;
-    if (key == "queue_size") {
-      throw std::runtime_error("server.queue_size: replaced by message_backlog (messages per client) and "
-                               "send_buffer_limit (bytes per client)");
-    }
-    throw std::runtime_error("server: unknown key '" + key + "'" + did_you_mean(key, keys));
-  }
+  std::vector<std::string> known;  // every key get() reads: the others are refused below
   auto get = [&](const char* key, auto& out) {
+    known.emplace_back(key);
     if (!block[key]) return;
     try {
       out = block[key].as<std::decay_t<decltype(out)>>();
@@ -1267,6 +1257,15 @@ void apply_server_block(const YAML::Node& block, ServerOptions& o) {
   get("history", o.history_s);
   get("history_bucket", o.history_bucket_s);
   get("image_rate", o.image_rate);
+  for (const auto& entry : block) {
+    const auto key = entry.first.as<std::string>("");
+    if (std::find(known.begin(), known.end(), key) != known.end()) continue;
+    if (key == "queue_size") {
+      throw std::runtime_error("server.queue_size: replaced by message_backlog (messages per client) and "
+                               "send_buffer_limit (bytes per client)");
+    }
+    throw std::runtime_error("server: unknown key '" + key + "'" + did_you_mean(key, known));
+  }
   if (o.max_clients < 1) throw std::runtime_error("server.max_clients: must be at least 1");
   if (o.max_connections < 1) throw std::runtime_error("server.max_connections: must be at least 1");
   if (o.max_message_bytes < 1024) throw std::runtime_error("server.max_message_bytes: must be at least 1024");

@@ -8,9 +8,8 @@
 //     parameter table, after giving the token; /api/graph must show the new value.
 // A screenshot is saved as SCREENSHOT.
 // Usage: node dashboard_test.mjs TIPCAST_BINARY PIPELINE.yaml CHROMIUM SCREENSHOT.png
-import { fail, startTipcast, waitFor, webRequire } from "../node/common.mjs";
+import { fail, openChromiumPage, startTipcast, waitFor } from "../node/common.mjs";
 
-const { chromium } = webRequire("playwright-core");
 const [binary, pipeline, chromiumPath, screenshot] = process.argv.slice(2);
 if (!screenshot) fail("usage: dashboard_test.mjs TIPCAST_BINARY PIPELINE CHROMIUM SCREENSHOT");
 const TOKEN = "browser-test-token";
@@ -31,14 +30,9 @@ async function graphValue(path) {
 }
 
 try {
-  browser = await chromium.launch({
-    executablePath: chromiumPath,
-    headless: true,
-    args: ["--no-sandbox", "--disable-background-networking", "--disable-dev-shm-usage", "--no-first-run"],
-  });
-  const page = await browser.newPage({ viewport: { width: 1400, height: 900 } });
-  const errors = [];
-  page.on("pageerror", (e) => errors.push(e.message));
+  const chromiumPage = await openChromiumPage(chromiumPath);
+  browser = chromiumPage.browser;
+  const { page, errors } = chromiumPage;
   // As against a server without history: the page falls back to subscribing to the plotted
   // series over the WebSocket (history_test.mjs covers the history path).
   await page.route("**/api/history*", (route) => route.fulfill({ status: 404, contentType: "text/plain", body: "not found" }));

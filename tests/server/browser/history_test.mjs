@@ -15,9 +15,8 @@
 //   - the page subscribes to what it shows, not to every channel.
 // Prints the page's receive rate and redraw rate as figures. A screenshot is saved as SCREENSHOT.
 // Usage: node history_test.mjs TIPCAST_BINARY PIPELINE.yaml CHROMIUM SCREENSHOT.png
-import { fail, startTipcast, waitFor, webRequire } from "../node/common.mjs";
+import { fail, openChromiumPage, startTipcast, waitFor } from "../node/common.mjs";
 
-const { chromium } = webRequire("playwright-core");
 const [binary, pipeline, chromiumPath, screenshot] = process.argv.slice(2);
 if (!screenshot) fail("usage: history_test.mjs TIPCAST_BINARY PIPELINE CHROMIUM SCREENSHOT");
 const OPEN_AT_S = 10; // sim time at which the page opens
@@ -44,14 +43,9 @@ const problem = (text) => {
 };
 
 try {
-  browser = await chromium.launch({
-    executablePath: chromiumPath,
-    headless: true,
-    args: ["--no-sandbox", "--disable-background-networking", "--disable-dev-shm-usage", "--no-first-run"],
-  });
-  const page = await browser.newPage({ viewport: { width: 1400, height: 900 } });
-  const errors = [];
-  page.on("pageerror", (e) => errors.push(e.message));
+  const chromiumPage = await openChromiumPage(chromiumPath);
+  browser = chromiumPage.browser;
+  const { page, errors } = chromiumPage;
 
   // 1. History: the seconds before opening are there at once.
   await waitFor(`the run to reach t = ${OPEN_AT_S} s`, async () => (await graph()).now_s >= OPEN_AT_S, 40000, 50);

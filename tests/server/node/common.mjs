@@ -55,3 +55,19 @@ export async function startTipcast(binary, args, env = {}) {
     });
   return { proc, address, stop, stderr: () => err };
 }
+
+/// Debian's Chromium through playwright-core, as the browser tests run it: headless, no
+/// sandbox (CI runs as root), no background networking; a 1400x900 page whose script
+/// errors are collected in `errors`.
+export async function openChromiumPage(executablePath) {
+  const { chromium } = webRequire("playwright-core");
+  const browser = await chromium.launch({
+    executablePath,
+    headless: true,
+    args: ["--no-sandbox", "--disable-background-networking", "--disable-dev-shm-usage", "--no-first-run"],
+  });
+  const page = await browser.newPage({ viewport: { width: 1400, height: 900 } });
+  const errors = [];
+  page.on("pageerror", (e) => errors.push(e.message));
+  return { browser, page, errors };
+}
