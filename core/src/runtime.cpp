@@ -177,6 +177,7 @@ struct RuntimeImpl {
   mutable std::mutex mutex;  // guards changes and param snapshot
   std::condition_variable wake_cv;
   std::vector<PendingChange> changes;
+  bool loop_ended = false;  // under mutex: run()'s loop is over, no change can be applied any more
   std::vector<std::map<std::string, ParamValue>> param_snapshot;
   // Wake-ups asked for by nodes' own threads (guarded by `mutex`), see Context::waker.
   std::atomic<bool> has_async{false};
@@ -490,6 +491,16 @@ struct RuntimeImpl {
         }
       }
     }
+    {
+      // The loop is over: a change accepted but never applied is dropped, and the snapshot
+      // (which showed it from acceptance on) goes back to what the nodes really had; later
+      // writes are refused (set_parameter: run ended).
+      std::lock_guard lock(mutex);
+      loop_ended = true;
+      changes.clear();
+      has_changes.store(false);
+      for (std::size_t i = 0; i < graph.nodes.size(); ++i) param_snapshot[i] = graph.nodes[i].param_values;
+    }
     if (!result.ok) {
       // A fault under `on_error: stop` ends the loop before the event announcing it is
       // delivered: hand the events due by now to the observers (the recording, the
@@ -729,6 +740,7 @@ std::optional<std::string> Runtime::set_parameter(const std::string& node, const
   if (auto why = check_param_value(*spec, value)) return "parameter '" + node + "." + param + "' " + *why;
   {
     std::lock_guard lock(impl_->mutex);
+    if (impl_->loop_ended) return "parameter '" + node + "." + param + "' cannot change: the run has ended";
     auto normalized = normalize_param_value(*spec, value);
     // Read-your-writes: the snapshot holds the accepted value from now on, so a reader
     // (the server's getParameters, /api/graph) never sees the old one after this returns.

@@ -46,8 +46,9 @@ class CoalescingStream {
 
   /// The session that owns this stream, kept alive while a socket write is in flight.
   void set_owner(std::weak_ptr<void> owner) { owner_ = std::move(owner); }
-  /// Runs after each completed socket write (with its error, if any), on the strand.
-  void on_written(std::function<void(error_code)> f) { on_written_ = std::move(f); }
+  /// Runs after each completed socket write (with its error, if any, and the bytes written),
+  /// on the strand.
+  void on_written(std::function<void(error_code, std::size_t)> f) { on_written_ = std::move(f); }
 
   /// True while a socket write is in flight.
   bool writing() const { return writing_; }
@@ -66,11 +67,11 @@ class CoalescingStream {
     pending_.clear();
     ++socket_writes_;
     boost::asio::async_write(next_, boost::asio::buffer(in_flight_),
-                             [this, owner = std::move(owner)](error_code ec, std::size_t) {
+                             [this, owner = std::move(owner)](error_code ec, std::size_t written) {
                                writing_ = false;
                                in_flight_.clear();  // keeps its capacity for the next swap
                                if (ec) failed_ = ec;
-                               if (on_written_) on_written_(ec);
+                               if (on_written_) on_written_(ec, written);
                                flush();
                                if (!writing_ && after_flush_) std::exchange(after_flush_, nullptr)();
                              });
@@ -143,7 +144,7 @@ class CoalescingStream {
 
   next_layer_type next_;
   std::weak_ptr<void> owner_;
-  std::function<void(error_code)> on_written_;
+  std::function<void(error_code, std::size_t)> on_written_;
   std::function<void()> after_flush_;
   std::string pending_, in_flight_;
   bool writing_ = false;

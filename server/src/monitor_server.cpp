@@ -278,13 +278,23 @@ class Hub : public std::enable_shared_from_this<Hub> {
       worker_ioc_.run();
     });
   }
-  /// Runs `job` on the worker thread, away from the network threads.
-  void off_network(std::function<void()> job) { net::post(worker_ioc_, std::move(job)); }
+  /// Runs `job` on the worker thread, away from the network threads; once the server stops,
+  /// drops it (a job holds its HTTP session, which holds the hub: queued past the worker's
+  /// end it would keep both alive for ever).
+  void off_network(std::function<void()> job) {
+    std::lock_guard lock(worker_mutex_);
+    if (worker_closed_) return;
+    net::post(worker_ioc_, std::move(job));
+  }
 
   void stop() {
     stopping_.store(true);
+    {
+      std::lock_guard lock(worker_mutex_);
+      worker_closed_ = true;
+    }
+    // The jobs already queued still run (run() returns once they are done), then the thread ends.
     worker_guard_.reset();
-    worker_ioc_.stop();
     if (worker_.joinable()) worker_.join();
     link_->detach();
     net::post(strand_, [self = shared_from_this()] {
@@ -356,6 +366,8 @@ class Hub : public std::enable_shared_from_this<Hub> {
   net::io_context worker_ioc_;
   net::executor_work_guard<net::io_context::executor_type> worker_guard_{net::make_work_guard(worker_ioc_)};
   std::thread worker_;
+  std::mutex worker_mutex_;
+  bool worker_closed_ = false;  // under worker_mutex_
   std::map<int, bool> image_error_said_;  // drain()'s, on the strand
   std::uint64_t ticks_ = 0;  // the timer's, on the strand
 
@@ -394,7 +406,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 
   void start(http::request<http::string_body> req) {
     ws_.next_layer().set_owner(weak_from_this());
-    ws_.next_layer().on_written([this](beast::error_code ec) { on_written(ec); });
+    ws_.next_layer().on_written([this](beast::error_code ec, std::size_t bytes) { on_written(ec, bytes); });
     websocket::stream_base::timeout t{};
     t.handshake_timeout = std::chrono::seconds(10);
     t.idle_timeout = std::chrono::milliseconds(static_cast<std::int64_t>(hub_->options().idle_timeout_s * 1000));
@@ -572,7 +584,9 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   /// write is in flight (its completion calls this again).
   void fill() {
     auto& out = ws_.next_layer();
-    if (!accepted_ || finished_ || out.writing()) return;
+    // Not once the closing handshake has begun (is_open() is false then): nothing may follow
+    // the close frame, and the teardown waits for the writes to end.
+    if (!accepted_ || finished_ || !ws_.is_open() || out.writing()) return;
     const bool coalesce = hub_->options().coalesce;
     texts_.clear();
     batch_.clear();
@@ -604,24 +618,23 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       ws_.write(frame, ec);
     }
     in_flight_data_ = batch_.size();
-    const std::size_t before = out.pending_bytes();
     batch_.clear();  // the bytes are in the stream's buffer: release the payloads now
     texts_.clear();
     if (ec) return abort();
-    in_flight_bytes_ = before;
     out.flush();
   }
 
-  /// On the strand, after each socket write.
-  void on_written(beast::error_code ec) {
+  /// On the strand, after each socket write (Beast's own ones too: their bytes count, and
+  /// the data frames of the write fill() started, if it was this one).
+  void on_written(beast::error_code ec, std::size_t bytes) {
     hub_->socket_writes_.fetch_add(1, std::memory_order_relaxed);
+    hub_->bytes_sent_.fetch_add(bytes, std::memory_order_relaxed);
     if (ec) {
       in_flight_data_ = 0;
       return abort();
     }
     hub_->messages_sent_.fetch_add(in_flight_data_, std::memory_order_relaxed);
-    hub_->bytes_sent_.fetch_add(in_flight_bytes_, std::memory_order_relaxed);
-    in_flight_data_ = in_flight_bytes_ = 0;
+    in_flight_data_ = 0;
     resume_reading_if_drained();
     fill();
   }
@@ -796,7 +809,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   net::steady_timer pause_timer_{ws_.get_executor()};
   std::vector<std::string> texts_;      // fill()'s scratch, capacity kept
   std::vector<OutgoingMessage> batch_;  // fill()'s scratch, capacity kept
-  std::size_t in_flight_data_ = 0, in_flight_bytes_ = 0;
+  std::size_t in_flight_data_ = 0;  // data frames in the socket write fill() started
   std::map<std::uint32_t, int> subscriptions_;  // id -> topic
 
   // Under q_mutex_: shared with the fan-out.
@@ -838,6 +851,9 @@ void Hub::drain() {
       if (link_->sub_counts[h.topic].load(std::memory_order_relaxed) == 0) continue;
       const auto t = static_cast<std::uint64_t>(std::max<Time>(h.msg.t, 0));
       if (g.topics[h.topic].type == MessageType::image) {
+        // What came before the frame is queued before it (publication order; frames are rare).
+        for (const auto& s : sessions) s->enqueue(encoded_);
+        encoded_.clear();
         deliver_image(h, t, now, sessions);
         continue;
       }

@@ -297,6 +297,33 @@ TEST(CoreRuntime, AcceptedParameterReadsBackBeforeTheNodeHasIt) {
   const auto out = only(seen, "gain/out");
   ASSERT_FALSE(out.empty());
   EXPECT_EQ(value(out.back()), 4.0);
+  // Once the run is over nothing can be applied: a write is refused, the value stays.
+  EXPECT_EQ(rt.set_parameter("gain", "gain", 5.0).value_or(""), "parameter 'gain.gain' cannot change: the run has ended");
+  EXPECT_EQ(rt.parameters("gain").at("gain"), ParamValue{4.0});
+}
+
+// A change accepted in the last moments of a run, which the loop ends before applying,
+// does not stay in the snapshot: after the run it shows what the node really had.
+TEST(CoreRuntime, AChangeTheRunEndsBeforeApplyingIsNotReadBack) {
+  Runtime rt(build("nodes:\n"
+                   "  sig: {kind: basic.signal, params: {shape: constant, amplitude: 1, rate: 100}}\n"
+                   "  gain: {kind: basic.gain, inputs: {in: sig/out}}\n"),
+             fast(1));
+  std::vector<Seen> seen;
+  attach(rt, seen);
+  bool asked = false;
+  rt.add_observer([&](int, const Topic& topic, const Message& m) {
+    if (topic.name != "gain/out" || asked || m.t < seconds_to_time(1.0)) return;
+    asked = true;
+    EXPECT_EQ(rt.set_parameter("gain", "gain", 9.0), std::nullopt);  // the last output of the run
+  });
+  const RunResult r = rt.run();
+  ASSERT_TRUE(r.ok) << r.error;
+  ASSERT_TRUE(asked);
+  bool applied = false;
+  for (const auto& e : only(seen, kEventsTopic)) applied = applied || e.text.starts_with("param gain.gain = 9");
+  ASSERT_FALSE(applied) << "the scenario: nothing is left to deliver after the last output, so the loop ends first";
+  EXPECT_EQ(rt.parameters("gain").at("gain"), ParamValue{1.0});
 }
 
 TEST(CoreRuntime, SetParameterFromAnotherThreadWhileRunningRealtime) {
