@@ -275,14 +275,17 @@ TEST(CoreRuntime, FailureInFinishFailsTheRun) {
   EXPECT_THAT(r.error, HasSubstr("received 11 messages, expected at least 100"));
 }
 
+// 1 s of a constant 1 at 100 Hz through a gain: the output is the gain in force.
+const char* kConstantThroughGain =
+    "nodes:\n"
+    "  sig: {kind: basic.signal, params: {shape: constant, amplitude: 1, rate: 100}}\n"
+    "  gain: {kind: basic.gain, inputs: {in: sig/out}}\n";
+
 // Read-your-writes: once set_parameter has accepted a value, parameters() returns it, even
 // before the node has it (here: before the run starts, so nothing is applied yet); two
 // writes in a row read back as the second, and the node gets the last one.
 TEST(CoreRuntime, AcceptedParameterReadsBackBeforeTheNodeHasIt) {
-  Runtime rt(build("nodes:\n"
-                   "  sig: {kind: basic.signal, params: {shape: constant, amplitude: 1, rate: 100}}\n"
-                   "  gain: {kind: basic.gain, inputs: {in: sig/out}}\n"),
-             fast(1));
+  Runtime rt(build(kConstantThroughGain), fast(1));
   std::vector<Seen> seen;
   attach(rt, seen);
   ASSERT_EQ(rt.set_parameter("gain", "gain", 3.0), std::nullopt);
@@ -305,10 +308,7 @@ TEST(CoreRuntime, AcceptedParameterReadsBackBeforeTheNodeHasIt) {
 // A change accepted in the last moments of a run, which the loop ends before applying,
 // does not stay in the snapshot: after the run it shows what the node really had.
 TEST(CoreRuntime, AChangeTheRunEndsBeforeApplyingIsNotReadBack) {
-  Runtime rt(build("nodes:\n"
-                   "  sig: {kind: basic.signal, params: {shape: constant, amplitude: 1, rate: 100}}\n"
-                   "  gain: {kind: basic.gain, inputs: {in: sig/out}}\n"),
-             fast(1));
+  Runtime rt(build(kConstantThroughGain), fast(1));
   std::vector<Seen> seen;
   attach(rt, seen);
   bool asked = false;
