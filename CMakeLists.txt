@@ -59,6 +59,8 @@ add_subdirectory(core)
 add_subdirectory(server)
 add_custom_target(tipcast_plugins)  # every in-tree plugin; tests depend on it
 add_subdirectory(plugins)
+# The tipcast program links core, server and plugin libraries; it comes after all of them.
+add_subdirectory(cli)
 
 if(TIPCAST_BUILD_TESTS)
   enable_testing()

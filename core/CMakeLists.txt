@@ -33,19 +33,3 @@ install(TARGETS tipcast_core EXPORT tipcastTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY include/tipcast DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-
-add_executable(tipcast
-  cli/main.cpp
-  cli/cmd_run.cpp
-  cli/stop_signals.cpp
-  cli/cmd_info.cpp
-  cli/cmd_sweep.cpp
-  cli/cmd_identify.cpp
-)
-# tipcast_model_library (plugins/models) is defined later; linking by name resolves at generation.
-target_link_libraries(tipcast PRIVATE tipcast_core tipcast_server tipcast_model_library CLI11::CLI11 spdlog::spdlog)
-# tipcast_signal_library (plugins/signal): `tipcast identify accel`.
-target_link_libraries(tipcast PRIVATE tipcast_signal_library)
-# The binary finds libtipcast.so and its plugins relative to itself (../lib, ../lib/tipcast).
-set_target_properties(tipcast PROPERTIES BUILD_RPATH "$ORIGIN/../lib" INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
-install(TARGETS tipcast RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
