@@ -7,7 +7,8 @@
 //
 // Equations: eq. 3.48 with the load torque of eq. 3.39 as in Appendix D.11 (platform),
 // eq. 3.128 (beam on the platform); see tipcast/models/mflm_model.hpp. Parameters: the
-// physical constants (thesis values by default, or a preset), plus `dead_zone` (platform).
+// physical constants, the parts of MflmParams (thesis values by default, or a preset),
+// with `dead_zone` among the load torque's.
 // Each input sample advances the model from the previous sample's time with the previous
 // value held (zero-order hold, exact); outputs carry the input's time. A sample older
 // than the previous one is dropped and counted, with a warning (Context::warn) the first time.
@@ -59,15 +60,23 @@ class PlatformNode : public Node {
     }
     accel_ = spec.output("acceleration", MessageType::scalar, "platform acceleration, m/s^2");
     position_ = spec.output("position", MessageType::scalar, "platform position, m");
-    params_.declare(spec, kMotorGroup | kVehicleGroup | kPayloadGroup | (with_beam_ ? kBeamGroup : 0u));
-    spec.param(dead_zone_, "dead_zone", true,
-               "the load torque resists motion and holds the platform at rest (Fig. 3.19); false: bare linear eq. 3.48 as D.11");
+    spec.params(preset_, "preset");
+    spec.params(params_.motor, "motor (Table 4.4)");
+    spec.params(params_.load, "load torque (D.11)");
+    spec.params(params_.vehicle, "vehicle (Table 5.3)");
+    if (with_beam_) spec.params(params_.beam, "beam (Table 5.1)");
+    spec.params(static_cast<TipPayload&>(params_.beam), "tip payload");
   }
   void configure(ConfigureContext& ctx) override {
-    MflmParams p = params_.resolve(ctx);
-    p.dead_zone = dead_zone_;
+    if (const auto preset = load_preset(ctx, preset_)) {
+      fill_unset<MotorConstants>(ctx, *preset);
+      fill_unset<LoadTorqueParams>(ctx, *preset);
+      fill_unset<VehicleParams>(ctx, *preset);
+      if (with_beam_) fill_unset<BeamParams>(ctx, *preset);
+      fill_unset<TipPayload>(ctx, *preset);
+    }
     try {
-      model_.emplace(p);
+      model_.emplace(params_);
     } catch (const std::invalid_argument& e) {
       throw ConfigError(e.what());
     }
@@ -97,8 +106,8 @@ class PlatformNode : public Node {
   bool with_beam_;
   InputPort in_;
   OutputPort velocity_, deflection_, deflection_rate_, accel_, position_;
-  ModelParams params_;
-  Param<bool> dead_zone_;
+  PresetParams preset_;
+  MflmParams params_;  ///< the platform kind leaves the beam's constants at their defaults
   std::optional<MflmModel> model_;
   HeldInput held_;
 };
@@ -118,13 +127,17 @@ class BeamNode final : public Node {
     in_ = spec.input("accel", MessageType::scalar).describe("base (platform) acceleration, m/s^2");
     deflection_ = spec.output("deflection", MessageType::scalar, "tip deflection w relative to the base, m");
     rate_ = spec.output("rate", MessageType::scalar, "dw/dt, m/s");
-    params_.declare(spec, kBeamGroup | kPayloadGroup);
+    spec.params(preset_, "preset");
+    spec.params(params_, "beam (Table 5.1)");
+    spec.params(static_cast<TipPayload&>(params_), "tip payload");
   }
   void configure(ConfigureContext& ctx) override {
-    const MflmParams p = params_.resolve(ctx);
+    if (const auto preset = load_preset(ctx, preset_)) {
+      fill_unset<BeamParams>(ctx, *preset);
+      fill_unset<TipPayload>(ctx, *preset);
+    }
     try {
-      validate(p);
-      beam_.emplace(p.beam);
+      beam_.emplace(params_);
     } catch (const std::invalid_argument& e) {
       throw ConfigError(e.what());
     }
@@ -142,7 +155,8 @@ class BeamNode final : public Node {
  private:
   InputPort in_;
   OutputPort deflection_, rate_;
-  ModelParams params_;
+  PresetParams preset_;
+  BeamParams params_;
   std::optional<BeamDynamics> beam_;
   HeldInput held_;
 };

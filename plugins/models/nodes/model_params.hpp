@@ -1,32 +1,40 @@
-// Declares a model node's physical constants from the shared table (model_constants.hpp)
-// and resolves them at configure time: built-in thesis values, then the named preset for
-// every constant the pipeline did not set, then the pipeline's own values.
+// The `preset` parameter of the model nodes: a preset file (tipcast/models/model_preset.hpp)
+// fills, at configure time, every constant the pipeline did not set; the pipeline's own
+// values win. The constants themselves are the parts of MflmParams, which each node
+// declares with spec.params.
 #pragma once
 
-#include <deque>
+#include <optional>
 #include <string>
 
-#include "tipcast/models/model_constants.hpp"
+#include "tipcast/models/model_preset.hpp"
 #include "tipcast/node.hpp"
 
 namespace tipcast::models {
 
-class ModelParams {
- public:
-  /// Declares `preset` and the constants of `groups`, defaulting to the thesis values.
-  void declare(NodeSpec& spec, unsigned groups);
-  /// The constants as assigned, after the preset filled what the pipeline left unset.
-  /// Throws ConfigError naming `preset` for a missing or bad preset file.
-  MflmParams resolve(ConfigureContext& ctx);
+struct PresetParams {
+  std::string preset;  ///< a name (thesis) or a YAML file; empty: none
 
- private:
-  struct Entry {
-    const ModelConstant* constant;
-    Param<double> value;
-  };
-  std::deque<Entry> entries_;  // deque: Param addresses stay valid as entries are added
-  Param<std::string> preset_;
+  static void describe(FieldList<PresetParams>& f) {
+    f.field(&PresetParams::preset, "preset",
+            "constants preset: a name (thesis) or a YAML file; constants set here override it; empty: thesis values");
+  }
 };
+
+/// The preset `p` names, or nothing when it names none. Throws ConfigError naming
+/// `preset` for a missing or bad preset file.
+std::optional<ModelPreset> load_preset(ConfigureContext& ctx, const PresetParams& p);
+
+/// Sets every field of the part S that the preset gives and the pipeline did not, as if
+/// the pipeline had (ConfigureContext::set_param: checked, assigned to the node's part,
+/// shown in the run's values).
+template <DescribedParams S>
+void fill_unset(ConfigureContext& ctx, const ModelPreset& preset) {
+  for (const auto& f : fields_of<S>().fields()) {
+    const std::string& name = f.spec.name;
+    if (preset.gives(name) && !ctx.is_given(name)) ctx.set_param(name, fields_of<MflmParams>().find(name)->get(preset.values));
+  }
+}
 
 /// Holds the last input value and its time, so a model advances with a zero-order hold:
 /// each new sample first advances the model over the gap at the previous value.

@@ -29,6 +29,17 @@ namespace tipcast::models {
 
 namespace {
 
+/// When the node fits (VibrationFitOptions holds how).
+struct FitWindowParams {
+  double window = 1.0;  ///< s
+  double every = 0.1;   ///< s
+
+  static void describe(FieldList<FitWindowParams>& f) {
+    f.field(&FitWindowParams::window, "window", "length of the window fitted").unit("s").min(1e-6);
+    f.field(&FitWindowParams::every, "every", "time between fits").unit("s").min(0.0);
+  }
+};
+
 class VibrationFitNode final : public Node {
  public:
   void setup(NodeSpec& spec) override {
@@ -36,24 +47,16 @@ class VibrationFitNode final : public Node {
     frequency_ = spec.output("frequency", MessageType::scalar, "fitted natural frequency w_n / (2 pi), Hz");
     damping_ = spec.output("damping", MessageType::scalar, "fitted damping ratio zeta");
     payload_ = spec.output("payload", MessageType::scalar, "tip payload from the frequency, eq. 3.102 inverted, kg (>= 0)");
-    spec.param(window_, "window", 1.0, "length of the window fitted").unit("s").min(1e-6);
-    spec.param(every_, "every", 0.1, "time between fits").unit("s").min(0.0);
-    spec.param(min_r2_, "min_r2", 0.9, "smallest R^2 of a fit that is published").range(0.0, 1.0);
-    params_.declare(spec, kBeamGroup);
+    spec.params(window_, "fit window");
+    spec.params(options_, "fit");
+    spec.params(preset_, "preset");
+    spec.params(beam_, "beam (Table 5.1)");  // its payload stays 0: the fit estimates it
   }
 
   void configure(ConfigureContext& ctx) override {
-    const MflmParams p = params_.resolve(ctx);
-    try {
-      validate(p);
-    } catch (const std::invalid_argument& e) {
-      throw ConfigError(e.what());
-    }
-    beam_ = p.beam;
-    beam_.payload = 0.0;
-    window_ns_ = seconds_to_time(window_);
-    every_ns_ = seconds_to_time(every_);
-    options_.min_r2 = min_r2_;
+    if (const auto preset = load_preset(ctx, preset_)) fill_unset<BeamParams>(ctx, *preset);
+    window_ns_ = seconds_to_time(window_.window);
+    every_ns_ = seconds_to_time(window_.every);
   }
 
   static const char* status_name(FitStatus s) {
@@ -120,10 +123,10 @@ class VibrationFitNode final : public Node {
  private:
   InputPort in_;
   OutputPort frequency_, damping_, payload_;
-  Param<double> window_, every_, min_r2_;
-  ModelParams params_;
-  BeamParams beam_;
+  FitWindowParams window_;
   VibrationFitOptions options_;
+  PresetParams preset_;
+  BeamParams beam_;
   Time window_ns_ = 0, every_ns_ = 0, next_fit_ = 0;
   bool started_ = false;
   std::deque<Time> times_;

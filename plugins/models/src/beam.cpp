@@ -17,6 +17,24 @@ double characteristic(double x, double r) {
 }
 }  // namespace
 
+void TipPayload::describe(FieldList<TipPayload>& f) { describe_payload(f, &TipPayload::payload); }
+
+void BeamParams::describe(FieldList<BeamParams>& f) {
+  using namespace bounds;
+  f.field(&BeamParams::youngs_modulus, "youngs_modulus", "Young's modulus E (Table 5.1)")
+      .unit("Pa")
+      .range(kYoungsModulus.min, kYoungsModulus.max);
+  f.field(&BeamParams::width, "beam_width", "beam width b (28.8 mm)").unit("m").range(kBeamWidth.min, kBeamWidth.max);
+  f.field(&BeamParams::thickness, "beam_thickness", "beam thickness h (0.96 mm); I = b h^3 / 12")
+      .unit("m")
+      .range(kBeamThickness.min, kBeamThickness.max);
+  f.field(&BeamParams::length, "beam_length", "beam length L (53 cm)").unit("m").range(kBeamLength.min, kBeamLength.max);
+  f.field(&BeamParams::density, "density", "beam density rho (Table 5.1)")
+      .unit("kg/m^3")
+      .range(kBeamDensity.min, kBeamDensity.max);
+  f.field(&BeamParams::damping, "beam_damping", "damping coefficient D (Table 5.1; zeta by eq. 3.80)").unit("N s/m").range(0, 1e3);
+}
+
 double rayleigh_coefficient() { return kPi * kPi / (4.0 * std::sqrt(3.0 - 8.0 / kPi)); }
 
 double effective_mass_coefficient() {
@@ -80,7 +98,7 @@ void BeamDynamics::advance(double base_accel, double h) {
 }
 
 double d12_natural_frequency(double mass) {
-  static const double m[] = {0.107, 0.117, 0.127, 0.137, 0.147, 0.157, 0.167};
+  static const double m[] = {kD12BeamMass, 0.117, 0.127, 0.137, 0.147, 0.157, 0.167};
   static const double w[] = {16.0719862410149994, 14.16, 12.8715, 11.789484150148837, 10.98, 10.26975310155627, 9.6843890106713};
   std::size_t k = 0;
   while (k + 2 < 7 && mass > m[k + 1]) ++k;

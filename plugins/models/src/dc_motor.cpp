@@ -4,7 +4,22 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "tipcast/models/constant_bounds.hpp"
+
 namespace tipcast::models {
+
+void MotorConstants::describe(FieldList<MotorConstants>& f) {
+  using namespace bounds;
+  using P = MotorConstants;
+  f.field(&P::ke, "ke", "back-EMF constant k_e (eq. 3.13, Table 4.4)").unit("V s/rad").range(kEmfConstant.min, kEmfConstant.max);
+  f.field(&P::resistance, "resistance", "armature resistance R (eq. 3.15)").unit("ohm").range(kResistance.min, kResistance.max);
+  f.field(&P::ki, "ki", "torque constant k_i (eq. 3.14)").unit("N m/A").range(kTorqueConstant.min, kTorqueConstant.max);
+  f.field(&P::inductance, "inductance", "armature inductance L (eq. 3.15)").unit("H").range(kInductance.min, kInductance.max);
+  f.field(&P::motor_inertia, "motor_inertia", "motor inertia J_m (Table 4.4; J = J_m + m R_w^2, eq. 3.49)")
+      .unit("kg m^2")
+      .range(1e-9, 100);
+  f.field(&P::viscous, "viscous", "viscous friction coefficient v (eq. 3.18)").unit("N m s/rad").range(kViscous.min, kViscous.max);
+}
 
 namespace {
 

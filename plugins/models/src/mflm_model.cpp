@@ -11,27 +11,28 @@ constexpr int kI = 0, kW = 1, kD = 2, kTip = 3, kTipRate = 4;
 double sign_of(double v) { return v < 0.0 ? -1.0 : 1.0; }
 }  // namespace
 
-void validate(const MflmParams& p) {
-  auto positive = [](double v, const char* name) {
-    if (!(v > 0.0) || !std::isfinite(v)) throw std::invalid_argument(std::string(name) + " must be positive");
-  };
-  positive(p.ke, "ke");
-  positive(p.resistance, "resistance");
-  positive(p.ki, "ki");
-  positive(p.inductance, "inductance");
-  positive(p.motor_inertia, "motor_inertia");
-  positive(p.vehicle.mass, "mass");
-  positive(p.vehicle.wheel_radius, "wheel_radius");
-  positive(p.vehicle.wheelbase, "wheelbase");
-  positive(p.beam.youngs_modulus, "youngs_modulus");
-  positive(p.beam.width, "beam_width");
-  positive(p.beam.thickness, "beam_thickness");
-  positive(p.beam.length, "beam_length");
-  positive(p.beam.density, "density");
-  if (p.viscous < 0.0) throw std::invalid_argument("viscous must not be negative");
-  if (p.beam.damping < 0.0) throw std::invalid_argument("beam_damping must not be negative");
-  if (p.beam.payload < 0.0) throw std::invalid_argument("payload must not be negative");
+void LoadTorqueParams::describe(FieldList<LoadTorqueParams>& f) {
+  f.field(&LoadTorqueParams::extra_load_torque, "extra_load_torque", "constant torque added to tau_t (Appendix D.11: 0.00252)")
+      .unit("N m")
+      .range(0, 10);
+  f.field(&LoadTorqueParams::load_accel, "load_accel", "acceleration the wheel torque tau_t is evaluated at (D.11: 0.05)")
+      .unit("m/s^2")
+      .range(-100, 100);
+  f.field(&LoadTorqueParams::dead_zone, "dead_zone",
+          "the load torque resists motion and holds the platform at rest (Fig. 3.19); false: bare linear eq. 3.48 as D.11");
 }
+
+void MflmParams::describe(FieldList<MflmParams>& f) {
+  f.fields_of(&MflmParams::motor);
+  f.fields_of(&MflmParams::load);
+  f.fields_of(&MflmParams::vehicle);
+  f.fields_of(&MflmParams::beam);
+  TipPayload::describe_payload(f, &MflmParams::beam, static_cast<double BeamParams::*>(&BeamParams::payload));
+}
+
+std::optional<FieldProblem> MflmParams::validate() const { return vehicle.validate(); }
+
+void validate(const MflmParams& p) { require_valid_fields(p); }
 
 MflmModel::MflmModel(MflmParams p) : params_(p) {
   validate(params_);
@@ -39,8 +40,8 @@ MflmModel::MflmModel(MflmParams p) : params_(p) {
   VehicleParams loaded = params_.vehicle;
   loaded.mass += payload;
   const double rw = loaded.wheel_radius;
-  inertia_ = params_.motor_inertia + loaded.mass * rw * rw;
-  load_ = params_.extra_load_torque + total_wheel_torque(loaded, params_.load_accel);
+  inertia_ = params_.motor.motor_inertia + loaded.mass * rw * rw;
+  load_ = params_.load.extra_load_torque + total_wheel_torque(loaded, params_.load.load_accel);
   if (load_ < 0.0) throw std::invalid_argument("the load torque is negative: check the vehicle constants");
 
   const BeamParams& b = params_.beam;
@@ -49,8 +50,8 @@ MflmModel::MflmModel(MflmParams p) : params_(p) {
   beam_k_ = beam.stiffness;
   forcing_mass_ = beam.forcing_mass;
 
-  const double R = params_.resistance, L = params_.inductance, ke = params_.ke, ki = params_.ki;
-  const double J = inertia_, v = params_.viscous, c = b.damping;
+  const double R = params_.motor.resistance, L = params_.motor.inductance, ke = params_.motor.ke, ki = params_.motor.ki;
+  const double J = inertia_, v = params_.motor.viscous, c = b.damping;
   // Inputs u = [V, T sign(w)].
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(5, 5), B = Eigen::MatrixXd::Zero(5, 2);
   A(kI, kI) = -R / L;
@@ -82,7 +83,7 @@ MflmModel::MflmModel(MflmParams p) : params_(p) {
 
 void MflmModel::reset(const MflmState& s) {
   state_ = s;
-  stuck_ = params_.dead_zone && s.speed == 0.0;
+  stuck_ = params_.load.dead_zone && s.speed == 0.0;
   direction_ = sign_of(s.speed);
 }
 
@@ -102,15 +103,15 @@ void MflmModel::set(const Eigen::VectorXd& x) {
 
 double MflmModel::acceleration() const {
   if (stuck_) return 0.0;
-  const double dw = (params_.ki * state_.current - params_.viscous * state_.speed - direction_ * load_) / inertia_;
+  const double dw = (params_.motor.ki * state_.current - params_.motor.viscous * state_.speed - direction_ * load_) / inertia_;
   return dw * params_.vehicle.wheel_radius;
 }
 
 double MflmModel::steady_velocity(double voltage) const {
-  const double R = params_.resistance, ki = params_.ki;
+  const double R = params_.motor.resistance, ki = params_.motor.ki;
   double torque = ki * std::abs(voltage) / R;  // stall torque
-  if (params_.dead_zone && torque <= load_) return 0.0;
-  const double w = (ki * std::abs(voltage) - R * load_) / (R * params_.viscous + ki * params_.ke);
+  if (params_.load.dead_zone && torque <= load_) return 0.0;
+  const double w = (ki * std::abs(voltage) - R * load_) / (R * params_.motor.viscous + ki * params_.motor.ke);
   return std::copysign(w, voltage) * params_.vehicle.wheel_radius;
 }
 
@@ -120,10 +121,10 @@ void MflmModel::advance(double voltage, double h) {
   last_voltage_ = voltage;
   Eigen::VectorXd x = vec();
   double remaining = h;
-  const double R = params_.resistance, L = params_.inductance, ki = params_.ki;
+  const double R = params_.motor.resistance, L = params_.motor.inductance, ki = params_.motor.ki;
   // Each pass handles one stretch between events; a step holds at most a few.
   for (int guard = 0; guard < 16 && remaining > 0.0; ++guard) {
-    if (!params_.dead_zone) {
+    if (!params_.load.dead_zone) {
       // D.11: the load torque is a fixed input, whatever the motion.
       x = moving_.advance(x, Eigen::Vector2d(voltage, load_), remaining);
       stuck_ = false;

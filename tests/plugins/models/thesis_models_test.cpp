@@ -8,7 +8,7 @@
 #include "tipcast/models/beam.hpp"
 #include "tipcast/models/dc_motor.hpp"
 #include "tipcast/models/mflm_model.hpp"
-#include "tipcast/models/model_constants.hpp"
+#include "tipcast/models/model_preset.hpp"
 #include "tipcast/models/vehicle.hpp"
 
 namespace models = tipcast::models;
@@ -18,7 +18,7 @@ namespace {
 models::MflmParams with_payload(double payload, bool dead_zone = true) {
   models::MflmParams p;
   p.beam.payload = payload;
-  p.dead_zone = dead_zone;
+  p.load.dead_zone = dead_zone;
   return p;
 }
 
@@ -112,7 +112,7 @@ TEST(ThesisPlatform, ExactDiscretisationDoesNotDependOnStepLength) {
 
 TEST(ThesisPlatform, RejectsImpossibleConstants) {
   models::MflmParams p;
-  p.resistance = 0.0;
+  p.motor.resistance = 0.0;
   EXPECT_THROW(models::MflmModel{p}, std::invalid_argument);
   models::MflmModel m;
   EXPECT_THROW(m.advance(1.0, -1e-3), std::invalid_argument);
@@ -290,13 +290,17 @@ TEST(ThesisMotor, TwoMassCouplingTransmitsSpeedThroughTheGear) {
 }
 
 TEST(ThesisPresets, ThesisPresetFileEqualsTheBuiltInValues) {
-  const auto values = models::load_preset_file(models::resolve_preset("thesis", ""));
-  models::MflmParams defaults;
-  for (const auto& c : models::model_constants()) {
-    ASSERT_TRUE(values.count(c.name)) << c.name << " missing from thesis.yaml";
-    EXPECT_EQ(values.at(c.name), c.field(defaults)) << c.name;
+  const auto preset = models::load_preset_file(models::resolve_preset("thesis", ""));
+  const models::MflmParams defaults;
+  std::size_t constants = 0;
+  for (const auto& f : tipcast::fields_of<models::MflmParams>().fields()) {
+    if (f.spec.type != tipcast::ParamType::number) continue;  // dead_zone is an option, not a constant
+    ++constants;
+    ASSERT_TRUE(preset.gives(f.spec.name)) << f.spec.name << " missing from thesis.yaml";
+    EXPECT_EQ(f.get(preset.values), f.get(defaults)) << f.spec.name;
   }
-  EXPECT_EQ(values.size(), models::model_constants().size());
+  EXPECT_EQ(preset.given.size(), constants);
+  EXPECT_EQ(constants, 26u);
 }
 
 TEST(ThesisVehicle, WheelLoadsBalanceForcesAndMoments) {

@@ -419,7 +419,7 @@ TEST(PayloadEstimate, Appendix_D12_LookupTableAgainstEquation3_102) {
   Eigen::MatrixXd design(7, 2);
   Eigen::VectorXd inverse_square(7);
   for (int i = 0; i < 7; ++i) {
-    const double payload = mass[i] - 0.107;
+    const double payload = mass[i] - kD12BeamMass;
     BeamParams loaded = beam;
     loaded.payload = payload;
     const PayloadEstimate e = estimate_payload(beam, omega[i] / (2 * kPi), 0.0);
@@ -449,7 +449,7 @@ TEST(PayloadEstimate, Appendix_D12_LookupTableAgainstEquation3_102) {
   const double k_table = 1.0 / line[0], me_table = line[1] * k_table;
   double table_residual = 0.0;
   for (int i = 0; i < 7; ++i) {
-    const double payload = mass[i] - 0.107;
+    const double payload = mass[i] - kD12BeamMass;
     table_residual = std::max(table_residual, std::abs(std::sqrt(k_table / (me_table + payload)) - omega[i]));
   }
   std::printf("table as a spring-mass: k %.3f N/m, m_e %.2f g (%.3f m_b), worst w_n misfit %.3f rad/s\n", k_table,

@@ -21,16 +21,40 @@
 
 #include <vector>
 
+#include "tipcast/models/constant_bounds.hpp"
+#include "tipcast/sdk/params.hpp"
+
 namespace tipcast::models {
 
-struct BeamParams {
+/// D.12's beam mass, kg: the mass its frequency table adds the payload to (Table 5.1's
+/// beam is 107.1 g). Every user of "the beam's 107 g" takes it from here.
+inline constexpr double kD12BeamMass = 0.107;
+
+/// The tip payload m_p (eq. 3.101), a part of BeamParams of its own so that a node can
+/// declare the payload without the beam's other constants (model.platform does).
+struct TipPayload {
+  double payload = 0.0;  ///< m_p, kg at the tip
+
+  /// `payload`, kg.
+  static void describe(FieldList<TipPayload>& f);
+  /// The same description for a struct that holds the payload deeper (MflmParams::beam):
+  /// `path` is what FieldList::field takes before the name.
+  template <class S, class... Path>
+  static ParamBuilder describe_payload(FieldList<S>& f, Path... path);
+};
+
+/// The beam's constants (Table 5.1) and the tip payload. describe() lists the six beam
+/// constants (beam_width, ..., beam_damping); the payload is TipPayload's.
+struct BeamParams : TipPayload {
   double youngs_modulus = 190e9;  ///< E, Pa (Table 5.1)
   double width = 0.0288;          ///< b, m
   double thickness = 0.00096;     ///< h, m (vibration is across the thickness)
   double length = 0.53;           ///< L, m
   double density = 7308.864;      ///< rho, kg/m^3
   double damping = 0.024;         ///< D, N s/m (Table 5.1; zeta by eq. 3.80)
-  double payload = 0.0;           ///< m_p, kg at the tip
+
+  /// youngs_modulus, beam_width, beam_thickness, beam_length, density, beam_damping.
+  static void describe(FieldList<BeamParams>& f);
 
   double area() const { return width * thickness; }
   double second_moment() const { return width * thickness * thickness * thickness / 12.0; }
@@ -94,7 +118,7 @@ class BeamDynamics {
 double d12_natural_frequency(double total_mass);
 /// The masses D.12's table covers (beam 0.107 kg with payloads 0 to 60 g), kg; outside,
 /// d12_natural_frequency extrapolates.
-inline constexpr double kD12LightestMass = 0.107, kD12HeaviestMass = 0.167;
+inline constexpr double kD12LightestMass = kD12BeamMass, kD12HeaviestMass = 0.167;
 
 /// The first n roots b_i L of the cantilever's characteristic equation; with a tip mass
 /// ratio r = m_p / m_b, of 1 + cos cosh + r bL (cos sinh - sin cosh) = 0.
@@ -130,5 +154,12 @@ class FreeResponse {
  private:
   double omega_n_, zeta_, omega_d_, amplitude_, phase_;
 };
+
+// ---------------------------------------------------------------------------------
+
+template <class S, class... Path>
+ParamBuilder TipPayload::describe_payload(FieldList<S>& f, Path... path) {
+  return f.field(path..., "payload", "tip payload m_p (eq. 3.101)").unit("kg").range(bounds::kPayload.min, bounds::kPayload.max);
+}
 
 }  // namespace tipcast::models

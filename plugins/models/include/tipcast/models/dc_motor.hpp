@@ -15,8 +15,28 @@
 #include <optional>
 
 #include "tipcast/models/friction.hpp"
+#include "tipcast/sdk/params.hpp"
 
 namespace tipcast::models {
+
+/// The DC motor's constants as Table 4.4 gives them (eq. 3.13-3.18), the motor part of
+/// MflmParams. They are referred to the driving wheel, the gearbox output: the thesis's
+/// platform model (eq. 3.48, D.11) has no gear ratio, and Table 4.4 measured k_e and k_i
+/// against the wheel's speed. (The rig's emf_constant, torque_constant and gear_viscous
+/// are the same quantities: tipcast/models/constant_bounds.hpp.)
+struct MotorConstants {
+  double ke = 0.482;            ///< back-EMF constant, V s/rad (Table 4.4)
+  double resistance = 4.36;     ///< R, ohm
+  double ki = 0.1297;           ///< torque constant, N m/A
+  double inductance = 0.0019;   ///< L, H
+  /// J_m, kg m^2 (Table 4.4). Far larger than a small gear motor's rotor: with it the
+  /// mechanical time constant J / (v + k_i k_e / R) is about 5.4 s.
+  double motor_inertia = 0.08083;
+  double viscous = 0.00102;     ///< v, N m s/rad
+
+  /// ke, resistance, ki, inductance, motor_inertia, viscous.
+  static void describe(FieldList<MotorConstants>& f);
+};
 
 struct GearCoupling {
   double stiffness = 50.0;    ///< K, N m/rad
@@ -25,12 +45,14 @@ struct GearCoupling {
   double wheel_inertia = 1e-4;  ///< J_w, kg m^2
 };
 
+/// The RK4 reference motor. Its constants default to Table 4.4's (MotorConstants); with a
+/// `gear` they act on the motor shaft, before the gear, not at the wheel.
 struct DcMotorParams {
-  double ke = 0.482;         ///< back-EMF constant, V s/rad (Table 4.4)
-  double resistance = 4.36;  ///< R, ohm
-  double ki = 0.1297;        ///< torque constant, N m/A
-  double inductance = 0.0019;  ///< L, H
-  double inertia = 0.08083;  ///< J_m, kg m^2 (Table 4.4; see presets/thesis.yaml)
+  double ke = MotorConstants{}.ke;                ///< back-EMF constant, V s/rad
+  double resistance = MotorConstants{}.resistance;  ///< R, ohm
+  double ki = MotorConstants{}.ki;                ///< torque constant, N m/A
+  double inductance = MotorConstants{}.inductance;  ///< L, H
+  double inertia = MotorConstants{}.motor_inertia;  ///< J_m, kg m^2
   FrictionParams friction;
   std::optional<GearCoupling> gear;  ///< none: rigid shaft
   double max_step = 20e-6;   ///< internal RK4 step, s

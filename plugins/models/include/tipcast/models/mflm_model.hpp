@@ -23,28 +23,42 @@
 // breakaway current, the speed reaching zero) are located inside the step.
 #pragma once
 
+#include <optional>
+
 #include <Eigen/Dense>
 
 #include "tipcast/models/beam.hpp"
+#include "tipcast/models/dc_motor.hpp"
 #include "tipcast/models/linear_system.hpp"
 #include "tipcast/models/vehicle.hpp"
+#include "tipcast/sdk/params.hpp"
 
 namespace tipcast::models {
 
-struct MflmParams {
-  double ke = 0.482;            ///< back-EMF constant, V s/rad (Table 4.4)
-  double resistance = 4.36;     ///< R, ohm
-  double ki = 0.1297;           ///< torque constant, N m/A
-  double inductance = 0.0019;   ///< L, H
-  /// J_m, kg m^2 (Table 4.4). Far larger than a small gear motor's rotor: with it the
-  /// mechanical time constant J / (v + k_i k_e / R) is about 5.4 s.
-  double motor_inertia = 0.08083;
-  double viscous = 0.00102;     ///< v, N m s/rad
+/// The load torque T of eq. 3.48 as D.11 builds it, and how it acts.
+struct LoadTorqueParams {
   double extra_load_torque = 0.00252;  ///< constant torque D.11 adds to tau_t, N m
-  double load_accel = 0.05;     ///< acceleration D.11 evaluates tau_t at, m/s^2
+  double load_accel = 0.05;            ///< acceleration D.11 evaluates tau_t at, m/s^2
+  /// T resists motion and holds the platform at rest (Fig. 3.19); false: D.11's bare
+  /// linear transfer function, T a constant input.
   bool dead_zone = true;
+
+  /// extra_load_torque, load_accel, dead_zone.
+  static void describe(FieldList<LoadTorqueParams>& f);
+};
+
+/// Every constant of the model, in parts; the parts' describe() name them as pipelines
+/// and preset files do (presets/thesis.yaml holds the defaults).
+struct MflmParams {
+  MotorConstants motor;         ///< Table 4.4, at the driving wheel
+  LoadTorqueParams load;        ///< D.11
   VehicleParams vehicle;        ///< vehicle.mass without payload
   BeamParams beam;              ///< beam.payload is the tip payload
+
+  /// The motor's, the load torque's, the vehicle's and the beam's fields, then `payload`.
+  static void describe(FieldList<MflmParams>& f);
+  /// The parts' own checks (VehicleParams::validate).
+  std::optional<FieldProblem> validate() const;
 };
 
 struct MflmState {
@@ -90,7 +104,8 @@ class MflmModel {
   double last_voltage_ = 0.0;
 };
 
-/// Throws std::invalid_argument naming the first constant that cannot work.
+/// Throws std::invalid_argument "NAME: why" for the first constant outside its range (or
+/// a combination validate() refuses): tipcast::require_valid_fields.
 void validate(const MflmParams& p);
 
 }  // namespace tipcast::models

@@ -5,6 +5,10 @@
 // longitudinal on flat ground. Forces in N, torques in N m at the wheel.
 #pragma once
 
+#include <optional>
+
+#include "tipcast/sdk/params.hpp"
+
 namespace tipcast::models {
 
 struct VehicleParams {
@@ -22,6 +26,14 @@ struct VehicleParams {
   /// keeps D.11's values because its platform model (and quoted velocities) rest on them.
   double caster_radius = 0.02;
   double axle_radius = 0.004;
+
+  /// mass, gravity, mu_drive, mu_caster, x_rear, x_front, wheelbase, cg_height,
+  /// wheel_radius, caster_radius, axle_radius.
+  static void describe(FieldList<VehicleParams>& f);
+  /// The wheelbase is the two distances from the centre of gravity: l = x1 + x2 (the
+  /// moment balance of eq. 3.26-3.30 rests on it), within kWheelbaseTolerance.
+  std::optional<FieldProblem> validate() const;
+  static constexpr double kWheelbaseTolerance = 1e-6;  ///< m
 };
 
 struct WheelLoads {

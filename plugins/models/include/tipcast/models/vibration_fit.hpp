@@ -30,6 +30,7 @@
 #include <string>
 
 #include "tipcast/models/beam.hpp"
+#include "tipcast/sdk/params.hpp"
 
 namespace tipcast::models {
 
@@ -56,8 +57,8 @@ inline constexpr std::size_t kMinFitSamples = 8;
 struct VibrationFitOptions {
   /// Shortest window accepted, in cycles of the fitted damped frequency.
   double min_cycles = 1.0;
-  /// Smallest coefficient of determination accepted.
-  double min_r2 = 0.5;
+  /// Smallest coefficient of determination accepted (model.vibration_fit's default).
+  double min_r2 = 0.9;
   /// Amplitude over its standard error below which there is no oscillation to speak of.
   double min_amplitude_snr = 5.0;
   /// Frequency band searched and accepted, Hz; 0 means no bound of one's own. The search
@@ -67,6 +68,11 @@ struct VibrationFitOptions {
   double max_frequency_hz = 0.0;
   /// Levenberg-Marquardt budget per starting point.
   int max_function_evaluations = 400;
+
+  /// `min_r2`, the option model.vibration_fit exposes (the others are not parameters).
+  static void describe(FieldList<VibrationFitOptions>& f) {
+    f.field(&VibrationFitOptions::min_r2, "min_r2", "smallest R^2 of a fit that is published").range(0.0, 1.0);
+  }
 };
 
 /// The fitted free vibration. Times are in seconds, deflections in metres.
