@@ -43,7 +43,8 @@
 #include "tipcast/node.hpp"
 #include "tipcast/plugin.hpp"
 
-#include "reconnect_params.hpp"
+#include "arduino_motor_params.hpp"
+#include "device_node.hpp"
 
 namespace tipcast::devices {
 
@@ -57,17 +58,7 @@ struct Command {
   bool operator==(const Command&) const = default;
 };
 
-struct ArduinoSettings {
-  SerialLinkOptions link;
-  double supply = 6.03;
-  char forward = 'c';
-  Decoding decoding = Decoding::x2;
-  std::int64_t burst_samples = 2000;
-  std::int64_t send_ahead = 20;
-  bool keep_streaming = true;
-  double startup_delay_s = 2.0;
-  double idle_timeout_s = 0.5;
-};
+Decoding decoding_of(const std::string& name) { return name == "x4" ? Decoding::x4 : Decoding::x2; }
 
 /// One decoded line (or the end of a burst) handed to the node.
 struct EncoderSample {
@@ -81,11 +72,12 @@ struct EncoderSample {
 /// request() is used on that thread only.
 class ArduinoDriver {
  public:
-  ArduinoDriver(ArduinoSettings s, Handoff<EncoderSample>& samples, Handoff<DeviceNote>& events)
-      : s_(std::move(s)), samples_(samples), events_(events), decoder_(s_.decoding) {
+  ArduinoDriver(ArduinoMotorParams s, Handoff<EncoderSample>& samples, Handoff<DeviceNote>& events)
+      : s_(std::move(s)), samples_(samples), events_(events), decoder_(decoding_of(s_.decoding)) {
     link_ = std::make_unique<SerialLink>(
-        s_.link, SerialLink::Handlers{[this](std::span<const std::uint8_t> bytes, SteadyClock::time_point at) { on_data(bytes, at); },
-                                      [this](LinkStatus st, const std::string& text) { on_status(st, text); }});
+        s_.link, s_.reconnect,
+        SerialLink::Handlers{[this](std::span<const std::uint8_t> bytes, SteadyClock::time_point at) { on_data(bytes, at); },
+                             [this](LinkStatus st, const std::string& text) { on_status(st, text); }});
   }
   ~ArduinoDriver() { link_->stop(); }
 
@@ -110,7 +102,7 @@ class ArduinoDriver {
  private:
   double volts(const Command& c) const {
     const double v = arduino_digit_voltage(c.digit, s_.supply);
-    return c.dir == s_.forward ? v : -v;
+    return c.dir == s_.forward[0] ? v : -v;
   }
 
   void on_status(LinkStatus st, const std::string& text) {
@@ -187,9 +179,9 @@ class ArduinoDriver {
     if (!link_->connected()) return;
     const auto now = SteadyClock::now();
     if (!ready_) {
-      if (seconds(now - connected_at_) < s_.startup_delay_s) return;
+      if (seconds(now - connected_at_) < s_.startup_delay) return;
       // Lines before any command: a burst from before this connection; let it end.
-      if (foreign_ && seconds(now - last_line_) < s_.idle_timeout_s) return;
+      if (foreign_ && seconds(now - last_line_) < s_.idle_timeout) return;
       ready_ = true;
       burst_.reset();
     }
@@ -211,7 +203,7 @@ class ArduinoDriver {
     link_->post_after(0.02, [this] {
       const auto now = SteadyClock::now();
       if (link_->connected() && ready_) {
-        const bool silent = seconds(now - last_line_) > s_.idle_timeout_s;
+        const bool silent = seconds(now - last_line_) > s_.idle_timeout;
         if (burst_ && silent) {
           events_.push(DeviceNote{DeviceNote::Kind::warning, "the Arduino stopped printing " + std::to_string(burst_->lines) +
                                                                   " lines into a burst of " + std::to_string(s_.burst_samples) +
@@ -219,7 +211,7 @@ class ArduinoDriver {
           samples_.push(EncoderSample{now, decoder_.count(), 0.0, true});
           burst_.reset();
         }
-        if (outstanding_ && !burst_ && seconds(now - outstanding_->sent) > s_.idle_timeout_s && silent) {
+        if (outstanding_ && !burst_ && seconds(now - outstanding_->sent) > s_.idle_timeout && silent) {
           resent_.fetch_add(1);
           events_.push(DeviceNote{DeviceNote::Kind::warning,
                                   "no encoder lines after command '" +
@@ -246,7 +238,7 @@ class ArduinoDriver {
     SteadyClock::time_point sent;
   };
 
-  ArduinoSettings s_;
+  ArduinoMotorParams s_;
   Handoff<EncoderSample>& samples_;
   Handoff<DeviceNote>& events_;
   QuadratureDecoder decoder_;
@@ -262,8 +254,10 @@ class ArduinoDriver {
   std::atomic<std::uint64_t> garbage_{0}, skipped_{0}, lines_{0}, resent_{0};
 };
 
-class ArduinoMotorNode final : public Node {
+class ArduinoMotorNode final : public DeviceNode<EncoderSample> {
  public:
+  ArduinoMotorNode() : DeviceNode("devices.arduino_motor") {}
+
   void setup(NodeSpec& spec) override {
     spec.source();
     spec.device();
@@ -272,139 +266,64 @@ class ArduinoMotorNode final : public Node {
                       .describe("requested motor voltage, V (sign: direction); overrides the parameter when it arrives");
     encoder_out_ = spec.output("encoder", MessageType::count, "driving wheel's encoder count (X2 or X4), one per line");
     voltage_out_ = spec.output("voltage", MessageType::scalar, "motor voltage the firmware applies, V, one per line");
-    spec.param(device_, "device", "/dev/ttyACM0", "serial device of the Arduino (a /dev/serial/by-id/ link survives replugging)");
-    spec.param(baud_, "baud", std::int64_t{9600}, "baud rate (the E.1 firmware: 9600)").range(50, 4000000);
-    spec.param(voltage_, "voltage", 0.0, "requested motor voltage when no input drives it (sign: direction)")
-        .unit("V").range(-60, 60).runtime();
-    spec.param(supply_, "supply", 6.03, "motor driver (MD10C) supply voltage, section 5.6.2").unit("V").range(0.1, 60);
-    spec.param(forward_, "forward", "c", "direction command for positive voltage: c (clockwise, the firmware's reset state) or a")
-        .choices({"c", "a"});
-    spec.param(decoding_, "decoding", "x2", "quadrature decoding: x2 (edges of A, Appendix D.10) or x4").choices({"x2", "x4"});
-    spec.param(burst_samples_, "burst_samples", std::int64_t{2000}, "encoder lines the firmware prints per speed command")
-        .range(1, 100000000);
-    spec.param(send_ahead_, "send_ahead", std::int64_t{20}, "lines before a burst's end at which the next command is sent")
-        .range(0, 100000000);
-    spec.param(keep_streaming_, "keep_streaming", true, "send '0' bursts while the request is 0, so the encoder is read at rest");
-    spec.param(startup_delay_, "startup_delay", 2.0, "wait after opening the port before the first command (the Uno resets)")
-        .unit("s").range(0, 60);
-    spec.param(idle_timeout_, "idle_timeout", 0.5, "silence that ends a burst early or repeats an unanswered command")
-        .unit("s").range(0.01, 60);
-    reconnect_.declare(spec, "lost port");
-    spec.param(status_period_, "status_period", 5.0, "period of the counters event while they change (0: never)")
-        .unit("s").range(0, 3600);
-  }
-
-  void configure(ConfigureContext&) override {
-    reconnect_.check();
-    if (send_ahead_ >= burst_samples_) throw ConfigError("send_ahead must be below burst_samples", "send_ahead");
-  }
-
-  void process(Context& ctx) override {
-    clock_.observe(ctx.now(), "devices.arduino_motor");
-    if (!driver_) start(ctx);
-    if (ctx.is(voltage_in_)) request(ctx.input().as<Scalar>().value);
-    reporter_.say(ctx, events_.take());
-    gate_.publish(ctx, samples_, [&](const EncoderSample& s) { return clock_.to_run(s.arrival); },
-                  [&](const EncoderSample& s) {
-                    const Time t = std::clamp(clock_.to_run(s.arrival), last_t_, ctx.now());
-                    last_t_ = t;
-                    if (!s.end_of_burst) ctx.publish(encoder_out_, t, Count{s.count});
-                    if (s.voltage) ctx.publish(voltage_out_, t, Scalar{*s.voltage});
-                  });
-    if (const auto g = driver_->garbage(); g > counted_garbage_) {
-      ctx.count_drop(g - counted_garbage_);
-      counted_garbage_ = g;
-    }
-    if (const auto d = samples_.dropped() + events_.dropped(); d > counted_overflow_) {
-      ctx.count_drop(d - counted_overflow_);
-      counted_overflow_ = d;
-    }
-    report_status(ctx);
-    if (!ctx.has_input()) heartbeat(ctx);
+    spec.params(params_, "Arduino motor link");
   }
 
   void on_parameter_changed(std::string_view name) override {
-    if (name == "voltage" && driver_) request(voltage_);
-  }
-
-  void finish(Context& ctx) override {
-    driver_.reset();
-    reporter_.say(ctx, events_.take());
+    if (name == "voltage" && driver_) request(params_.voltage);
   }
 
  private:
-  void start(Context& ctx) {
-    ArduinoSettings s;
-    s.link = SerialLinkOptions{device_, static_cast<unsigned>(baud_.get()), reconnect_.min, reconnect_.max};
-    s.supply = supply_;
-    s.forward = forward_.get()[0];
-    s.decoding = decoding_.get() == "x4" ? Decoding::x4 : Decoding::x2;
-    s.burst_samples = burst_samples_;
-    s.send_ahead = send_ahead_;
-    s.keep_streaming = keep_streaming_;
-    s.startup_delay_s = startup_delay_;
-    s.idle_timeout_s = idle_timeout_;
-    const auto waker = ctx.waker();
-    samples_.set_waker(waker);
-    events_.set_waker(waker);
-    driver_ = std::make_unique<ArduinoDriver>(std::move(s), samples_, events_);
+  void start_device(Context&) override {
+    driver_ = std::make_unique<ArduinoDriver>(params_, items(), events());
     driver_->start();
-    request(voltage_);
-    next_status_ = ctx.now() + seconds_to_time(status_period_);
+    request(params_.voltage);
+  }
+  void stop_device() override { driver_.reset(); }
+
+  void on_input(Context& ctx) override {
+    if (ctx.is(voltage_in_)) request(ctx.input().as<Scalar>().value);
+  }
+
+  Time arrival(const EncoderSample& s) const override { return clock().to_run(s.arrival); }
+
+  void publish(Context& ctx, const EncoderSample& s) override {
+    const Time t = std::clamp(clock().to_run(s.arrival), last_t_, ctx.now());
+    last_t_ = t;
+    if (!s.end_of_burst) ctx.publish(encoder_out_, t, Count{s.count});
+    if (s.voltage) ctx.publish(voltage_out_, t, Scalar{*s.voltage});
+  }
+
+  std::uint64_t discarded() const override { return driver_->garbage() + items().dropped() + events().dropped(); }
+
+  double status_period() const override { return params_.status_period; }
+  std::string status_text() const override {
+    const auto& l = driver_->link_counters();
+    return "lines " + std::to_string(driver_->lines()) + ", garbage " + std::to_string(driver_->garbage()) +
+           ", skipped states " + std::to_string(driver_->skipped()) + ", commands repeated " +
+           std::to_string(driver_->resent()) + ", connects " + std::to_string(l.connects.load()) + ", open failures " +
+           std::to_string(l.open_failures.load()) + ", disconnects " + std::to_string(l.disconnects.load());
   }
 
   void request(double volts) {
     Command c;
-    c.digit = arduino_digit_for(volts, supply_);
-    const char backward = forward_.get()[0] == 'c' ? 'a' : 'c';
-    c.dir = volts < 0 ? backward : forward_.get()[0];
+    c.digit = arduino_digit_for(volts, params_.supply);
+    const char forward = params_.forward[0];
+    const char backward = forward == 'c' ? 'a' : 'c';
+    c.dir = volts < 0 ? backward : forward;
     if (c != last_request_ || !requested_) driver_->request(c);
     last_request_ = c;
     requested_ = true;
   }
 
-  void report_status(Context& ctx) {
-    if (status_period_ <= 0 || ctx.now() < next_status_) return;
-    next_status_ = ctx.now() + seconds_to_time(status_period_);
-    const auto& l = driver_->link_counters();
-    std::string text = "lines " + std::to_string(driver_->lines()) + ", garbage " + std::to_string(driver_->garbage()) +
-                       ", skipped states " + std::to_string(driver_->skipped()) + ", commands repeated " +
-                       std::to_string(driver_->resent()) + ", connects " + std::to_string(l.connects.load()) +
-                       ", open failures " + std::to_string(l.open_failures.load()) + ", disconnects " +
-                       std::to_string(l.disconnects.load());
-    if (text != last_status_) ctx.event("status: " + text);
-    last_status_ = text;
-  }
-
-  void heartbeat(Context& ctx) {
-    // Keeps the run alive and the status current; the data itself comes through the waker,
-    // whose wake-ups must not start heartbeats of their own.
-    if (ctx.now() < next_heartbeat_) return;
-    next_heartbeat_ = ctx.now() + kNanosPerSecond / 10;
-    if (next_heartbeat_ <= ctx.end_time()) ctx.wake_at(next_heartbeat_);
-  }
-
   InputPort voltage_in_;
   OutputPort encoder_out_, voltage_out_;
-  Param<std::string> device_, forward_, decoding_;
-  Param<std::int64_t> baud_, burst_samples_, send_ahead_;
-  Param<double> voltage_, supply_, startup_delay_, idle_timeout_, status_period_;
-  ReconnectParams reconnect_;
-  Param<bool> keep_streaming_;
+  ArduinoMotorParams params_;
 
-  Handoff<EncoderSample> samples_;
-  ArrivalGate<EncoderSample> gate_;
-  Handoff<DeviceNote> events_{4096};
   std::unique_ptr<ArduinoDriver> driver_;
-  RunClock clock_;
-  DeviceReporter reporter_;
   Time last_t_ = 0;
-  Time next_status_ = 0;
-  Time next_heartbeat_ = 0;
-  std::string last_status_;
   Command last_request_{};
   bool requested_ = false;
-  std::uint64_t counted_garbage_ = 0, counted_overflow_ = 0;
 };
 
 }  // namespace

@@ -42,12 +42,14 @@
 #include <opencv2/videoio.hpp>
 
 #include "tipcast/devices/device_thread.hpp"
+#include "tipcast/sdk/image.hpp"
 #include "tipcast/devices/video_source.hpp"
 #include "tipcast/node.hpp"
 #include "tipcast/opencv_threads.hpp"
 #include "tipcast/plugin.hpp"
 
-#include "reconnect_params.hpp"
+#include "camera_params.hpp"
+#include "device_node.hpp"
 
 namespace tipcast::devices {
 
@@ -64,21 +66,15 @@ struct Frame {
   cv::Mat gray;
 };
 
-struct CameraSettings {
-  std::string source;
-  int api = cv::CAP_ANY;
-  int width = 0, height = 0;
-  double fps = 0.0, exposure = 0.0, assumed_exposure = 0.016, latency = 0.0;
-  std::string timestamps = "auto";
-  bool paced = true, loop = false;
-  double backoff_min_s = 0.5, backoff_max_s = 8.0;
-};
+int capture_api(const std::string& name) {
+  return name == "v4l2" ? cv::CAP_V4L2 : name == "ffmpeg" ? cv::CAP_FFMPEG : name == "gstreamer" ? cv::CAP_GSTREAMER : cv::CAP_ANY;
+}
 
 /// The capture thread: opens, reads, converts, timestamps and hands over frames.
 class CaptureThread {
  public:
-  CaptureThread(CameraSettings s, Handoff<Frame>& frames, Handoff<DeviceNote>& events)
-      : s_(std::move(s)), frames_(frames), events_(events) {}
+  CaptureThread(CameraParams s, Handoff<Frame>& frames, Handoff<DeviceNote>& events)
+      : s_(std::move(s)), api_(capture_api(s_.api)), frames_(frames), events_(events) {}
   ~CaptureThread() { stop(); }
   void start() { thread_ = std::thread([this] { run(); }); }
   void stop() {
@@ -104,7 +100,7 @@ class CaptureThread {
   bool sleep_backoff() {
     const bool awake = sleep_until(SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(
                                                             std::chrono::duration<double>(backoff_s_)));
-    backoff_s_ = std::min(backoff_s_ * 2.0, s_.backoff_max_s);
+    backoff_s_ = std::min(backoff_s_ * 2.0, s_.reconnect.max_s);
     return awake;
   }
 
@@ -131,7 +127,7 @@ class CaptureThread {
     std::error_code ec;
     const std::string path = numeric ? "/dev/video" + s_.source : s_.source;
     if (path.rfind("/dev/", 0) == 0 && !std::filesystem::exists(path, ec)) return false;
-    const bool ok = numeric ? cap.open(std::stoi(s_.source), s_.api) : cap.open(s_.source, s_.api);
+    const bool ok = numeric ? cap.open(std::stoi(s_.source), api_) : cap.open(s_.source, api_);
     if (!ok || !cap.isOpened()) return false;
     if (s_.width > 0) cap.set(cv::CAP_PROP_FRAME_WIDTH, s_.width);
     if (s_.height > 0) cap.set(cv::CAP_PROP_FRAME_HEIGHT, s_.height);
@@ -172,7 +168,7 @@ class CaptureThread {
   }
 
   void run() {
-    backoff_s_ = s_.backoff_min_s;
+    backoff_s_ = s_.reconnect.min_s;
     while (!stopping()) {
       std::string no_videoio;
       const std::unique_ptr<VideoSource> source = new_video_source(no_videoio);
@@ -227,7 +223,7 @@ class CaptureThread {
           continue;
         }
         delivered = true;
-        backoff_s_ = s_.backoff_min_s;
+        backoff_s_ = s_.reconnect.min_s;
         double capture_s = steady_seconds(arrival) - s_.latency - exposure / 2;
         std::optional<double> pts_s;
         if (file && s_.timestamps != "arrival") {
@@ -248,7 +244,8 @@ class CaptureThread {
     }
   }
 
-  CameraSettings s_;
+  CameraParams s_;
+  int api_;  ///< the OpenCV backend (cv::CAP_*)
   Handoff<Frame>& frames_;
   Handoff<DeviceNote>& events_;
   std::thread thread_;
@@ -261,106 +258,49 @@ class CaptureThread {
   std::atomic<std::uint64_t> bad_{0};
 };
 
-class CameraNode final : public Node {
+class CameraNode final : public DeviceNode<Frame> {
  public:
+  CameraNode() : DeviceNode("devices.camera") {}
+
   void setup(NodeSpec& spec) override {
     spec.source();
     spec.device();
     image_out_ = spec.output("image", MessageType::image, "8-bit grey frame; t capture (mid-exposure), t_avail arrival");
-    spec.param(source_, "device", "0", "camera index (0 is /dev/video0), device path, video file or URL");
-    spec.param(api_, "api", "auto", "OpenCV backend: auto, v4l2, ffmpeg or gstreamer").choices({"auto", "v4l2", "ffmpeg", "gstreamer"});
-    spec.param(width_, "width", std::int64_t{0}, "requested frame width (0: the camera's)").unit("px").range(0, 100000);
-    spec.param(height_, "height", std::int64_t{0}, "requested frame height (0: the camera's)").unit("px").range(0, 100000);
-    spec.param(fps_, "fps", 0.0, "requested frame rate (0: the camera's)").unit("Hz").range(0, 10000);
-    spec.param(exposure_, "exposure", 0.0, "requested exposure time, manual exposure (0: the camera's automatic exposure)")
-        .unit("s").range(0, 10);
-    spec.param(assumed_exposure_, "assumed_exposure", 0.016, "exposure taken for timestamps when `exposure` is 0 (16 ms: section 4.2.5)")
-        .unit("s").range(0, 10);
-    spec.param(latency_, "latency", 0.0, "transfer delay subtracted from arrival-based capture times").unit("s").range(0, 10);
-    spec.param(timestamps_, "timestamps", "auto", "capture time from: auto (the backend's when usable) or arrival").choices({"auto", "arrival"});
-    spec.param(paced_, "paced", true, "video files: release each frame at its presentation time");
-    spec.param(loop_, "loop", false, "video files: start again at the end");
-    spec.param(queue_, "queue", std::int64_t{4}, "frames that may wait for the pipeline before the oldest is dropped").range(1, 10000);
-    reconnect_.declare(spec, "failed camera");
+    spec.params(params_, "camera");
   }
 
   void configure(ConfigureContext&) override {
-    reconnect_.check();
     keep_opencv_on_calling_thread();  // the capture thread converts colour frames
   }
 
-  void process(Context& ctx) override {
-    clock_.observe(ctx.now(), "devices.camera");
-    if (!capture_) start(ctx);
-    reporter_.say(ctx, events_.take());
-    gate_.publish(ctx, frames_, [&](const Frame& f) { return clock_.to_run_seconds(f.arrival_s); },
-                  [&](const Frame& f) {
-                    Time t = clock_.to_run_seconds(f.capture_s);
-                    if (f.pts_s) {
-                      // A file's frames keep their exact spacing: one anchor, then the presentation times.
-                      if (!anchor_) anchor_ = t - seconds_to_time(*f.pts_s);
-                      t = *anchor_ + seconds_to_time(*f.pts_s);
-                    }
-                    t = std::clamp(t, Time{0}, ctx.now());
-                    ctx.publish(image_out_, t, Image{f.gray});
-                  });
-    const std::uint64_t dropped = frames_.dropped() + capture_->bad_frames();
-    if (dropped > counted_) {
-      ctx.count_drop(dropped - counted_);
-      counted_ = dropped;
-    }
-    if (ctx.now() >= next_heartbeat_) {
-      next_heartbeat_ = ctx.now() + kNanosPerSecond / 10;
-      if (next_heartbeat_ <= ctx.end_time()) ctx.wake_at(next_heartbeat_);
-    }
-  }
-
-  void finish(Context& ctx) override {
-    capture_.reset();
-    reporter_.say(ctx, events_.take());
-  }
-
  private:
-  void start(Context& ctx) {
-    CameraSettings s;
-    s.source = source_;
-    const std::string& api = api_.get();
-    s.api = api == "v4l2" ? cv::CAP_V4L2 : api == "ffmpeg" ? cv::CAP_FFMPEG : api == "gstreamer" ? cv::CAP_GSTREAMER : cv::CAP_ANY;
-    s.width = static_cast<int>(width_.get());
-    s.height = static_cast<int>(height_.get());
-    s.fps = fps_;
-    s.exposure = exposure_;
-    s.assumed_exposure = assumed_exposure_;
-    s.latency = latency_;
-    s.timestamps = timestamps_;
-    s.paced = paced_;
-    s.loop = loop_;
-    s.backoff_min_s = reconnect_.min;
-    s.backoff_max_s = reconnect_.max;
-    frames_.set_capacity(static_cast<std::size_t>(queue_.get()));
-    const auto waker = ctx.waker();
-    frames_.set_waker(waker);
-    events_.set_waker(waker);
-    capture_ = std::make_unique<CaptureThread>(std::move(s), frames_, events_);
+  void start_device(Context&) override {
+    items().set_capacity(static_cast<std::size_t>(params_.queue));
+    capture_ = std::make_unique<CaptureThread>(params_, items(), events());
     capture_->start();
   }
+  void stop_device() override { capture_.reset(); }
+
+  Time arrival(const Frame& f) const override { return clock().to_run_seconds(f.arrival_s); }
+
+  void publish(Context& ctx, const Frame& f) override {
+    Time t = clock().to_run_seconds(f.capture_s);
+    if (f.pts_s) {
+      // A file's frames keep their exact spacing: one anchor, then the presentation times.
+      if (!anchor_) anchor_ = t - seconds_to_time(*f.pts_s);
+      t = *anchor_ + seconds_to_time(*f.pts_s);
+    }
+    t = std::clamp(t, Time{0}, ctx.now());
+    ctx.publish(image_out_, t, make_image(f.gray));
+  }
+
+  std::uint64_t discarded() const override { return items().dropped() + capture_->bad_frames(); }
 
   OutputPort image_out_;
-  Param<std::string> source_, api_, timestamps_;
-  Param<std::int64_t> width_, height_, queue_;
-  Param<double> fps_, exposure_, assumed_exposure_, latency_;
-  ReconnectParams reconnect_;
-  Param<bool> paced_, loop_;
+  CameraParams params_;
 
-  Handoff<Frame> frames_{4};
-  ArrivalGate<Frame> gate_;
-  Handoff<DeviceNote> events_{4096};
   std::unique_ptr<CaptureThread> capture_;
-  RunClock clock_;
-  DeviceReporter reporter_;
-  Time next_heartbeat_ = 0;
   std::optional<Time> anchor_;
-  std::uint64_t counted_ = 0;
 };
 
 }  // namespace

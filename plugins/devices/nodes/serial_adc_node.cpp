@@ -39,7 +39,8 @@
 #include "tipcast/node.hpp"
 #include "tipcast/plugin.hpp"
 
-#include "reconnect_params.hpp"
+#include "device_node.hpp"
+#include "serial_adc_params.hpp"
 
 namespace tipcast::devices {
 
@@ -56,20 +57,19 @@ struct AdcSample {
   std::optional<double> drift;   ///< a renewed clock fit
 };
 
-struct AdcSettings {
-  SerialLinkOptions link;
-  AdcStreamParser::Format format = AdcStreamParser::Format::binary;
-  ClockMapper::Options clock;
-};
+AdcStreamParser::Format adc_format(const std::string& name) {
+  return name == "text" ? AdcStreamParser::Format::text : AdcStreamParser::Format::binary;
+}
 
 /// Parses frames and maps their clock on the serial link's thread.
 class AdcDriver {
  public:
-  AdcDriver(AdcSettings s, Handoff<AdcSample>& samples, Handoff<DeviceNote>& events)
-      : s_(std::move(s)), samples_(samples), events_(events), parser_(s_.format), clock_(s_.clock) {
+  AdcDriver(SerialAdcParams s, Handoff<AdcSample>& samples, Handoff<DeviceNote>& events)
+      : s_(std::move(s)), samples_(samples), events_(events), parser_(adc_format(s_.format)), clock_(s_.clock) {
     link_ = std::make_unique<SerialLink>(
-        s_.link, SerialLink::Handlers{[this](std::span<const std::uint8_t> b, SteadyClock::time_point at) { on_data(b, at); },
-                                      [this](LinkStatus st, const std::string& text) { on_status(st, text); }});
+        s_.link, s_.reconnect,
+        SerialLink::Handlers{[this](std::span<const std::uint8_t> b, SteadyClock::time_point at) { on_data(b, at); },
+                             [this](LinkStatus st, const std::string& text) { on_status(st, text); }});
   }
   ~AdcDriver() { link_->stop(); }
   void start() { link_->start(); }
@@ -102,7 +102,7 @@ class AdcDriver {
     if (after.garbage > before.garbage) {
       garbage_.fetch_add(after.garbage - before.garbage);
       events_.push(DeviceNote{DeviceNote::Kind::warning,
-                              std::string(s_.format == AdcStreamParser::Format::binary ? "bytes outside frames skipped"
+                              std::string(adc_format(s_.format) == AdcStreamParser::Format::binary ? "bytes outside frames skipped"
                                                                                        : "garbage lines skipped") +
                                   "; " + std::to_string(after.garbage) + " so far"});
     }
@@ -139,7 +139,7 @@ class AdcDriver {
     samples_.push(out);
   }
 
-  AdcSettings s_;
+  SerialAdcParams s_;
   Handoff<AdcSample>& samples_;
   Handoff<DeviceNote>& events_;
   AdcStreamParser parser_;
@@ -151,8 +151,10 @@ class AdcDriver {
   std::atomic<std::uint64_t> frames_{0}, crc_errors_{0}, garbage_{0}, lost_{0}, duplicates_{0}, restarts_{0};
 };
 
-class SerialAdcNode final : public Node {
+class SerialAdcNode final : public DeviceNode<AdcSample> {
  public:
+  SerialAdcNode() : DeviceNode("devices.serial_adc") {}
+
   void setup(NodeSpec& spec) override {
     spec.source();
     spec.device();
@@ -160,107 +162,59 @@ class SerialAdcNode final : public Node {
     lost_out_ = spec.output("lost", MessageType::count, "frames lost so far, from the sequence numbers");
     drift_out_ = spec.output("clock_drift", MessageType::scalar,
                              "fitted host seconds per device second minus 1 (negative: the device clock runs fast)");
-    spec.param(device_, "device", "/dev/ttyACM1", "serial device of the ADC");
-    spec.param(baud_, "baud", std::int64_t{921600}, "baud rate (ignored by USB CDC devices)").range(50, 20000000);
-    spec.param(format_, "format", "binary", "frame form: binary (16-byte frames) or text (one line per frame)")
-        .choices({"binary", "text"});
-    spec.param(adc_bits_, "adc_bits", std::int64_t{12}, "ADC resolution; full scale is 2^adc_bits - 1 counts").range(1, 16);
-    spec.param(vref_, "vref", 3.3, "ADC reference: the voltage of full scale").unit("V").range(1e-3, 100);
-    spec.param(rate_, "rate", 11000.0, "nominal frame rate (sizes the hand-over queue)").unit("Hz").range(1, 1e6);
-    spec.param(clock_block_, "clock_block", 0.25, "device time per block of the clock fit").unit("s").range(1e-3, 60);
-    spec.param(clock_blocks_, "clock_blocks", std::int64_t{240}, "blocks the clock fit spans").range(2, 100000);
-    reconnect_.declare(spec, "lost port");
-    spec.param(status_period_, "status_period", 5.0, "period of the counters event while they change (0: never)")
-        .unit("s").range(0, 3600);
+    spec.params(params_, "serial ADC");
   }
 
   void configure(ConfigureContext&) override {
-    reconnect_.check();
-  }
-
-  void process(Context& ctx) override {
-    clock_.observe(ctx.now(), "devices.serial_adc");
-    if (!driver_) start(ctx);
-    reporter_.say(ctx, events_.take());
-    const double full_scale = std::ldexp(1.0, static_cast<int>(adc_bits_.get())) - 1.0;
-    gate_.publish(ctx, samples_, [&](const AdcSample& s) { return clock_.to_run_seconds(s.arrival_s); },
-                  [&](const AdcSample& s) {
-                    const Time arrived = std::clamp(clock_.to_run_seconds(s.arrival_s), Time{0}, ctx.now());
-                    if (s.new_loss) ctx.publish(lost_out_, arrived, Count{static_cast<std::int64_t>(s.lost_total)});
-                    if (s.drift) ctx.publish(drift_out_, arrived, Scalar{*s.drift});
-                    if (std::any_of(s.counts.begin(), s.counts.end(), [&](std::uint16_t c) { return c > full_scale; })) {
-                      ctx.count_drop();
-                      reporter_.say(ctx, DeviceNote::Kind::warning,
-                                    "sample above the " + std::to_string(adc_bits_.get()) + "-bit full scale, frame dropped");
-                      return;
-                    }
-                    const Time t = std::clamp(clock_.to_run_seconds(s.host_s), last_t_, ctx.now());
-                    last_t_ = t;
-                    const double k = vref_ / full_scale;
-                    ctx.publish(accel_out_, t, Vector3{s.counts[0] * k, s.counts[1] * k, s.counts[2] * k});
-                  });
-    const std::uint64_t rejected = driver_->crc_errors() + driver_->garbage() + driver_->duplicates() + samples_.dropped();
-    if (rejected > counted_) {
-      ctx.count_drop(rejected - counted_);
-      counted_ = rejected;
-    }
-    report_status(ctx);
-    if (ctx.now() >= next_heartbeat_) {
-      next_heartbeat_ = ctx.now() + kNanosPerSecond / 10;
-      if (next_heartbeat_ <= ctx.end_time()) ctx.wake_at(next_heartbeat_);
-    }
-  }
-
-  void finish(Context& ctx) override {
-    driver_.reset();
-    reporter_.say(ctx, events_.take());
+    full_scale_ = std::ldexp(1.0, static_cast<int>(params_.adc_bits)) - 1.0;
   }
 
  private:
-  void start(Context& ctx) {
-    AdcSettings s;
-    s.link = SerialLinkOptions{device_, static_cast<unsigned>(baud_.get()), reconnect_.min, reconnect_.max};
-    s.format = format_.get() == "text" ? AdcStreamParser::Format::text : AdcStreamParser::Format::binary;
-    s.clock = ClockMapper::Options{clock_block_, static_cast<std::size_t>(clock_blocks_.get())};
+  void start_device(Context&) override {
     // Ten seconds of frames may wait for the node before the oldest are dropped.
-    samples_.set_capacity(static_cast<std::size_t>(std::max(1024.0, 10.0 * rate_)));
-    const auto waker = ctx.waker();
-    samples_.set_waker(waker);
-    events_.set_waker(waker);
-    driver_ = std::make_unique<AdcDriver>(std::move(s), samples_, events_);
+    items().set_capacity(static_cast<std::size_t>(std::max(1024.0, 10.0 * params_.rate)));
+    driver_ = std::make_unique<AdcDriver>(params_, items(), events());
     driver_->start();
-    next_status_ = ctx.now() + seconds_to_time(status_period_);
+  }
+  void stop_device() override { driver_.reset(); }
+
+  Time arrival(const AdcSample& s) const override { return clock().to_run_seconds(s.arrival_s); }
+
+  void publish(Context& ctx, const AdcSample& s) override {
+    const Time arrived = std::clamp(clock().to_run_seconds(s.arrival_s), Time{0}, ctx.now());
+    if (s.new_loss) ctx.publish(lost_out_, arrived, Count{static_cast<std::int64_t>(s.lost_total)});
+    if (s.drift) ctx.publish(drift_out_, arrived, Scalar{*s.drift});
+    if (std::any_of(s.counts.begin(), s.counts.end(), [&](std::uint16_t c) { return c > full_scale_; })) {
+      ctx.count_drop();
+      warn(ctx, "sample above the " + std::to_string(params_.adc_bits) + "-bit full scale, frame dropped");
+      return;
+    }
+    const Time t = std::clamp(clock().to_run_seconds(s.host_s), last_t_, ctx.now());
+    last_t_ = t;
+    const double k = params_.vref / full_scale_;
+    ctx.publish(accel_out_, t, Vector3{s.counts[0] * k, s.counts[1] * k, s.counts[2] * k});
   }
 
-  void report_status(Context& ctx) {
-    if (status_period_ <= 0 || ctx.now() < next_status_) return;
-    next_status_ = ctx.now() + seconds_to_time(status_period_);
+  std::uint64_t discarded() const override {
+    return driver_->crc_errors() + driver_->garbage() + driver_->duplicates() + items().dropped();
+  }
+
+  double status_period() const override { return params_.status_period; }
+  std::string status_text() const override {
     const auto& l = driver_->link_counters();
-    const std::string text = "frames " + std::to_string(driver_->frames()) + ", lost " + std::to_string(driver_->lost()) +
-                             ", crc errors " + std::to_string(driver_->crc_errors()) + ", garbage " +
-                             std::to_string(driver_->garbage()) + ", duplicates " + std::to_string(driver_->duplicates()) +
-                             ", restarts " + std::to_string(driver_->restarts()) + ", connects " +
-                             std::to_string(l.connects.load()) + ", open failures " + std::to_string(l.open_failures.load()) +
-                             ", disconnects " + std::to_string(l.disconnects.load());
-    if (text != last_status_) ctx.event("status: " + text);
-    last_status_ = text;
+    return "frames " + std::to_string(driver_->frames()) + ", lost " + std::to_string(driver_->lost()) +
+           ", crc errors " + std::to_string(driver_->crc_errors()) + ", garbage " + std::to_string(driver_->garbage()) +
+           ", duplicates " + std::to_string(driver_->duplicates()) + ", restarts " + std::to_string(driver_->restarts()) +
+           ", connects " + std::to_string(l.connects.load()) + ", open failures " + std::to_string(l.open_failures.load()) +
+           ", disconnects " + std::to_string(l.disconnects.load());
   }
 
   OutputPort accel_out_, lost_out_, drift_out_;
-  Param<std::string> device_, format_;
-  Param<std::int64_t> baud_, adc_bits_, clock_blocks_;
-  Param<double> vref_, rate_, clock_block_, status_period_;
-  ReconnectParams reconnect_;
+  SerialAdcParams params_;
+  double full_scale_ = 0.0;  ///< counts, 2^adc_bits - 1
 
-  Handoff<AdcSample> samples_;
-  ArrivalGate<AdcSample> gate_;
-  Handoff<DeviceNote> events_{4096};
   std::unique_ptr<AdcDriver> driver_;
-  RunClock clock_;
-  DeviceReporter reporter_;
-  Time last_t_ = 0, next_status_ = 0, next_heartbeat_ = 0;
-  std::string last_status_;
-  std::uint64_t counted_ = 0;
+  Time last_t_ = 0;
 };
 
 }  // namespace

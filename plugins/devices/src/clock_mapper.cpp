@@ -24,7 +24,7 @@ void ClockMapper::add(double device_s, double host_s) {
     block_min_ = p;
   } else if (index != block_index_) {
     window_.push_back(block_min_);
-    while (window_.size() > options_.blocks) window_.pop_front();
+    while (window_.size() > static_cast<std::size_t>(options_.blocks)) window_.pop_front();
     refit();
     block_index_ = index;
     block_min_ = p;

@@ -33,6 +33,7 @@ std::string describe_open_error(const std::string& device, int errno_value, cons
 struct SerialLink::Impl {
   SerialLink& owner;
   SerialLinkOptions options;
+  ReconnectParams backoff;
   Handlers handlers;
   asio::io_context io;
   asio::executor_work_guard<asio::io_context::executor_type> work{io.get_executor()};
@@ -47,8 +48,8 @@ struct SerialLink::Impl {
   SteadyClock::time_point connected_at{};
   std::thread thread;
 
-  Impl(SerialLink& o, SerialLinkOptions opt, Handlers h)
-      : owner(o), options(std::move(opt)), handlers(std::move(h)), backoff_s(options.backoff_min_s) {}
+  Impl(SerialLink& o, SerialLinkOptions opt, ReconnectParams b, Handlers h)
+      : owner(o), options(std::move(opt)), backoff(b), handlers(std::move(h)), backoff_s(backoff.min_s) {}
 
   void status(LinkStatus s, const std::string& text) {
     if (handlers.on_status) handlers.on_status(s, text);
@@ -60,7 +61,7 @@ struct SerialLink::Impl {
     port.open(options.device, ec);
     if (!ec) {
       using base = asio::serial_port_base;
-      port.set_option(base::baud_rate(options.baud), ec);
+      port.set_option(base::baud_rate(static_cast<unsigned>(options.baud)), ec);
       if (!ec) port.set_option(base::character_size(8), ec);
       if (!ec) port.set_option(base::parity(base::parity::none), ec);
       if (!ec) port.set_option(base::stop_bits(base::stop_bits::one), ec);
@@ -88,7 +89,7 @@ struct SerialLink::Impl {
 
   void schedule_reopen() {
     reopen_timer.expires_after(std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(backoff_s)));
-    backoff_s = std::min(backoff_s * 2.0, options.backoff_max_s);
+    backoff_s = std::min(backoff_s * 2.0, backoff.max_s);
     reopen_timer.async_wait([this](const boost::system::error_code& ec) {
       if (!ec) open();
     });
@@ -103,7 +104,7 @@ struct SerialLink::Impl {
     outbox.clear();
     writing = false;
     const double lasted = std::chrono::duration<double>(SteadyClock::now() - connected_at).count();
-    if (lasted >= options.backoff_min_s) backoff_s = options.backoff_min_s;
+    if (lasted >= backoff.min_s) backoff_s = backoff.min_s;
     status(LinkStatus::disconnected, "lost " + options.device + ": " + (ec == asio::error::eof ? std::string("end of file") : ec.message()) +
                                          "; reopening in " + std::to_string(backoff_s).substr(0, 4) + " s");
     schedule_reopen();
@@ -140,8 +141,8 @@ struct SerialLink::Impl {
   }
 };
 
-SerialLink::SerialLink(SerialLinkOptions options, Handlers handlers)
-    : impl_(std::make_unique<Impl>(*this, std::move(options), std::move(handlers))) {}
+SerialLink::SerialLink(SerialLinkOptions options, ReconnectParams backoff, Handlers handlers)
+    : impl_(std::make_unique<Impl>(*this, std::move(options), backoff, std::move(handlers))) {}
 
 SerialLink::~SerialLink() { stop(); }
 

@@ -17,15 +17,23 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <deque>
+
+#include "tipcast/sdk/params.hpp"
 
 namespace tipcast::devices {
 
 class ClockMapper {
  public:
   struct Options {
-    double block_s = 0.25;   ///< device seconds per block
-    std::size_t blocks = 240;  ///< blocks in the fit (60 s by default)
+    double block_s = 0.25;      ///< device seconds per block
+    std::int64_t blocks = 240;  ///< blocks in the fit (60 s by default)
+
+    static void describe(FieldList<Options>& f) {
+      f.field(&Options::block_s, "clock_block", "device time per block of the clock fit").unit("s").range(1e-3, 60);
+      f.field(&Options::blocks, "clock_blocks", "blocks the clock fit spans").range(2, 100000);
+    }
   };
   ClockMapper() : ClockMapper(Options{}) {}
   explicit ClockMapper(Options options) : options_(options) {}

@@ -5,8 +5,8 @@
 // steady clock, to on_data(). A failed open (no such device, permission denied, not a
 // serial port) or a lost connection (the USB cable pulled: read error or end of file)
 // is reported through on_status() with a readable reason and retried after a backoff
-// that doubles from `backoff_min_s` up to `backoff_max_s` and returns to the minimum
-// once a connection lasted `backoff_min_s`. Every callback runs on the I/O thread;
+// (ReconnectParams, reconnect.hpp) that doubles from its `min_s` up to its `max_s` and
+// returns to the minimum once a connection lasted `min_s`. Every callback runs on the I/O thread;
 // write() and post() may be called from any thread and never block.
 #pragma once
 
@@ -18,15 +18,17 @@
 #include <span>
 #include <string>
 
+#include "tipcast/devices/reconnect.hpp"
+
 namespace tipcast::devices {
 
 using SteadyClock = std::chrono::steady_clock;
 
+/// What to open. A node describes these fields itself (each device has its own default
+/// device, baud rate and limits).
 struct SerialLinkOptions {
   std::string device;
-  unsigned baud = 9600;
-  double backoff_min_s = 0.5;
-  double backoff_max_s = 8.0;
+  std::int64_t baud = 9600;
 };
 
 enum class LinkStatus : std::uint8_t {
@@ -46,7 +48,7 @@ class SerialLink {
     std::function<void(std::span<const std::uint8_t>, SteadyClock::time_point)> on_data;
     std::function<void(LinkStatus, const std::string&)> on_status;
   };
-  SerialLink(SerialLinkOptions options, Handlers handlers);
+  SerialLink(SerialLinkOptions options, ReconnectParams backoff, Handlers handlers);
   ~SerialLink();  ///< stops and joins the thread
   SerialLink(const SerialLink&) = delete;
   SerialLink& operator=(const SerialLink&) = delete;
