@@ -66,6 +66,8 @@ if(TIPCAST_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+  # core_dependency_rules: core links and includes nothing of plugins/ and server/.
+  add_subdirectory(tests/rules)
 endif()
 # The fuzz targets' entry functions: fuzzers with TIPCAST_FUZZ, a regression test otherwise.
 if((TIPCAST_FUZZ OR TIPCAST_BUILD_TESTS) AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz/CMakeLists.txt)
