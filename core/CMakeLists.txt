@@ -2,6 +2,7 @@ add_library(tipcast_core SHARED
   src/time.cpp
   src/message.cpp
   src/message_codec.cpp
+  src/text.cpp
   src/param.cpp
   src/node.cpp
   src/diagnostics.cpp

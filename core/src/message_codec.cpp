@@ -135,34 +135,6 @@ void append_csv_row(const Message& msg, std::string& out, const ImageWriter& wri
   std::visit(Visitor{out, msg, write_image}, msg.payload);
 }
 
-std::vector<std::string> split_csv_line(std::string_view line) {
-  std::vector<std::string> fields(1);
-  bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"') {
-        if (i + 1 < line.size() && line[i + 1] == '"') {
-          fields.back() += '"';
-          ++i;
-        } else {
-          quoted = false;
-        }
-      } else {
-        fields.back() += c;
-      }
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      fields.emplace_back();
-    } else if (c != '\r') {
-      fields.back() += c;
-    }
-  }
-  if (quoted) throw std::invalid_argument("unterminated quoted field");
-  return fields;
-}
-
 Message parse_csv_row(MessageType type, std::span<const std::string_view> f, const ImageReader& read_image) {
   const auto cols = csv_columns(type);
   if (f.size() < cols.size()) {

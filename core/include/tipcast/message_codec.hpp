@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tipcast/message.hpp"
+#include "tipcast/sdk/text.hpp"
 
 namespace tipcast {
 
@@ -33,8 +34,8 @@ void append_csv_row(const Message& msg, std::string& out, const ImageWriter& wri
 Message parse_csv_row(MessageType type, std::span<const std::string_view> fields,
                       const ImageReader& read_image = {});
 
-/// Splits a CSV line on commas, honouring double quotes (event text). Quotes are removed.
-std::vector<std::string> split_csv_line(std::string_view line);
+// split_csv_line(line), which splits a row as parse_csv_row expects it (event text in double
+// quotes), is declared in tipcast/sdk/text.hpp, included above, with the other text helpers.
 
 /// JSON form of a message: {"t": s, "t_avail": s, "seq": n, ...payload fields}.
 /// Images are described by their size, not their pixels.

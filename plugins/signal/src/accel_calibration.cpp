@@ -5,26 +5,12 @@
 #include <fstream>
 #include <map>
 #include <optional>
-#include <sstream>
+
+#include "tipcast/sdk/text.hpp"
 
 namespace tipcast::signal {
 
 namespace {
-
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return {};
-  return s.substr(b, s.find_last_not_of(" \t\r") - b + 1);
-}
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> cells;
-  std::stringstream ss(line);
-  std::string cell;
-  while (std::getline(ss, cell, ',')) cells.push_back(trim(cell));
-  if (!line.empty() && line.back() == ',') cells.emplace_back();
-  return cells;
-}
 
 std::optional<CaptureFace> parse_face(const std::string& s) {
   if (s.size() < 3 || s[1] != '_' || (s[0] != 'x' && s[0] != 'y' && s[0] != 'z')) return std::nullopt;
@@ -56,9 +42,10 @@ std::vector<CaptureSample> read_calibration_csv(const std::string& file) {
   auto where = [&] { return std::string(file).append(":").append(std::to_string(line_no)).append(": "); };
   while (std::getline(in, line)) {
     ++line_no;
-    const std::string t = trim(line);
+    const std::string_view t = trim(line);
     if (t.empty() || t[0] == '#') continue;
-    const auto cells = split(t);
+    std::vector<std::string> cells;  // commas only: a capture file has no quoted cells
+    for (std::string_view c : split(t, ',')) cells.emplace_back(trim(c));
     if (col.empty()) {
       for (std::size_t i = 0; i < cells.size(); ++i) col[cells[i]] = i;
       for (const char* need : {"face", "x", "y", "z"}) {
