@@ -3,6 +3,7 @@ add_library(tipcast_core SHARED
   src/message.cpp
   src/message_codec.cpp
   src/text.cpp
+  src/payload_fields.cpp
   src/param.cpp
   src/node.cpp
   src/diagnostics.cpp

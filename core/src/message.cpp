@@ -3,13 +3,13 @@
 #include <array>
 #include <cmath>
 
+#include "tipcast/payload_fields.hpp"
+
 namespace tipcast {
 
 namespace {
 constexpr std::array<std::string_view, kMessageTypeCount + 1> kTypeNames = {
     "scalar", "vector3", "count", "image", "truth", "estimate", "prediction", "event", "any"};
-
-bool finite(double v) { return std::isfinite(v); }
 }  // namespace
 
 const std::string& Event::str() const {
@@ -27,20 +27,10 @@ std::optional<MessageType> message_type_from_name(std::string_view name) {
 }
 
 bool payload_is_finite(const Payload& payload) {
-  struct Visitor {
-    bool operator()(const Scalar& p) const { return finite(p.value); }
-    bool operator()(const Vector3& p) const { return finite(p.x) && finite(p.y) && finite(p.z); }
-    bool operator()(const Count&) const { return true; }
-    bool operator()(const Image&) const { return true; }
-    bool operator()(const Truth& p) const {
-      return finite(p.tip_w) && finite(p.tip_w_dot) && finite(p.tip_w_ddot) && finite(p.base_d) &&
-             finite(p.base_v) && finite(p.base_a);
-    }
-    bool operator()(const Estimate& p) const { return finite(p.value) && finite(p.rate) && finite(p.variance); }
-    bool operator()(const Prediction& p) const { return finite(p.value) && finite(p.variance); }
-    bool operator()(const Event&) const { return true; }
-  };
-  return std::visit(Visitor{}, payload);
+  for (const PayloadField& f : payload_fields(static_cast<MessageType>(payload.index()))) {
+    if (f.kind == FieldKind::real && !std::isfinite(f.read_real(payload))) return false;
+  }
+  return true;
 }
 
 Event make_event(std::string text) { return Event{std::make_shared<const std::string>(std::move(text))}; }

@@ -3,6 +3,9 @@
 #include <array>
 #include <charconv>
 #include <stdexcept>
+#include <vector>
+
+#include "tipcast/payload_fields.hpp"
 
 namespace tipcast {
 
@@ -10,14 +13,31 @@ namespace {
 
 using Columns = std::span<const std::string_view>;
 
-constexpr std::string_view kScalarCols[] = {"t", "value"};
-constexpr std::string_view kVector3Cols[] = {"t", "x", "y", "z"};
-constexpr std::string_view kCountCols[] = {"t", "count"};
+// Images and events have no numeric fields; the other types' columns are `t` and their
+// payload_fields().
 constexpr std::string_view kImageCols[] = {"t", "t_avail", "file"};
-constexpr std::string_view kTruthCols[] = {"t", "tip_w", "tip_w_dot", "tip_w_ddot", "base_d", "base_v", "base_a"};
-constexpr std::string_view kEstimateCols[] = {"t", "value", "rate", "variance"};
-constexpr std::string_view kPredictionCols[] = {"t", "t_target", "value", "variance"};
 constexpr std::string_view kEventCols[] = {"t", "text"};
+
+/// "t" and the payload_fields() names of each type with numeric fields, built once.
+const std::vector<std::string_view>& numeric_columns(MessageType type) {
+  static const auto table = [] {
+    std::array<std::vector<std::string_view>, kMessageTypeCount> cols;
+    for (std::size_t i = 0; i < kMessageTypeCount; ++i) {
+      const auto fields = payload_fields(static_cast<MessageType>(i));
+      if (fields.empty()) continue;
+      cols[i].push_back("t");
+      for (const PayloadField& f : fields) cols[i].push_back(f.name);
+    }
+    return cols;
+  }();
+  return table[static_cast<std::size_t>(type)];
+}
+
+/// j[key] without building a key string when j has it already (the reused object).
+nlohmann::json& member(nlohmann::json& j, std::string_view key) {
+  const auto it = j.find(key);
+  return it != j.end() ? *it : j[std::string(key)];
+}
 
 void put(std::string& out, double v) {
   out += ',';
@@ -69,70 +89,42 @@ std::string format_double(double value) {
 }
 
 Columns csv_columns(MessageType type) {
-  switch (type) {
-    case MessageType::scalar: return kScalarCols;
-    case MessageType::vector3: return kVector3Cols;
-    case MessageType::count: return kCountCols;
-    case MessageType::image: return kImageCols;
-    case MessageType::truth: return kTruthCols;
-    case MessageType::estimate: return kEstimateCols;
-    case MessageType::prediction: return kPredictionCols;
-    case MessageType::event: return kEventCols;
-    case MessageType::any: break;
-  }
+  if (type == MessageType::image) return kImageCols;
+  if (type == MessageType::event) return kEventCols;
+  if (type != MessageType::any) return numeric_columns(type);
   throw std::invalid_argument("type 'any' has no CSV columns");
 }
 
 void append_csv_row(const Message& msg, std::string& out, const ImageWriter& write_image) {
   out += format_time(msg.t);
-  struct Visitor {
-    std::string& out;
-    const Message& msg;
-    const ImageWriter& write_image;
-    void operator()(const Scalar& p) const { put(out, p.value); }
-    void operator()(const Vector3& p) const {
-      put(out, p.x);
-      put(out, p.y);
-      put(out, p.z);
+  for (const PayloadField& f : payload_fields(msg.type())) {
+    switch (f.kind) {
+      case FieldKind::real: put(out, f.read_real(msg.payload)); break;
+      case FieldKind::time: put_time(out, f.read_integer(msg.payload)); break;
+      case FieldKind::integer:
+        out += ',';
+        out += std::to_string(f.read_integer(msg.payload));
+        break;
     }
-    void operator()(const Count& p) const {
-      out += ',';
-      out += std::to_string(p.count);
-    }
-    void operator()(const Image& p) const {
-      put_time(out, msg.t_avail);
-      out += ',';
-      if (!write_image) throw std::logic_error("image row without an image writer");
-      out += write_image(p);
-    }
-    void operator()(const Truth& p) const {
-      for (double v : {p.tip_w, p.tip_w_dot, p.tip_w_ddot, p.base_d, p.base_v, p.base_a}) put(out, v);
-    }
-    void operator()(const Estimate& p) const {
-      put(out, p.value);
-      put(out, p.rate);
-      put(out, p.variance);
-    }
-    void operator()(const Prediction& p) const {
-      put_time(out, p.t_target);
-      put(out, p.value);
-      put(out, p.variance);
-    }
-    void operator()(const Event& p) const {
-      out += ",\"";
-      for (char c : p.str()) {
-        if (c == '"') {
-          out += "\"\"";
-        } else if (c == '\n' || c == '\r') {
-          out += ' ';  // rows are lines: keep event text on one
-        } else {
-          out += c;
-        }
+  }
+  if (const Image* image = std::get_if<Image>(&msg.payload)) {
+    put_time(out, msg.t_avail);
+    out += ',';
+    if (!write_image) throw std::logic_error("image row without an image writer");
+    out += write_image(*image);
+  } else if (const Event* event = std::get_if<Event>(&msg.payload)) {
+    out += ",\"";
+    for (char c : event->str()) {
+      if (c == '"') {
+        out += "\"\"";
+      } else if (c == '\n' || c == '\r') {
+        out += ' ';  // rows are lines: keep event text on one
+      } else {
+        out += c;
       }
-      out += '"';
     }
-  };
-  std::visit(Visitor{out, msg, write_image}, msg.payload);
+    out += '"';
+  }
 }
 
 Message parse_csv_row(MessageType type, std::span<const std::string_view> f, const ImageReader& read_image) {
@@ -144,11 +136,20 @@ Message parse_csv_row(MessageType type, std::span<const std::string_view> f, con
   Message m;
   m.t = parse_time_field(f[0], "t");
   m.t_avail = m.t;
-  auto d = [&](std::size_t i) { return parse_double(f[i], cols[i]); };
+  if (const auto fields = payload_fields(type); !fields.empty()) {
+    m.payload = default_payload(type);
+    for (std::size_t i = 0; i < fields.size(); ++i) {
+      const PayloadField& field = fields[i];
+      const std::string_view text = f[i + 1];
+      switch (field.kind) {
+        case FieldKind::real: field.write_real(m.payload, parse_double(text, field.name)); break;
+        case FieldKind::time: field.write_integer(m.payload, parse_time_field(text, field.name)); break;
+        case FieldKind::integer: field.write_integer(m.payload, parse_int(text, field.name)); break;
+      }
+    }
+    return m;
+  }
   switch (type) {
-    case MessageType::scalar: m.payload = Scalar{d(1)}; break;
-    case MessageType::vector3: m.payload = Vector3{d(1), d(2), d(3)}; break;
-    case MessageType::count: m.payload = Count{parse_int(f[1], "count")}; break;
     case MessageType::image: {
       m.t_avail = parse_time_field(f[1], "t_avail");
       if (m.t_avail < m.t) throw std::invalid_argument("column 't_avail' is earlier than 't'");
@@ -156,13 +157,8 @@ Message parse_csv_row(MessageType type, std::span<const std::string_view> f, con
       m.payload = read_image(f[2]);
       break;
     }
-    case MessageType::truth: m.payload = Truth{d(1), d(2), d(3), d(4), d(5), d(6)}; break;
-    case MessageType::estimate: m.payload = Estimate{d(1), d(2), d(3)}; break;
-    case MessageType::prediction:
-      m.payload = Prediction{parse_time_field(f[1], "t_target"), d(2), d(3)};
-      break;
     case MessageType::event: m.payload = make_event(std::string(f[1])); break;
-    case MessageType::any: throw std::invalid_argument("type 'any' cannot be parsed");
+    default: throw std::invalid_argument("type 'any' cannot be parsed");
   }
   return m;
 }
@@ -174,63 +170,38 @@ nlohmann::json message_to_json(const Message& msg) {
 }
 
 void assign_message_json(const Message& msg, nlohmann::json& j) {
-  j["t"] = time_to_seconds(msg.t);
-  j["t_avail"] = time_to_seconds(msg.t_avail);
-  j["seq"] = msg.seq;
-  struct Visitor {
-    nlohmann::json& j;
-    void operator()(const Scalar& p) const { j["value"] = p.value; }
-    void operator()(const Vector3& p) const {
-      j["x"] = p.x;
-      j["y"] = p.y;
-      j["z"] = p.z;
+  member(j, "t") = time_to_seconds(msg.t);
+  member(j, "t_avail") = time_to_seconds(msg.t_avail);
+  member(j, "seq") = msg.seq;
+  for (const PayloadField& f : payload_fields(msg.type())) {
+    nlohmann::json& v = member(j, f.name);
+    switch (f.kind) {
+      case FieldKind::real: v = f.read_real(msg.payload); break;
+      case FieldKind::time: v = time_to_seconds(f.read_integer(msg.payload)); break;
+      case FieldKind::integer: v = f.read_integer(msg.payload); break;
     }
-    void operator()(const Count& p) const { j["count"] = p.count; }
-    void operator()(const Image& p) const {
-      j["width"] = p.mat.cols;
-      j["height"] = p.mat.rows;
-    }
-    void operator()(const Truth& p) const {
-      j["tip_w"] = p.tip_w;
-      j["tip_w_dot"] = p.tip_w_dot;
-      j["tip_w_ddot"] = p.tip_w_ddot;
-      j["base_d"] = p.base_d;
-      j["base_v"] = p.base_v;
-      j["base_a"] = p.base_a;
-    }
-    void operator()(const Estimate& p) const {
-      j["value"] = p.value;
-      j["rate"] = p.rate;
-      j["variance"] = p.variance;
-    }
-    void operator()(const Prediction& p) const {
-      j["t_target"] = time_to_seconds(p.t_target);
-      j["value"] = p.value;
-      j["variance"] = p.variance;
-    }
-    void operator()(const Event& p) const { j["text"] = p.str(); }
-  };
-  std::visit(Visitor{j}, msg.payload);
+  }
+  if (const Image* image = std::get_if<Image>(&msg.payload)) {
+    member(j, "width") = image->mat.cols;
+    member(j, "height") = image->mat.rows;
+  } else if (const Event* event = std::get_if<Event>(&msg.payload)) {
+    member(j, "text") = event->str();
+  }
 }
 
 nlohmann::json message_json_schema(MessageType type) {
   nlohmann::json props = {{"t", number_schema()}, {"t_avail", number_schema()}, {"seq", {{"type", "integer"}}}};
-  std::vector<std::string> fields;
+  for (const PayloadField& f : payload_fields(type)) {
+    props[std::string(f.name)] = f.kind == FieldKind::integer ? nlohmann::json{{"type", "integer"}} : number_schema();
+  }
   switch (type) {
-    case MessageType::count: props["count"] = {{"type", "integer"}}; break;
     case MessageType::image:
       props["width"] = {{"type", "integer"}};
       props["height"] = {{"type", "integer"}};
       break;
     case MessageType::event: props["text"] = {{"type", "string"}}; break;
-    case MessageType::prediction:
-      props["t_target"] = number_schema();
-      props["value"] = number_schema();
-      props["variance"] = number_schema();
-      break;
     case MessageType::any: throw std::invalid_argument("type 'any' has no schema");
-    default:
-      for (std::size_t i = 1; i < csv_columns(type).size(); ++i) props[std::string(csv_columns(type)[i])] = number_schema();
+    default: break;
   }
   nlohmann::json required = nlohmann::json::array();
   for (auto& [k, v] : props.items()) required.push_back(k);

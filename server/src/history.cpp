@@ -15,61 +15,8 @@ using nlohmann::json;
 constexpr std::int64_t kNone = std::numeric_limits<std::int64_t>::min();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// Field names of message_to_json (core/src/message_codec.cpp), without t, t_avail and seq.
-constexpr std::string_view kScalarFields[] = {"value"};
-constexpr std::string_view kVector3Fields[] = {"x", "y", "z"};
-constexpr std::string_view kCountFields[] = {"count"};
-constexpr std::string_view kTruthFields[] = {"tip_w", "tip_w_dot", "tip_w_ddot", "base_d", "base_v", "base_a"};
-constexpr std::string_view kEstimateFields[] = {"value", "rate", "variance"};
-constexpr std::string_view kPredictionFields[] = {"t_target", "value", "variance"};
-
-std::span<const std::string_view> field_names(MessageType type) {
-  switch (type) {
-    case MessageType::scalar: return kScalarFields;
-    case MessageType::vector3: return kVector3Fields;
-    case MessageType::count: return kCountFields;
-    case MessageType::truth: return kTruthFields;
-    case MessageType::estimate: return kEstimateFields;
-    case MessageType::prediction: return kPredictionFields;
-    default: return {};
-  }
-}
-
-bool is_numeric(MessageType type) { return !field_names(type).empty(); }
-
-// The payload's fields in the order of field_names(); returns how many.
-std::size_t field_values(const Payload& payload, std::array<double, History::kMaxFields>& v) {
-  struct Visitor {
-    std::array<double, History::kMaxFields>& v;
-    std::size_t operator()(const Scalar& p) const {
-      v[0] = p.value;
-      return 1;
-    }
-    std::size_t operator()(const Vector3& p) const {
-      v[0] = p.x, v[1] = p.y, v[2] = p.z;
-      return 3;
-    }
-    std::size_t operator()(const Count& p) const {
-      v[0] = static_cast<double>(p.count);
-      return 1;
-    }
-    std::size_t operator()(const Truth& p) const {
-      v = {p.tip_w, p.tip_w_dot, p.tip_w_ddot, p.base_d, p.base_v, p.base_a};
-      return 6;
-    }
-    std::size_t operator()(const Estimate& p) const {
-      v[0] = p.value, v[1] = p.rate, v[2] = p.variance;
-      return 3;
-    }
-    std::size_t operator()(const Prediction& p) const {
-      v[0] = time_to_seconds(p.t_target), v[1] = p.value, v[2] = p.variance;
-      return 3;
-    }
-    std::size_t operator()(const Image&) const { return 0; }
-    std::size_t operator()(const Event&) const { return 0; }
-  };
-  return std::visit(Visitor{v}, payload);
-}
+// A topic's fields are the payload_fields() of its type (message_to_json's names, without t,
+// t_avail and seq), each kept as a double: a time in seconds, an integer converted.
 
 // Exact seconds of a whole number of nanoseconds: 0.3, not 0.30000000000000004.
 double seconds_of(std::int64_t ns) { return static_cast<double>(ns) / static_cast<double>(kNanosPerSecond); }
@@ -104,11 +51,11 @@ History::History(const Graph& graph, double window_s, double bucket_s)
       events_ = std::make_unique<Events>();
       continue;
     }
-    if (!is_numeric(topic.type)) continue;
+    if (!has_payload_fields(topic.type)) continue;
     auto ring = std::make_unique<Ring>();
     ring->channel = "/" + topic.name;
     ring->type = topic.type;
-    ring->fields = field_names(topic.type).size();
+    ring->fields = payload_fields(topic.type).size();
     ring->index.assign(buckets_, kNone);
     ring->count.assign(buckets_, 0);
     ring->minmax.assign(buckets_ * ring->fields * 2, 0.0);
@@ -157,7 +104,8 @@ void History::add(int topic, const Message& msg) {
     return;
   }
   std::array<double, kMaxFields> v{};
-  field_values(msg.payload, v);
+  const auto fields = payload_fields(ring.type);
+  for (std::size_t f = 0; f < fields.size(); ++f) v[f] = fields[f].read_double(msg.payload);
   const std::int64_t bucket = bucket_of(msg.t);
   const auto n = static_cast<std::int64_t>(buckets_);
   {
@@ -256,7 +204,7 @@ json History::to_json(const std::vector<std::string>& channels, std::optional<do
         }
       }
     }
-    const auto names = field_names(ring->type);
+    const auto names = payload_fields(ring->type);
     json t = json::array(), n = json::array(), fields = json::array();
     json mins = json::object(), maxs = json::object();
     for (std::size_t i = 0; i < idx.size(); ++i) {
@@ -264,7 +212,7 @@ json History::to_json(const std::vector<std::string>& channels, std::optional<do
       n.push_back(cnt[i]);
     }
     for (std::size_t f = 0; f < names.size(); ++f) {
-      const std::string name(names[f]);
+      const std::string name(names[f].name);
       fields.push_back(name);
       json lo = json::array(), hi = json::array();
       for (std::size_t i = 0; i < idx.size(); ++i) {

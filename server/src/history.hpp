@@ -2,10 +2,10 @@
 // dashboard opened mid-run sees the last window_s seconds at once (docs/server.md).
 //
 // What: per topic, a ring of time buckets of bucket_s seconds by capture time `t`. A bucket
-// holds the number of messages in it and the min and max of every field, named as
-// message_to_json names them (`value`; `x`,`y`,`z`; `count`; `tip_w` ...; `t_target` in
-// seconds). The events topic (topic 0, runtime/events) keeps instead its last kMaxEvents
-// texts with their `t`. Images, other event topics and `any` topics are not kept.
+// holds the number of messages in it and the min and max of every field of the topic's type
+// (tipcast/payload_fields.hpp: the names message_to_json gives them, a time in seconds).
+// The events topic (topic 0, runtime/events) keeps instead its last kMaxEvents texts with
+// their `t`. Images, other event topics and `any` topics are not kept.
 //
 // Bounds: ceil(window_s / bucket_s) buckets per kept topic (at most kMaxBuckets), all
 // allocated by the constructor; add() never allocates. A bucket costs 12 bytes plus 16 per
@@ -43,6 +43,7 @@
 
 #include "tipcast/graph.hpp"
 #include "tipcast/message.hpp"
+#include "tipcast/payload_fields.hpp"
 
 namespace tipcast::server {
 
@@ -50,7 +51,7 @@ class History {
  public:
   static constexpr std::size_t kMaxEvents = 200;        ///< texts kept of runtime/events
   static constexpr std::size_t kMaxBuckets = 100'000;   ///< per topic: window_s / bucket_s at most
-  static constexpr std::size_t kMaxFields = 6;          ///< fields of the widest type (truth)
+  static constexpr std::size_t kMaxFields = kMaxPayloadFields;  ///< fields of the widest type
 
   /// Keeps every numeric topic of `graph` for `window_s` seconds in buckets of `bucket_s`.
   /// Throws std::invalid_argument when either is not a finite positive number, when the

@@ -11,7 +11,7 @@ set_target_properties(tipcast_coretest_nodes PROPERTIES PREFIX "lib"
   BUILD_RPATH "${PROJECT_BINARY_DIR}/lib")
 
 foreach(name time message_codec param pipeline graph runtime recording sweep plugin_registry summary
-    opencv_threads text)
+    opencv_threads text payload_fields)
   tipcast_add_gtest(core_${name}_test ${name}_test.cpp)
   target_include_directories(core_${name}_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(core_${name}_test PRIVATE
