@@ -33,7 +33,8 @@
 
 #include <Eigen/Dense>
 
-#include "tipcast/message_codec.hpp"
+#include "levenberg_marquardt.hpp"
+#include "tipcast/sdk/text.hpp"
 
 namespace tipcast::models {
 
@@ -44,6 +45,8 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kMaxCondition = 1e4;
 /// An operating range narrower than this fraction of its magnitude counts as one point.
 constexpr double kMinRelativeSpan = 0.05;
+/// Residual evaluations a nonlinear fit may spend (a fit here has 1 to 3 parameters).
+constexpr int kMaxFitEvaluations = 1000;
 
 constexpr std::array<std::string_view, 6> kTestNames = {"steady", "torque", "stall_rise",
                                                          "spinup", "no_load", "breakaway"};
@@ -62,12 +65,6 @@ std::string test_list() {
 }
 
 // ---------------------------------------------------------------- CSV
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
-  return s;
-}
 
 std::optional<double> parse_number(std::string_view s) {
   if (!s.empty() && s.front() == '+') s.remove_prefix(1);
@@ -225,7 +222,8 @@ Fit least_squares(const Eigen::MatrixXd& x, const Eigen::VectorXd& y) {
 /// model(p, f, jac): values f and Jacobian df/dp at p.
 using Model = std::function<void(const Eigen::VectorXd&, Eigen::VectorXd&, Eigen::MatrixXd&)>;
 
-/// Levenberg-Marquardt on sum (y - f(p))^2, standard errors from sigma^2 (J'J)^-1 at the optimum.
+/// Levenberg-Marquardt (Eigen's) on sum (y - f(p))^2, standard errors from sigma^2 (J'J)^-1 at
+/// the optimum.
 Fit nonlinear_least_squares(const Model& model, const Eigen::VectorXd& y, Eigen::VectorXd p) {
   Fit fit;
   const auto n = y.size(), m = p.size();
@@ -233,42 +231,22 @@ Fit nonlinear_least_squares(const Model& model, const Eigen::VectorXd& y, Eigen:
     fit.error = "too few samples for the fit";
     return fit;
   }
-  Eigen::VectorXd f(n), f_trial(n);
-  Eigen::MatrixXd jac(n, m), jac_trial(n, m);
+  Eigen::VectorXd f(n);
+  Eigen::MatrixXd jac(n, m);
   model(p, f, jac);
-  double cost = (y - f).squaredNorm();
-  if (!std::isfinite(cost) || !jac.allFinite()) {
+  if (!std::isfinite((y - f).squaredNorm()) || !jac.allFinite()) {
     fit.error = "the fit cannot start (non-finite model at the initial guess)";
     return fit;
   }
-  double lambda = 1e-3;
-  for (int iteration = 0; iteration < 200; ++iteration) {
-    const Eigen::MatrixXd a = jac.transpose() * jac;
-    const Eigen::VectorXd g = jac.transpose() * (y - f);
-    bool improved = false;
-    double previous = cost;
-    Eigen::VectorXd step;
-    while (lambda < 1e12) {
-      Eigen::MatrixXd damped = a;
-      damped.diagonal() += lambda * a.diagonal().cwiseMax(1e-12 * std::max(a.diagonal().maxCoeff(), 1e-300));
-      step = damped.ldlt().solve(g);
-      const Eigen::VectorXd trial = p + step;
-      model(trial, f_trial, jac_trial);
-      const double c = (y - f_trial).squaredNorm();
-      if (std::isfinite(c) && jac_trial.allFinite() && c < cost) {
-        p = trial;
-        f.swap(f_trial);
-        jac.swap(jac_trial);
-        cost = c;
-        lambda = std::max(lambda / 3.0, 1e-12);
-        improved = true;
-        break;
-      }
-      lambda *= 4.0;
-    }
-    if (!improved) break;
-    if (previous - cost <= 1e-12 * previous || step.norm() <= 1e-12 * (p.norm() + 1e-12)) break;
+  detail::ModelResiduals residuals(model, y, m);
+  detail::SolverOptions options;
+  options.max_evaluations = kMaxFitEvaluations;
+  const double cost = detail::minimize(residuals, p, options).rss;
+  if (!std::isfinite(cost)) {
+    fit.error = "the fit diverged (no finite solution)";
+    return fit;
   }
+  model(p, f, jac);
   double condition = 0.0;
   if (!design_covariance(jac, fit.cov, condition)) {
     fit.error = "the model does not depend on a parameter at the fitted point";
@@ -364,11 +342,10 @@ MotorData parse_motor_csv(std::string_view text, const std::string& source) {
     if (line.empty() || line.front() == '#') continue;
     std::vector<std::string> cells;
     try {
-      cells = split_csv_line(line);
+      cells = split_csv_cells(line);
     } catch (const std::invalid_argument& e) {
       throw data_error(source, line_no, e.what());
     }
-    for (auto& c : cells) c = std::string(trim(c));
     if (!have_header) {
       std::string missing;
       for (std::size_t k = 0; k < kColumns.size(); ++k) {

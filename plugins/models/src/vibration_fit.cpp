@@ -1,7 +1,6 @@
 #include "tipcast/models/vibration_fit.hpp"
 
 #include <Eigen/Dense>
-#include <unsupported/Eigen/NonLinearOptimization>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -9,6 +8,8 @@
 #include <numbers>
 #include <stdexcept>
 #include <vector>
+
+#include "levenberg_marquardt.hpp"
 
 namespace tipcast::models {
 
@@ -61,13 +62,11 @@ class DampedSine {
 
   const std::vector<double>& u;
   const std::vector<double>& y;
-  int evaluations = 0;
 
   int values() const { return static_cast<int>(u.size()); }
   int inputs() const { return kParams; }
 
   int operator()(const Eigen::VectorXd& x, Eigen::VectorXd& f) {
-    ++evaluations;
     basis(x);
     for (std::size_t i = 0; i < u.size(); ++i) {
       f[static_cast<Eigen::Index>(i)] = x[0] + env_[i] * (x[1] * sin_[i] + x[2] * cos_[i]) - y[i];
@@ -112,18 +111,11 @@ class DampedSine {
 /// Levenberg-Marquardt from x; returns the residual sum of squares at the end (infinite
 /// when the solution is not finite).
 double refine(DampedSine& functor, Eigen::VectorXd& x, int max_evaluations, int& evaluations) {
-  Eigen::LevenbergMarquardt<DampedSine> lm(functor);
-  lm.parameters.maxfev = max_evaluations;
-  lm.parameters.xtol = 1e-12;
-  lm.parameters.ftol = 1e-12;
-  lm.minimize(x);
-  evaluations += functor.evaluations;
-  functor.evaluations = 0;
-  if (!x.allFinite()) return std::numeric_limits<double>::infinity();
-  Eigen::VectorXd residual(functor.values());
-  functor(x, residual);
-  const double rss = residual.squaredNorm();
-  return std::isfinite(rss) ? rss : std::numeric_limits<double>::infinity();
+  detail::SolverOptions options;
+  options.max_evaluations = max_evaluations;
+  const detail::SolverResult result = detail::minimize(functor, x, options);
+  evaluations += result.evaluations;
+  return result.rss;
 }
 
 /// Offset and sine/cosine coefficients for fixed (sigma', omega'), by least squares.
