@@ -14,7 +14,6 @@
 namespace tipcast::devices {
 
 struct ArduinoMotorParams {
-  SerialLinkOptions link{"/dev/ttyACM0", 9600};
   double voltage = 0.0;            ///< V, sign: direction
   double supply = 6.03;            ///< V
   std::string forward = "c";       ///< direction command for positive voltage: c or a
@@ -26,6 +25,9 @@ struct ArduinoMotorParams {
   double idle_timeout = 0.5;       ///< s
   ReconnectParams reconnect;
   double status_period = 5.0;      ///< s
+  // The serial port, the device and baud fields (last: GCC 12 at -O3 falsely warns of the
+  // nested string as maybe uninitialised when a member after it has an initialiser that may throw).
+  SerialLinkOptions link{"/dev/ttyACM0", 9600};
 
   static void describe(FieldList<ArduinoMotorParams>& f) {
     using S = ArduinoMotorParams;

@@ -14,7 +14,6 @@
 namespace tipcast::devices {
 
 struct SerialAdcParams {
-  SerialLinkOptions link{"/dev/ttyACM1", 921600};
   std::string format = "binary";  ///< "binary" or "text" (AdcStreamParser::Format)
   std::int64_t adc_bits = 12;
   double vref = 3.3;       ///< V
@@ -22,6 +21,9 @@ struct SerialAdcParams {
   ClockMapper::Options clock;
   ReconnectParams reconnect;
   double status_period = 5.0;  ///< s
+  // The serial port, the device and baud fields (last: GCC 12 at -O3 falsely warns of the
+  // nested string as maybe uninitialised when a member after it has an initialiser that may throw).
+  SerialLinkOptions link{"/dev/ttyACM1", 921600};
 
   static void describe(FieldList<SerialAdcParams>& f) {
     using S = SerialAdcParams;
