@@ -27,7 +27,7 @@
 option(TIPCAST_PCH "Build with precompiled headers (cmake/tipcast_pch.cmake)" ON)
 
 set(TIPCAST_PCH_HEADERS <algorithm> <cmath> <nlohmann/json.hpp> <yaml-cpp/yaml.h>
-  ${PROJECT_SOURCE_DIR}/core/include/tipcast/plugin.hpp)
+  ${PROJECT_SOURCE_DIR}/core/include/tipcast/sdk/plugin.hpp)
 set(TIPCAST_PCH_TEST_HEADERS <gtest/gtest.h> <gmock/gmock.h>)
 
 function(_tipcast_pch_holder kind)

@@ -13,6 +13,8 @@ target_compile_definitions(tipcast_test_support PRIVATE
 function(tipcast_add_gtest name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE tipcast_core tipcast_test_support GTest::gtest GTest::gtest_main GTest::gmock)
+  # Tests see the host's internals (core/src: the ConfigureContext of a harness, ...).
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests
     BUILD_RPATH "${PROJECT_BINARY_DIR}/lib")
   target_compile_definitions(${name} PRIVATE

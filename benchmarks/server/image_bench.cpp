@@ -18,6 +18,7 @@
 #include "../../core/src/png_frames.hpp"
 #include "../../server/src/image_channel.hpp"
 #include "tipcast/rig/led_camera.hpp"
+#include "tipcast/sdk/image.hpp"
 #include "tipcast/rig/webcam.hpp"
 
 namespace {
@@ -42,7 +43,7 @@ void BM_CompressedImageJson(benchmark::State& state) {
   msg.t = 1'234'567'890;
   msg.t_avail = 1'331'000'000;
   msg.seq = 74;
-  msg.payload = tipcast::Image{frame(static_cast<int>(state.range(0)))};
+  msg.payload = tipcast::make_image(frame(static_cast<int>(state.range(0))));
   std::size_t bytes = 0;
   for (auto _ : state) {
     const std::string json = tipcast::server::compressed_image_json(msg, "rig");

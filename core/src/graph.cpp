@@ -1,5 +1,6 @@
 #include "tipcast/graph.hpp"
 
+#include "configure_context.hpp"
 #include <algorithm>
 #include <filesystem>
 #include <map>
@@ -184,11 +185,21 @@ Graph build_graph(PipelineConfig config, const PluginRegistry& registry) {
     bool complete = false;
     const std::set<std::string> given = assign_params(g, nc, diags, complete);
     bool is_configured = false;
-    if (complete) {
-      ConfigureContext ctx(g.spec, g.name, config.dir, &graph.realtime_speed, &given, &g.param_values);
+    // A parameter struct's validate() sees the pipeline's values before configure() and
+    // again after it (a preset configure() applied may break what the file did not).
+    const auto struct_check = [&]() {
+      if (auto problem = g.spec.check_groups(g.param_values)) {
+        diags.error(param_pos(nc, problem->field),
+                    "parameter '" + g.name + "." + problem->field + "' " + problem->message);
+        return false;
+      }
+      return true;
+    };
+    if (complete && struct_check()) {
+      SpecConfigureContext ctx(g.spec, g.name, config.dir, &graph.realtime_speed, &given, &g.param_values);
       try {
         g.node->configure(ctx);
-        is_configured = true;
+        is_configured = struct_check();
       } catch (const ConfigError& e) {
         diags.error(param_pos(nc, e.param()), "node '" + nc.name + "': " + e.what());
       } catch (const std::exception& e) {

@@ -1,4 +1,6 @@
-#include "tipcast/node.hpp"
+#include "tipcast/sdk/node.hpp"
+
+#include "configure_context.hpp"
 
 namespace tipcast {
 
@@ -33,6 +35,13 @@ ParamBuilder NodeSpec::param(Param<YamlText>& member, std::string name, std::str
   return ParamBuilder(spec);
 }
 
+std::optional<FieldProblem> NodeSpec::check_groups(const std::map<std::string, ParamValue>& values) const {
+  for (const ParamGroup& g : groups_) {
+    if (auto problem = g.check(values)) return problem;
+  }
+  return std::nullopt;
+}
+
 const ParamSpec* NodeSpec::find_param(std::string_view name) const {
   for (const auto& p : params_) {
     if (p.name == name) return &p;
@@ -54,13 +63,13 @@ int NodeSpec::find_output(std::string_view name) const {
   return -1;
 }
 
-OutputPort ConfigureContext::add_output(std::string name, MessageType type, std::string topic) {
+OutputPort SpecConfigureContext::add_output(std::string name, MessageType type, std::string topic) {
   auto& outs = spec_.mutable_outputs();
   outs.push_back(OutputSpec{std::move(name), type, std::move(topic), {}});
   return OutputPort{static_cast<int>(outs.size()) - 1};
 }
 
-void ConfigureContext::set_param(std::string_view param, const ParamValue& value) {
+void SpecConfigureContext::set_param(std::string_view param, const ParamValue& value) {
   const ParamSpec* spec = spec_.find_param(param);
   if (!spec) throw std::logic_error("set_param: no parameter '" + std::string(param) + "'");
   if (auto why = check_param_value(*spec, value)) {
@@ -68,7 +77,7 @@ void ConfigureContext::set_param(std::string_view param, const ParamValue& value
   }
   const ParamValue normalized = normalize_param_value(*spec, value);
   spec->assign(normalized);
-  if (param_values_) (*param_values_)[std::string(param)] = normalized;
+  if (values_) (*values_)[std::string(param)] = normalized;
 }
 
 }  // namespace tipcast

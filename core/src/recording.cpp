@@ -1,4 +1,5 @@
 #include "tipcast/recording.hpp"
+#include "tipcast/sdk/image.hpp"
 
 #include <fcntl.h>
 #include <pthread.h>
@@ -287,7 +288,7 @@ void RecordingWriter::write(int topic_index, const Message& msg) {
       char name[32];
       std::snprintf(name, sizeof name, "%06llu.png", static_cast<unsigned long long>(tf.frames++));
       const std::string rel = tf.frame_dir + "/" + name;
-      if (const auto why = png_frames::write_gray((fs::path(dir_) / rel).string(), img.mat); !why.empty()) {
+      if (const auto why = png_frames::write_gray((fs::path(dir_) / rel).string(), img.mat()); !why.empty()) {
         throw std::runtime_error(dir_ + "/" + rel + ": cannot write frame: " + why);
       }
       return rel;
@@ -457,7 +458,7 @@ std::optional<Message> RecordingTopicReader::next() {
       ImageReader reader = [&](std::string_view file) {
         const std::string rel(file);
         if (!is_safe_relative(rel)) throw std::invalid_argument("frame file '" + rel + "' is outside the recording");
-        return Image{read_frame_file((fs::path(dir_) / rel).string(), rel)};
+        return make_image(read_frame_file((fs::path(dir_) / rel).string(), rel));
       };
       return parse_csv_row(topic_.type, fields, reader);
     } catch (const std::exception& e) {

@@ -161,6 +161,7 @@ struct RuntimeImpl {
   std::vector<NodeState> states;
   std::vector<std::uint64_t> topic_seq;
   std::vector<TopicObserver> observers;
+  std::vector<ParameterObserver> parameter_observers;
 
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
   std::vector<Message> slab;
@@ -358,7 +359,8 @@ struct RuntimeImpl {
     for (auto& c : todo) {
       GraphNode& g = graph.nodes[c.node];
       const ParamSpec* spec = g.spec.find_param(c.param);
-      const std::string old = param_value_text(g.param_values[c.param]);
+      ParamValue old_value = g.param_values[c.param];
+      const std::string old = param_value_text(old_value);
       spec->assign(c.value);
       g.param_values[c.param] = c.value;
       ctx.node_ = c.node;
@@ -366,6 +368,10 @@ struct RuntimeImpl {
         g.node->on_parameter_changed(c.param);
       } catch (const std::exception& e) {
         publish_event(c.node, "node '" + g.name + "': on_parameter_changed(" + c.param + ") threw: " + e.what());
+      }
+      if (!parameter_observers.empty()) {
+        const ParameterChange change{g.name, c.param, std::move(old_value), c.value, now.load()};
+        for (const auto& obs : parameter_observers) obs(change);
       }
       publish_event(-1, "param " + g.name + "." + c.param + " = " + param_value_text(c.value) + " (was " + old + ")");
     }
@@ -557,7 +563,7 @@ struct RuntimeImpl {
       }
     }
     for (const auto& g : graph.nodes) {
-      if (auto m = g.node->metrics()) result.metrics[g.name] = *m;
+      if (auto m = g.node->metrics(); !m.is_null()) result.metrics[g.name] = std::move(m);
     }
     running.store(false);
     return result;
@@ -728,6 +734,10 @@ const Graph& Runtime::graph() const { return impl_->graph; }
 
 void Runtime::add_observer(TopicObserver observer) { impl_->observers.push_back(std::move(observer)); }
 
+void Runtime::add_parameter_observer(ParameterObserver observer) {
+  impl_->parameter_observers.push_back(std::move(observer));
+}
+
 RunResult Runtime::run() { return impl_->run(); }
 
 std::optional<std::string> Runtime::set_parameter(const std::string& node, const std::string& param,
@@ -742,6 +752,14 @@ std::optional<std::string> Runtime::set_parameter(const std::string& node, const
     std::lock_guard lock(impl_->mutex);
     if (impl_->loop_ended) return "parameter '" + node + "." + param + "' cannot change: the run has ended";
     auto normalized = normalize_param_value(*spec, value);
+    // The struct the parameter belongs to must stay valid with the other values as they
+    // stand (the snapshot: accepted changes included).
+    auto values = impl_->param_snapshot[n];
+    values[param] = normalized;
+    if (auto problem = impl_->graph.nodes[n].spec.check_groups(values)) {
+      return "parameter '" + node + "." + param + "' cannot be " + param_value_text(normalized) + ": " +
+             problem->field + " " + problem->message;
+    }
     // Read-your-writes: the snapshot holds the accepted value from now on, so a reader
     // (the server's getParameters, /api/graph) never sees the old one after this returns.
     // The node gets it between two process() calls; every value here passed the same

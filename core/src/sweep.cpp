@@ -7,6 +7,17 @@
 
 namespace tipcast {
 
+EvalMetrics eval_metrics_from_json(const nlohmann::json& j) {
+  EvalMetrics m;
+  if (!j.is_object()) return m;
+  m.rmse_m = j.value("rmse_m", 0.0);
+  m.max_abs_m = j.value("max_abs_m", 0.0);
+  m.n = j.value("n", std::int64_t{0});
+  m.rms_truth_m = j.value("rms_truth_m", 0.0);
+  m.unit = j.value("unit", std::string("m"));
+  return m;
+}
+
 namespace {
 
 std::string csv_field(const std::string& s) {

@@ -6,6 +6,7 @@
 
 #include "png_frames.hpp"
 #include "tipcast/time.hpp"
+#include "tipcast/sdk/image.hpp"
 
 namespace tipcast::server {
 
@@ -44,7 +45,7 @@ std::string compressed_image_json(const Message& msg, const std::string& frame_i
   if (msg.type() != MessageType::image) {
     throw std::invalid_argument("not an image message (type " + std::string(message_type_name(msg.type())) + ")");
   }
-  const cv::Mat& mat = msg.as<Image>().mat;
+  const cv::Mat& mat = msg.as<Image>().mat();
   std::vector<unsigned char> png;
   try {
     png = png_frames::encode_gray(mat);

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "tipcast/message.hpp"
+#include "tipcast/sdk/image.hpp"
 #include "tipcast/message_codec.hpp"
 
 using namespace tipcast;
@@ -71,7 +72,7 @@ static_assert(std::is_trivially_copyable_v<Scalar> && std::is_trivially_copyable
               std::is_trivially_copyable_v<Count> && std::is_trivially_copyable_v<Truth> &&
               std::is_trivially_copyable_v<Estimate> && std::is_trivially_copyable_v<Prediction>);
 static_assert(sizeof(Payload) >= sizeof(Truth), "the largest fixed payload is held by value");
-static_assert(sizeof(Payload) <= sizeof(Image) + alignof(std::max_align_t), "values in place, nothing more");
+static_assert(sizeof(Payload) <= sizeof(Truth) + alignof(std::max_align_t), "values in place, nothing more");
 static_assert(sizeof(Scalar) == sizeof(double) && sizeof(Vector3) == 3 * sizeof(double));
 static_assert(message_type_of<Scalar>() == MessageType::scalar);
 static_assert(message_type_of<Vector3>() == MessageType::vector3);
@@ -112,16 +113,16 @@ TEST(CoreMessage, FixedPayloadsAreStoredInsideTheMessage) {
 
 TEST(CoreMessage, ImagesAreSharedNotCopied) {
   cv::Mat pixels(48, 64, CV_8UC1, cv::Scalar(7));
-  Message a = msg(1, Image{pixels});
+  Message a = msg(1, make_image(pixels));
   ASSERT_NE(pixels.u, nullptr);
   const int before = pixels.u->refcount;
   Message b = a;  // what the runtime does when it hands a message on
   Message c = b;
-  EXPECT_EQ(b.as<Image>().mat.data, pixels.data);
-  EXPECT_EQ(c.as<Image>().mat.data, pixels.data);
+  EXPECT_EQ(b.as<Image>().mat().data, pixels.data);
+  EXPECT_EQ(c.as<Image>().mat().data, pixels.data);
   EXPECT_EQ(pixels.u->refcount, before + 2);
   Message moved = std::move(c);
-  EXPECT_EQ(moved.as<Image>().mat.data, pixels.data);
+  EXPECT_EQ(moved.as<Image>().mat().data, pixels.data);
   EXPECT_EQ(pixels.u->refcount, before + 2);
 }
 
@@ -206,7 +207,7 @@ TEST(CoreCodec, RowsHaveOneFieldPerColumnAndExactTimes) {
 
 TEST(CoreCodec, ImageRowUsesWriterAndKeepsTAvail) {
   cv::Mat pixels(2, 3, CV_8UC1, cv::Scalar(200));
-  Message m = msg(1'000'000'000, Image{pixels});
+  Message m = msg(1'000'000'000, make_image(pixels));
   m.t_avail = 1'040'000'000;
   const Image* written = nullptr;
   const std::string row = row_of(m, [&](const Image& img) {
@@ -215,18 +216,18 @@ TEST(CoreCodec, ImageRowUsesWriterAndKeepsTAvail) {
   });
   EXPECT_EQ(row, "1.000000000,1.040000000,rig.camera/000000.png");
   ASSERT_NE(written, nullptr);
-  EXPECT_EQ(written->mat.data, pixels.data);
+  EXPECT_EQ(written->mat().data, pixels.data);
   EXPECT_THROW(row_of(m), std::logic_error);  // no writer: refused, not silently dropped
 
   std::string asked;
   const Message back = reparse(MessageType::image, row, [&](std::string_view file) {
     asked = std::string(file);
-    return Image{pixels};
+    return make_image(pixels);
   });
   EXPECT_EQ(asked, "rig.camera/000000.png");
   EXPECT_EQ(back.t, m.t);
   EXPECT_EQ(back.t_avail, m.t_avail);
-  EXPECT_EQ(back.as<Image>().mat.data, pixels.data);
+  EXPECT_EQ(back.as<Image>().mat().data, pixels.data);
 }
 
 TEST(CoreCodec, RoundTripIsBitExactForDoubles) {
@@ -336,7 +337,7 @@ TEST(CoreCodec, MalformedRowsAreRejectedNamingTheColumn) {
   };
   for (const auto& c : cases) {
     try {
-      reparse(c.type, c.row, [](std::string_view) { return Image{cv::Mat(1, 1, CV_8UC1)}; });
+      reparse(c.type, c.row, [](std::string_view) { return make_image(cv::Mat(1, 1, CV_8UC1)); });
       ADD_FAILURE() << "accepted " << message_type_name(c.type) << " row '" << c.row << "'";
     } catch (const std::invalid_argument& e) {
       if (c.column.empty()) {
@@ -370,7 +371,7 @@ TEST(CoreCodec, JsonForm) {
   EXPECT_DOUBLE_EQ(j.at("value").get<double>(), 0.002);
   EXPECT_DOUBLE_EQ(j.at("variance").get<double>(), 1e-6);
 
-  const auto img = message_to_json(msg(0, Image{cv::Mat(48, 64, CV_8UC1)}));
+  const auto img = message_to_json(msg(0, make_image(cv::Mat(48, 64, CV_8UC1))));
   EXPECT_EQ(img.at("width"), 64);
   EXPECT_EQ(img.at("height"), 48);
   EXPECT_FALSE(img.contains("data"));  // described by size, not pixels
@@ -410,7 +411,7 @@ TEST(CoreCodec, AssignMessageJsonReusesAnObjectAndGivesTheSameDocument) {
 TEST(CoreCodec, JsonSchemaDescribesTheJsonForm) {
   const std::vector<Message> samples = {
       msg(0, Scalar{1}),          msg(0, Vector3{1, 2, 3}),         msg(0, Count{2}),
-      msg(0, Image{cv::Mat(2, 2, CV_8UC1)}), msg(0, Truth{1, 2, 3, 4, 5, 6}), msg(0, Estimate{1, 2, 3}),
+      msg(0, make_image(cv::Mat(2, 2, CV_8UC1))), msg(0, Truth{1, 2, 3, 4, 5, 6}), msg(0, Estimate{1, 2, 3}),
       msg(0, Prediction{1, 2, 3}), msg(0, make_event("e"))};
   for (const Message& m : samples) {
     const auto schema = message_json_schema(m.type());

@@ -1,13 +1,16 @@
-// tipcast/param.hpp: parameter schema, validation, normalisation, text and JSON forms.
+// tipcast/sdk/params.hpp: described parameter structs, schema, validation, normalisation,
+// text and JSON forms.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
+#include <map>
+#include <set>
 
 #include "core_helpers.hpp"
-#include "tipcast/node.hpp"
-#include "tipcast/param.hpp"
+#include "tipcast/sdk/node.hpp"
+#include "tipcast/sdk/params.hpp"
 
 using namespace tipcast;
 using tipcast_core_test::build_errors;
@@ -36,29 +39,67 @@ using ::testing::HasSubstr;
 
 }  // namespace
 
+namespace {
+
+/// A plain member struct without a description of its own.
+struct Limits {
+  double lo = -10, hi = 10;
+};
+
+struct DeclaredParams {
+  double gain = 2.5;
+  std::int64_t n = 3;
+  std::string shape = "sine";
+  bool flag = true;
+  std::vector<double> list{1.0, 2.0};
+  YamlText table{"{a: 1}"};
+  int modes = 2;
+  Limits limits;
+
+  static void describe(FieldList<DeclaredParams>& f) {
+    using P = DeclaredParams;
+    f.field(&P::gain, "gain", "multiplies").range(-10, 10).unit("V").runtime();
+    f.field(&P::n, "n", "count").min(1);
+    f.field(&P::shape, "shape", "shape").choices({"sine", "step"}).required();
+    f.field(&P::flag, "flag", "a flag");
+    f.field(&P::list, "list", "numbers").max(5);
+    f.field(&P::table, "table", "structured");
+    f.field(&P::modes, "modes", "an int field").range(1, 4);
+    f.field(&P::limits, &Limits::hi, "limit_hi", "a field of a member struct").unit("V");
+  }
+  std::optional<FieldProblem> validate() const {
+    if (!(limits.hi > limits.lo)) return FieldProblem{"limit_hi", "must be above -10"};
+    return std::nullopt;
+  }
+};
+
+/// A struct that includes another described one under that one's names.
+struct Outer {
+  double scale = 1.0;
+  DeclaredParams inner;
+  Outer() { inner.gain = -3.0; }  // the outer struct's own default for an inner field
+  static void describe(FieldList<Outer>& f) {
+    f.field(&Outer::scale, "scale", "a field of its own");
+    f.fields_of(&Outer::inner);
+  }
+};
+
+}  // namespace
+
 TEST(CoreParams, DeclarationRecordsSchemaAndDefault) {
   NodeSpec spec;
-  Param<double> gain;
-  Param<std::int64_t> n;
-  Param<std::string> shape;
-  Param<bool> flag;
-  Param<std::vector<double>> list;
-  Param<YamlText> table;
-  spec.param(gain, "gain", 2.5, "multiplies").range(-10, 10).unit("V").runtime();
-  spec.param(n, "n", 3, "count").min(1);
-  spec.param(shape, "shape", "sine", "shape").choices({"sine", "step"}).required();
-  spec.param(flag, "flag", true, "a flag");
-  spec.param(list, "list", {1.0, 2.0}, "numbers").max(5);
-  spec.param(table, "table", "{a: 1}", "structured");
+  DeclaredParams p;
+  p.gain = 99;  // spec.params resets the member to the struct's defaults
+  spec.params(p, "declared");
 
-  EXPECT_EQ(gain.get(), 2.5);  // the member holds the default from the start
-  EXPECT_EQ(n.get(), 3);
-  EXPECT_EQ(shape.get(), "sine");
-  EXPECT_TRUE(flag.get());
-  EXPECT_EQ(list.get(), (std::vector<double>{1.0, 2.0}));
-  EXPECT_EQ(table->text, "{a: 1}");
+  EXPECT_EQ(p.gain, 2.5);
+  EXPECT_EQ(p.n, 3);
+  EXPECT_EQ(p.shape, "sine");
+  EXPECT_TRUE(p.flag);
+  EXPECT_EQ(p.list, (std::vector<double>{1.0, 2.0}));
+  EXPECT_EQ(p.table.text, "{a: 1}");
 
-  ASSERT_EQ(spec.params().size(), 6u);
+  ASSERT_EQ(spec.params().size(), 8u);
   const ParamSpec* g = spec.find_param("gain");
   ASSERT_NE(g, nullptr);
   EXPECT_EQ(g->type, ParamType::number);
@@ -67,6 +108,7 @@ TEST(CoreParams, DeclarationRecordsSchemaAndDefault) {
   EXPECT_EQ(g->max, 10.0);
   EXPECT_EQ(g->unit, "V");
   EXPECT_EQ(g->description, "multiplies");
+  EXPECT_EQ(g->group, "declared");
   EXPECT_TRUE(g->runtime);
   EXPECT_FALSE(g->required);
   EXPECT_EQ(spec.find_param("n")->type, ParamType::integer);
@@ -79,13 +121,83 @@ TEST(CoreParams, DeclarationRecordsSchemaAndDefault) {
   EXPECT_EQ(spec.find_param("list")->type, ParamType::number_list);
   EXPECT_EQ(spec.find_param("list")->max, 5.0);
   EXPECT_EQ(spec.find_param("table")->type, ParamType::yaml);
+  EXPECT_EQ(spec.find_param("modes")->type, ParamType::integer);
+  EXPECT_EQ(spec.find_param("modes")->default_value, ParamValue{std::int64_t{2}});
+  EXPECT_EQ(spec.find_param("limit_hi")->default_value, ParamValue{10.0});
   EXPECT_EQ(spec.find_param("nope"), nullptr);
 
-  // assign() writes into the member.
+  // assign() writes into the struct's field, whatever its C++ type.
   spec.find_param("gain")->assign(ParamValue{-1.5});
-  EXPECT_EQ(gain.get(), -1.5);
+  EXPECT_EQ(p.gain, -1.5);
   spec.find_param("table")->assign(ParamValue{std::string("[1, 2]")});
-  EXPECT_EQ(table->text, "[1, 2]");
+  EXPECT_EQ(p.table.text, "[1, 2]");
+  spec.find_param("modes")->assign(ParamValue{std::int64_t{4}});
+  EXPECT_EQ(p.modes, 4);
+  spec.find_param("limit_hi")->assign(ParamValue{7.0});
+  EXPECT_EQ(p.limits.hi, 7.0);
+}
+
+TEST(CoreParams, NestedDescriptionsKeepTheirNamesAndTheOuterDefaults) {
+  NodeSpec spec;
+  Outer o;
+  spec.params(o);
+  ASSERT_EQ(spec.params().size(), 9u);
+  EXPECT_EQ(spec.params()[0].name, "scale");
+  EXPECT_EQ(spec.find_param("gain")->default_value, ParamValue{-3.0});  // Outer{}'s, not DeclaredParams{}'s
+  EXPECT_EQ(spec.find_param("gain")->min, -10.0);
+  spec.find_param("gain")->assign(ParamValue{1.0});
+  EXPECT_EQ(o.inner.gain, 1.0);
+  EXPECT_EQ(spec.find_param("gain")->group, "params");  // declared without a group name
+}
+
+TEST(CoreParams, CheckFieldsAppliesRangesThenTheStructsRule) {
+  DeclaredParams p;
+  EXPECT_FALSE(check_fields(p).has_value());
+  p.gain = 11;  // beyond its range
+  auto problem = check_fields(p);
+  ASSERT_TRUE(problem);
+  EXPECT_EQ(problem->field, "gain");
+  EXPECT_THAT(problem->message, HasSubstr("at most 10"));
+  p.gain = 1;
+  p.shape = "square";
+  ASSERT_TRUE(check_fields(p));
+  EXPECT_EQ(check_fields(p)->field, "shape");
+  p.shape = "step";
+  p.limits.hi = -20;  // in range (none given) but below lo: the struct's own rule
+  ASSERT_TRUE(check_fields(p));
+  EXPECT_EQ(check_fields(p)->field, "limit_hi");
+  EXPECT_THROW(require_valid_fields(p), std::invalid_argument);
+  p.limits.hi = 0;
+  EXPECT_NO_THROW(require_valid_fields(p));
+}
+
+TEST(CoreParams, GroupCheckBuildsACopyFromTheValues) {
+  NodeSpec spec;
+  DeclaredParams p;
+  spec.params(p, "declared");
+  std::map<std::string, ParamValue> values;
+  for (const auto& s : spec.params()) values[s.name] = s.default_value;
+  EXPECT_FALSE(spec.check_groups(values));
+  values["limit_hi"] = std::int64_t{-20};  // an integer for a number: normalised first
+  const auto problem = spec.check_groups(values);
+  ASSERT_TRUE(problem);
+  EXPECT_EQ(problem->field, "limit_hi");
+  EXPECT_EQ(p.limits.hi, 10.0);  // the node's struct is not touched
+}
+
+TEST(CoreParams, AStructsRuleIsReportedAtTheFieldsLine) {
+  const auto errors = build_errors(
+      "nodes:\n"
+      "  sig: {kind: basic.signal, params: {shape: constant, amplitude: 1, rate: 100}}\n"
+      "  band:\n"
+      "    kind: coretest.band\n"
+      "    inputs: {in: sig/out}\n"
+      "    params:\n"
+      "      low: 2\n"
+      "      high: 1\n");
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_EQ(errors[0].pos.line, 8);
+  EXPECT_THAT(errors[0].message, HasSubstr("parameter 'band.high' must be above low"));
 }
 
 TEST(CoreParams, TypeNames) {
@@ -197,14 +309,14 @@ TEST(CoreParams, NormalizationWidensForAssignment) {
   const ParamValue i = normalize_param_value(spec_of(ParamType::integer), std::int64_t{7});
   EXPECT_TRUE(std::holds_alternative<std::int64_t>(i));
 
-  // A normalised value can be assigned to the member; a raw integer could not.
+  // A normalised value can be assigned to the field; a raw integer could not.
   NodeSpec spec;
-  Param<double> gain;
-  spec.param(gain, "gain", 1.0, "g");
+  DeclaredParams p;
+  spec.params(p);
   const ParamSpec& g = *spec.find_param("gain");
   ASSERT_FALSE(check_param_value(g, std::int64_t{4}).has_value());
   g.assign(normalize_param_value(g, std::int64_t{4}));
-  EXPECT_EQ(gain.get(), 4.0);
+  EXPECT_EQ(p.gain, 4.0);
 }
 
 TEST(CoreParams, ValueText) {
@@ -258,6 +370,7 @@ TEST(CoreParams, EveryKindsDefaultsFitTheirOwnSchemaAndSurviveJson) {
     auto node = registry().create(*kind, spec);
     for (const ParamSpec& p : spec.params()) {
       SCOPED_TRACE(std::string(kind->descriptor->kind) + "." + p.name);
+      EXPECT_FALSE(p.group.empty()) << "not a field of a described struct";
       if (!p.required) {
         EXPECT_EQ(why(p, p.default_value), "");
       }
@@ -266,6 +379,15 @@ TEST(CoreParams, EveryKindsDefaultsFitTheirOwnSchemaAndSurviveJson) {
       EXPECT_EQ(normalize_param_value(p, *back), p.default_value);
       ++checked;
     }
+    // Names are unique, and the defaults pass every struct's own rule.
+    std::set<std::string> names;
+    std::map<std::string, ParamValue> defaults;
+    for (const ParamSpec& p : spec.params()) {
+      EXPECT_TRUE(names.insert(p.name).second) << kind->descriptor->kind << ": " << p.name << " twice";
+      defaults[p.name] = p.default_value;
+    }
+    const auto problem = spec.check_groups(defaults);
+    EXPECT_FALSE(problem) << kind->descriptor->kind << ": " << (problem ? problem->field + " " + problem->message : "");
   }
   EXPECT_GT(checked, 20u);
 }

@@ -20,6 +20,7 @@
 
 #include "test_support.hpp"
 #include "tipcast/recording.hpp"
+#include "tipcast/sdk/image.hpp"
 
 using namespace tipcast;
 using ::testing::HasSubstr;
@@ -51,7 +52,7 @@ void write_camera_recording(const std::string& dir, int frames) {
   RecordingMeta meta;
   meta.topics = {{"rig/camera", MessageType::image, ""}};
   RecordingWriter w(dir, meta);
-  for (int k = 0; k < frames; ++k) w.write(0, msg(k, Image{frame(k)}));
+  for (int k = 0; k < frames; ++k) w.write(0, msg(k, make_image(frame(k))));
 }
 
 bool pixel_equal(const cv::Mat& a, const cv::Mat& b) {
@@ -130,7 +131,7 @@ TEST(CoreRecording, RoundTripEveryType) {
       w.write(1, msg(t, Vector3{x, -x, 1.0 / (k + 3)}));
       w.write(2, msg(t, Count{-k * 1000}));
       frames.push_back(frame(k));
-      w.write(3, msg(t, Image{frames.back()}, t + 40'000'000));
+      w.write(3, msg(t, make_image(frames.back()), t + 40'000'000));
       w.write(4, msg(t, Truth{x, 2 * x, 3 * x, 4 * x, 5 * x, 6 * x}));
       w.write(5, msg(t, Estimate{x, -x, x * x}));
       w.write(6, msg(t, Prediction{t + 150'000'000, x, 1e-300}));
@@ -177,7 +178,7 @@ TEST(CoreRecording, RoundTripEveryType) {
     EXPECT_EQ(encoder[k].as<Count>().count, -k * 1000);
     EXPECT_EQ(camera[k].t, t);
     EXPECT_EQ(camera[k].t_avail, t + 40'000'000);
-    EXPECT_TRUE(pixel_equal(camera[k].as<Image>().mat, frames[k])) << "frame " << k;
+    EXPECT_TRUE(pixel_equal(camera[k].as<Image>().mat(), frames[k])) << "frame " << k;
     EXPECT_EQ(truth[k].as<Truth>().base_a, 6 * x);
     EXPECT_EQ(estimate[k].as<Estimate>().variance, x * x);
     EXPECT_EQ(prediction[k].as<Prediction>().t_target, t + 150'000'000);
@@ -191,7 +192,7 @@ TEST(CoreRecording, FilesAndHeadersFollowTheContract) {
   const std::string dir = (tmp / "rec").string();
   {
     RecordingWriter w(dir, demo_meta());
-    w.write(3, msg(1'000'000'000, Image{frame(0)}, 1'040'000'000));
+    w.write(3, msg(1'000'000'000, make_image(frame(0)), 1'040'000'000));
     w.write(0, msg(2'500'000'000, Scalar{0.5}));
   }
   const auto first_line = [&](const std::string& file) {
@@ -475,7 +476,7 @@ TEST(CoreRecording, ExistingRecordingIsRefusedUnlessOverwriteWhichEmptiesItFirst
   write_camera_recording(dir, 12);
   {
     RecordingWriter w(dir, meta, RecordingOptions{.overwrite = true});
-    for (int k = 0; k < 3; ++k) w.write(0, msg(k, Image{frame(100 + k)}));
+    for (int k = 0; k < 3; ++k) w.write(0, msg(k, make_image(frame(100 + k))));
   }
   std::set<std::string> files;
   for (const auto& e : fs::recursive_directory_iterator(dir)) files.insert(fs::relative(e.path(), dir).string());
@@ -483,7 +484,7 @@ TEST(CoreRecording, ExistingRecordingIsRefusedUnlessOverwriteWhichEmptiesItFirst
                                           "rig.camera/000001.png", "rig.camera/000002.png"}));
   const auto back = read_all(dir, read_recording_meta(dir).topics.at(0));
   ASSERT_EQ(back.size(), 3u);
-  EXPECT_TRUE(pixel_equal(std::get<Image>(back[2].payload).mat, frame(102)));
+  EXPECT_TRUE(pixel_equal(std::get<Image>(back[2].payload).mat(), frame(102)));
 }
 
 // An empty directory is as good as a new one; a directory that is not a recording is never

@@ -305,6 +305,62 @@ TEST(CoreRuntime, AcceptedParameterReadsBackBeforeTheNodeHasIt) {
   EXPECT_EQ(rt.parameters("gain").at("gain"), ParamValue{4.0});
 }
 
+// A runtime change is checked against its struct's rule with the other values as they
+// stand (accepted changes included); a refused one changes nothing.
+TEST(CoreRuntime, AChangeThatBreaksItsStructsRuleIsRefused) {
+  Runtime rt(build("nodes:\n"
+                   "  sig: {kind: basic.signal, params: {shape: constant, amplitude: 5, rate: 100}}\n"
+                   "  band: {kind: coretest.band, inputs: {in: sig/out}, params: {low: 0, high: 1}}\n"),
+             fast(1));
+  EXPECT_EQ(rt.set_parameter("band", "low", 1.0).value_or(""),
+            "parameter 'band.low' cannot be 1: high must be above low");
+  ASSERT_EQ(rt.set_parameter("band", "high", 3.0), std::nullopt);
+  ASSERT_EQ(rt.set_parameter("band", "low", 2.0), std::nullopt);  // valid with the accepted high
+  EXPECT_NE(rt.set_parameter("band", "high", 2.0), std::nullopt);
+  EXPECT_EQ(rt.parameters("band").at("high"), ParamValue{3.0});
+  std::vector<Seen> seen;
+  attach(rt, seen);
+  const RunResult r = rt.run();
+  ASSERT_TRUE(r.ok) << r.error;
+  const auto out = only(seen, "band/out");
+  ASSERT_FALSE(out.empty());
+  EXPECT_EQ(value(out.back()), 3.0);  // 5 clipped to the band [2, 3] the node got
+}
+
+// Parameter observers hear each applied change as data (node, name, old, new, time),
+// before its event is published.
+TEST(CoreRuntime, ParameterObserversHearEachAppliedChange) {
+  Runtime rt(build(kConstantThroughGain), fast(1));
+  std::vector<ParameterChange> changes;
+  std::vector<bool> event_before_change;
+  std::vector<Seen> seen;
+  attach(rt, seen);
+  rt.add_parameter_observer([&](const ParameterChange& c) {
+    changes.push_back(c);
+    bool announced = false;
+    for (const auto& e : only(seen, "runtime/events")) announced = announced || e.text.starts_with("param gain.gain");
+    event_before_change.push_back(announced);
+  });
+  bool asked = false;
+  rt.add_observer([&](int, const Topic& topic, const Message& m) {
+    if (topic.name != "gain/out" || asked || m.t < seconds_to_time(0.5)) return;
+    asked = true;
+    EXPECT_EQ(rt.set_parameter("gain", "gain", 2.5), std::nullopt);
+  });
+  const RunResult r = rt.run();
+  ASSERT_TRUE(r.ok) << r.error;
+  ASSERT_EQ(changes.size(), 1u);
+  EXPECT_EQ(changes[0].node, "gain");
+  EXPECT_EQ(changes[0].param, "gain");
+  EXPECT_EQ(changes[0].old_value, ParamValue{1.0});
+  EXPECT_EQ(changes[0].new_value, ParamValue{2.5});
+  EXPECT_GE(changes[0].t, seconds_to_time(0.5));
+  EXPECT_FALSE(event_before_change[0]);  // heard before the event "param gain.gain = 2.5 (was 1)"
+  bool announced = false;
+  for (const auto& e : only(seen, "runtime/events")) announced = announced || e.text == "param gain.gain = 2.5 (was 1)";
+  EXPECT_TRUE(announced);
+}
+
 // A change accepted in the last moments of a run, which the loop ends before applying,
 // does not stay in the snapshot: after the run it shows what the node really had.
 TEST(CoreRuntime, AChangeTheRunEndsBeforeApplyingIsNotReadBack) {

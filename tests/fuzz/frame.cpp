@@ -19,6 +19,7 @@
 #include "fuzz_target.hpp"
 #include "scratch_dir.hpp"
 #include "tipcast/recording.hpp"
+#include "tipcast/sdk/image.hpp"
 #include "tipcast/vision/led_tracker.hpp"
 
 namespace tipcast_fuzz {
@@ -64,7 +65,7 @@ int frame(const std::uint8_t* data, std::size_t size) {
     return 0;
   }
   FUZZ_CHECK(m && m->type() == MessageType::image);
-  const cv::Mat& img = m->as<Image>().mat;
+  const cv::Mat& img = m->as<Image>().mat();
   FUZZ_CHECK(!img.empty() && img.type() == CV_8UC1 && img.dims == 2);
   FUZZ_CHECK(static_cast<std::uint64_t>(img.total()) <= kMaxFramePixels && size <= kMaxFrameBytes);
 

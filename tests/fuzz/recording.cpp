@@ -28,6 +28,7 @@
 #include "fuzz_target.hpp"
 #include "scratch_dir.hpp"
 #include "tipcast/message_codec.hpp"
+#include "tipcast/sdk/image.hpp"
 #include "tipcast/recording.hpp"
 
 namespace tipcast_fuzz {
@@ -109,7 +110,7 @@ void read_topic(const fs::path& dir, const RecordedTopic& topic) {
       if (topic.type == MessageType::image) {
         FUZZ_CHECK(m->t_avail >= m->t);
         const Image& img = m->as<Image>();
-        FUZZ_CHECK(!img.mat.empty() && img.mat.type() == CV_8UC1);
+        FUZZ_CHECK(!img.mat().empty() && img.mat().type() == CV_8UC1);
         continue;
       }
       FUZZ_CHECK(m->t_avail == m->t);

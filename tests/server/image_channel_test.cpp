@@ -20,6 +20,7 @@
 #include "../../server/src/image_channel.hpp"
 #include "../../server/src/protocol.hpp"
 #include "tipcast/message_codec.hpp"
+#include "tipcast/sdk/image.hpp"
 
 namespace {
 
@@ -56,7 +57,7 @@ Message image_message(cv::Mat mat, tipcast::Time t, tipcast::Time t_avail, std::
   m.t = t;
   m.t_avail = t_avail;
   m.seq = seq;
-  m.payload = Image{std::move(mat)};
+  m.payload = make_image(std::move(mat));
   return m;
 }
 

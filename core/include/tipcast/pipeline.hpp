@@ -27,7 +27,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "tipcast/diagnostics.hpp"
-#include "tipcast/node.hpp"
+#include "tipcast/sdk/node.hpp"
 
 namespace tipcast {
 

@@ -14,7 +14,7 @@
 #include <string_view>
 #include <vector>
 
-#include "tipcast/plugin.hpp"
+#include "tipcast/sdk/plugin.hpp"
 
 namespace tipcast {
 

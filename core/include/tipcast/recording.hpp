@@ -46,7 +46,7 @@
 #include <thread>
 #include <vector>
 
-#include "tipcast/message.hpp"
+#include "tipcast/sdk/message.hpp"
 
 namespace tipcast {
 

@@ -91,7 +91,8 @@ struct RunResult {
   std::string busiest_node;
   double busiest_share = 0.0;
   std::vector<NodeStats> nodes;
-  std::map<std::string, EvalMetrics> metrics;
+  /// What each node reported (Node::metrics()), for the summary's "metrics".
+  std::map<std::string, nlohmann::json> metrics;
   /// Every node's warnings, repeats included (the sum of NodeStats::warnings), and the
   /// distinct ones in the order they first came.
   std::uint64_t warnings = 0;
@@ -119,6 +120,19 @@ Diagnostics check_run(const Graph& graph, const RunOptions& options);
 /// Sees every published message (and every event), on the run thread. Must not block.
 using TopicObserver = std::function<void(int topic_index, const Topic&, const Message&)>;
 
+/// A runtime parameter change as the node received it.
+struct ParameterChange {
+  std::string node;
+  std::string param;
+  ParamValue old_value;
+  ParamValue new_value;
+  Time t = 0;  ///< simulated time at which the node got the value
+};
+
+/// Hears every applied parameter change, on the run thread, after the node got it and
+/// before the change's event is published. Must not block.
+using ParameterObserver = std::function<void(const ParameterChange&)>;
+
 class Runtime {
  public:
   Runtime(Graph graph, RunOptions options);
@@ -130,12 +144,16 @@ class Runtime {
 
   /// Adds an observer; call before run().
   void add_observer(TopicObserver observer);
+  /// Adds a parameter change observer; call before run().
+  void add_parameter_observer(ParameterObserver observer);
 
   /// Runs until the duration, a stop request, or a fault under `on_error: stop`.
   RunResult run();
 
-  /// Requests a runtime parameter change; validated now, applied between two process()
-  /// calls of the node, then announced on kEventsTopic. Returns the refusal reason.
+  /// Requests a runtime parameter change; validated now (its range, and its struct's
+  /// validate() with the other current values), applied between two process() calls of the
+  /// node, told to the parameter observers, then announced on kEventsTopic. Returns the
+  /// refusal reason.
   std::optional<std::string> set_parameter(const std::string& node, const std::string& param, const ParamValue& value);
 
   /// Current parameter values of a node (thread-safe snapshot).

@@ -6,12 +6,13 @@
 // RMSE and max error in mm per eval node, and a mean-RMSE row.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "tipcast/node.hpp"
+#include <nlohmann/json.hpp>
 
 namespace tipcast {
 
@@ -25,6 +26,19 @@ std::optional<std::string> parse_grid_axis(const std::string& text, GridAxis& ou
 
 /// Every combination, the first axis varying slowest.
 std::vector<std::vector<std::string>> grid_combinations(const std::vector<GridAxis>& axes);
+
+/// The scores an evaluation node (eval.*) reports in the run summary's "metrics"
+/// (docs/recording-format.md): read from that JSON, which the eval plugin writes.
+struct EvalMetrics {
+  double rmse_m = 0.0;
+  double max_abs_m = 0.0;
+  std::int64_t n = 0;
+  double rms_truth_m = 0.0;
+  std::string unit = "m";
+};
+
+/// Reads an eval node's metrics object; missing fields keep their defaults.
+EvalMetrics eval_metrics_from_json(const nlohmann::json& j);
 
 struct SweepRun {
   std::vector<std::string> values;  ///< one per axis

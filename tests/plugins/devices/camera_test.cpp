@@ -76,7 +76,7 @@ TEST(DevicesCamera, VideoFileFramesTimesAndTheSpotEndToEnd) {
   EXPECT_TRUE(run.seen.any_event_contains("opened " + video));
   for (int k = 0; k < kFrames; ++k) {
     const auto& m = images[k];
-    const cv::Mat& image = m.as<tipcast::Image>().mat;
+    const cv::Mat& image = m.as<tipcast::Image>().mat();
     ASSERT_EQ(image.type(), CV_8U);
     ASSERT_EQ(image.cols, 430);
     ASSERT_EQ(image.rows, 64);

@@ -27,10 +27,10 @@ std::string score_pipeline(const std::string& value, const std::string& referenc
          "  eval: {kind: eval.score, params: {" + params + "}, inputs: {value: val/out, reference: ref/out}}\n";
 }
 
-const EvalMetrics& metrics_of(const Observed& o, const std::string& node = "eval") {
+EvalMetrics metrics_of(const Observed& o, const std::string& node = "eval") {
   auto it = o.result.metrics.find(node);
   if (it == o.result.metrics.end()) throw std::runtime_error("no metrics for " + node);
-  return it->second;
+  return eval_metrics_from_json(it->second);
 }
 
 // Reference 0, 2, 8 at 0, 0.2, 0.4 s; interpolated at the values' times 0.1 .. 0.4 s it is
@@ -41,7 +41,7 @@ const std::string kReference = "t: [0, 0.2, 0.4], value: [0, 2, 8]";
 TEST(EvalScore, ComputesRmseMaxCountAndRmsTruthExactly) {
   const Observed o = run_pipeline(score_pipeline(kValue, kReference, "max_gap: 1"));
   ASSERT_TRUE(o.result.ok) << o.result.error;
-  const EvalMetrics& m = metrics_of(o);
+  const EvalMetrics m = metrics_of(o);
   EXPECT_EQ(m.n, 4);
   EXPECT_DOUBLE_EQ(m.rmse_m, std::sqrt(20.0 / 4));
   EXPECT_DOUBLE_EQ(m.max_abs_m, 4.0);
@@ -65,7 +65,7 @@ TEST(EvalScore, EstimatesAreScoredByValue) {
 TEST(EvalScore, WarmupExcludesEarlierValues) {
   const Observed o = run_pipeline(score_pipeline(kValue, kReference, "max_gap: 1, warmup: 0.25"));
   ASSERT_TRUE(o.result.ok) << o.result.error;
-  const EvalMetrics& m = metrics_of(o);
+  const EvalMetrics m = metrics_of(o);
   EXPECT_EQ(m.n, 2);
   EXPECT_DOUBLE_EQ(m.rmse_m, std::sqrt((4.0 + 16.0) / 2));
   EXPECT_DOUBLE_EQ(m.max_abs_m, 4.0);
@@ -84,7 +84,7 @@ TEST(EvalScore, ReferenceGapsLongerThanMaxGapAreNotInterpolated) {
   const std::string reference = "t: [0, 0.1, 0.5], value: [0, 1, 3]";
   const Observed o = run_pipeline(score_pipeline(value, reference, "max_gap: 0.2"));
   ASSERT_TRUE(o.result.ok) << o.result.error;
-  const EvalMetrics& m = metrics_of(o);
+  const EvalMetrics m = metrics_of(o);
   EXPECT_EQ(m.n, 2);
   EXPECT_EQ(capture_times(o.topic("eval/error")), (std::vector<Time>{ns(0.05), ns(0.5)}));
   EXPECT_EQ(scalar_values(o.topic("eval/error")), (std::vector<double>{0.5, -2.0}));
@@ -108,7 +108,7 @@ TEST(EvalScore, PredictionsAreComparedAtTheirTargetTime) {
   const Observed o = run_pipeline(score_pipeline("type: prediction, t: [0.1, 0.2], t_target: [0.25, 0.35], value: [2, 4]",
                                                  "t: [0, 0.1, 0.2, 0.3, 0.4], value: [0, 1, 2, 3, 4]", "max_gap: 0.1"));
   ASSERT_TRUE(o.result.ok) << o.result.error;
-  const EvalMetrics& m = metrics_of(o);
+  const EvalMetrics m = metrics_of(o);
   EXPECT_EQ(m.n, 2);
   EXPECT_EQ(capture_times(o.topic("eval/error")), (std::vector<Time>{ns(0.25), ns(0.35)}));
   const auto err = scalar_values(o.topic("eval/error"));
@@ -127,7 +127,7 @@ TEST(EvalScore, FieldSelectsTheTruthReference) {
   for (const auto& [field, scale] : rms) {
     const Observed o = run_pipeline(score_pipeline(value, reference, "field: " + field));
     ASSERT_TRUE(o.result.ok) << o.result.error;
-    const EvalMetrics& m = metrics_of(o);
+    const EvalMetrics m = metrics_of(o);
     EXPECT_EQ(m.n, 2) << field;
     EXPECT_DOUBLE_EQ(m.max_abs_m, 2 * scale) << field;
     EXPECT_DOUBLE_EQ(m.rms_truth_m, scale * std::sqrt(2.5)) << field;
@@ -168,7 +168,7 @@ TEST(EvalScore, WrongPayloadTypesFailTheRunWithAReason) {
 TEST(EvalScore, AnUnscoredEvalStillReportsMetrics) {
   const Observed o = run_pipeline(score_pipeline(kValue, "t: [], value: []"));
   ASSERT_TRUE(o.result.ok) << o.result.error;
-  const EvalMetrics& m = metrics_of(o);
+  const EvalMetrics m = metrics_of(o);
   EXPECT_EQ(m.n, 0);
   EXPECT_EQ(m.rmse_m, 0.0);
   EXPECT_EQ(m.rms_truth_m, 0.0);

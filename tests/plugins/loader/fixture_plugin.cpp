@@ -13,22 +13,29 @@
 
 namespace {
 
+struct FixtureParams {
+  double factor = 1.0;
+  static void describe(tipcast::FieldList<FixtureParams>& f) {
+    f.field(&FixtureParams::factor, "factor", "multiplies the input");
+  }
+};
+
 class FixtureNode final : public tipcast::Node {
  public:
   void setup(tipcast::NodeSpec& spec) override {
     in_ = spec.input("in", tipcast::MessageType::scalar);
     out_ = spec.output("out", tipcast::MessageType::scalar, "factor * in");
-    spec.param(factor_, "factor", 1.0, "multiplies the input");
+    spec.params(params_);
   }
   void process(tipcast::Context& ctx) override {
     const auto& m = ctx.input();
-    ctx.publish(out_, m.t, tipcast::Scalar{factor_ * m.as<tipcast::Scalar>().value}, m.t_avail);
+    ctx.publish(out_, m.t, tipcast::Scalar{params_.factor * m.as<tipcast::Scalar>().value}, m.t_avail);
   }
 
  private:
   tipcast::InputPort in_;
   tipcast::OutputPort out_;
-  tipcast::Param<double> factor_;
+  FixtureParams params_;
 };
 
 const tipcast::KindDescriptor kKinds[] = {

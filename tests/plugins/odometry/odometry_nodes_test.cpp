@@ -10,6 +10,7 @@
 #include "harness.hpp"
 #include "test_support.hpp"
 #include "tipcast/pipeline.hpp"
+#include "tipcast/sweep.hpp"
 #include "tipcast/plugin_registry.hpp"
 
 using namespace tipcast;
@@ -130,8 +131,8 @@ nodes:
   vel: {kind: eval.score, params: {field: base_v, warmup: 0.6}, inputs: {value: enc/velocity, reference: rig/truth}}
 )");
   ASSERT_TRUE(obs.result.ok) << obs.result.error;
-  const auto& p = obs.result.metrics.at("pos");
-  const auto& v = obs.result.metrics.at("vel");
+  const EvalMetrics p = eval_metrics_from_json(obs.result.metrics.at("pos"));
+  const EvalMetrics v = eval_metrics_from_json(obs.result.metrics.at("vel"));
   EXPECT_GT(p.rms_truth_m, 0.1);
   // The wheel's count is the platform's travel up to lost counts, gear compliance and backlash.
   EXPECT_LT(p.max_abs_m, 0.01) << p.max_abs_m;
@@ -152,8 +153,8 @@ TEST(ThesisPipelines, EncoderTestsScoresDisplacementAndVelocity) {
   options.duration = seconds_to_time(graph.config.duration_s);
   const auto obs = tipcast_test::run_graph(std::move(graph), std::move(options));
   ASSERT_TRUE(obs.result.ok) << obs.result.error;
-  const EvalMetrics& p = obs.result.metrics.at("eval_position");
-  const EvalMetrics& v = obs.result.metrics.at("eval_velocity");
+  const EvalMetrics p = eval_metrics_from_json(obs.result.metrics.at("eval_position"));
+  const EvalMetrics v = eval_metrics_from_json(obs.result.metrics.at("eval_velocity"));
   EXPECT_GT(p.rms_truth_m, 0.2);  // about 100 mm/s for 4 s
   EXPECT_LT(p.max_abs_m, 0.001);
   EXPECT_LT(v.rmse_m, 0.1 * v.rms_truth_m);

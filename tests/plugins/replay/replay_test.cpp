@@ -11,6 +11,7 @@
 #include "harness.hpp"
 #include "test_support.hpp"
 #include "tipcast/recording.hpp"
+#include "tipcast/sdk/image.hpp"
 
 namespace {
 
@@ -76,7 +77,7 @@ void write_rig_recording(const fs::path& dir) {
     const double t = 0.1 * k;
     w.write(0, msg(t, Scalar{2.68 + k}));
     w.write(1, msg(t + 0.01, Vector3{1.0 * k, 2.0 * k, 3.0 * k}));
-    w.write(2, msg(t + 0.02, Image{cv::Mat(3, 4, CV_8UC1, cv::Scalar(10 + k))}, t + 0.05));
+    w.write(2, msg(t + 0.02, make_image(cv::Mat(3, 4, CV_8UC1, cv::Scalar(10 + k))), t + 0.05));
   }
   w.write(3, msg(0.2, make_event("param x.y = 1")));
   w.close();
@@ -114,7 +115,7 @@ TEST(ReplayRecording, RepublishesEveryTopicUnderItsOriginalNameAtItsDeliveryTime
   for (int k = 0; k < 5; ++k) {
     EXPECT_EQ(camera[k].t, ns(0.1 * k + 0.02));
     EXPECT_EQ(camera[k].t_avail, ns(0.1 * k + 0.05));
-    const cv::Mat& mat = camera[k].as<Image>().mat;
+    const cv::Mat& mat = camera[k].as<Image>().mat();
     ASSERT_EQ(mat.rows, 3);
     ASSERT_EQ(mat.cols, 4);
     EXPECT_EQ(mat.at<std::uint8_t>(2, 3), 10 + k);
@@ -179,7 +180,7 @@ TEST(ReplayRecording, OutOfOrderRowsAreDroppedCountedAndReported) {
   {
     RecordingWriter frames((tmp / "frames").string(), frames_meta);
     Message m;
-    m.payload = Image{cv::Mat(2, 2, CV_8UC1, cv::Scalar(1))};
+    m.payload = make_image(cv::Mat(2, 2, CV_8UC1, cv::Scalar(1)));
     frames.write(0, m);
   }
   fs::copy(tmp / "frames" / "f", tmp / "rec" / "f", fs::copy_options::recursive);

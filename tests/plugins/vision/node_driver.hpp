@@ -3,11 +3,13 @@
 // publishes, the events and warnings it raises and the drops it counts.
 #pragma once
 
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "configure_context.hpp"
 #include "tipcast/node.hpp"
 #include "tipcast/plugin.hpp"
 
@@ -54,15 +56,21 @@ class RecordingContext final : public tipcast::Context {
 /// A node of one kind with its spec, parameters set by name and configured.
 class NodeDriver {
  public:
-  explicit NodeDriver(const tipcast::KindDescriptor& kind) : node_(kind.create()) { node_->setup(spec_); }
+  explicit NodeDriver(const tipcast::KindDescriptor& kind) : node_(kind.create()) {
+    node_->setup(spec_);
+    for (const auto& p : spec_.params()) values_[p.name] = p.default_value;
+  }
   NodeDriver& set(const std::string& name, const tipcast::ParamValue& value) {
     const tipcast::ParamSpec* p = spec_.find_param(name);
     if (!p) throw std::invalid_argument("no parameter " + name);
     p->assign(value);
+    values_[name] = value;
     return *this;
   }
+  /// As the graph builder does: the parameter structs' validate(), then configure().
   void configure() {
-    tipcast::ConfigureContext cc(spec_, "node", ".");
+    if (auto problem = spec_.check_groups(values_)) throw tipcast::ConfigError(problem->message, problem->field);
+    tipcast::SpecConfigureContext cc(spec_, "node", ".", nullptr, nullptr, &values_);
     node_->configure(cc);
   }
   /// Delivers one message on input 0; returns what the call published.
@@ -88,6 +96,7 @@ class NodeDriver {
  private:
   std::unique_ptr<tipcast::Node> node_;
   tipcast::NodeSpec spec_;
+  std::map<std::string, tipcast::ParamValue> values_;
 };
 
 }  // namespace tipcast_test

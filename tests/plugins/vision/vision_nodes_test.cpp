@@ -14,6 +14,8 @@
 #include "node_driver.hpp"
 #include "test_support.hpp"
 #include "tipcast/pipeline.hpp"
+#include "tipcast/sweep.hpp"
+#include "tipcast/sdk/image.hpp"
 #include "tipcast/plugin_registry.hpp"
 
 using namespace tipcast;
@@ -25,7 +27,7 @@ Message frame_message(cv::Mat mat, double t, double t_avail) {
   Message m;
   m.t = seconds_to_time(t);
   m.t_avail = seconds_to_time(t_avail);
-  m.payload = Image{std::move(mat)};
+  m.payload = make_image(std::move(mat));
   return m;
 }
 
@@ -157,7 +159,7 @@ nodes:
     EXPECT_EQ(w[i].t, frames[i].t);
     EXPECT_EQ(w[i].t_avail, frames[i].t_avail);
   }
-  const EvalMetrics& m = obs.result.metrics.at("score");
+  const EvalMetrics m = eval_metrics_from_json(obs.result.metrics.at("score"));
   EXPECT_GT(m.rms_truth_m, 0.01);
   // 16 ms of blur on a 4 cm ring-down: within a third of a millimetre of the truth at mid-exposure.
   EXPECT_LT(m.rmse_m, 0.0003) << m.rmse_m;
@@ -204,7 +206,7 @@ nodes:
   const auto& pos = obs.topic("marker/position");
   ASSERT_GT(frames.size(), 150u);
   EXPECT_GT(pos.size(), frames.size() * 9 / 10);
-  const EvalMetrics& m = obs.result.metrics.at("score");
+  const EvalMetrics m = eval_metrics_from_json(obs.result.metrics.at("score"));
   EXPECT_LT(m.max_abs_m, 0.01) << m.max_abs_m;
 }
 
@@ -226,8 +228,8 @@ tipcast_test::Observed run_thesis_pipeline(const std::string& name, double secon
 TEST(ThesisPipelines, CameraTrackingScoresTheTrackerAndTheLag) {
   const auto obs = run_thesis_pipeline("camera_tracking.yaml", 3);
   ASSERT_TRUE(obs.result.ok) << obs.result.error;
-  const EvalMetrics& led = obs.result.metrics.at("eval_led");
-  const EvalMetrics& held = obs.result.metrics.at("eval_held");
+  const EvalMetrics led = eval_metrics_from_json(obs.result.metrics.at("eval_led"));
+  const EvalMetrics held = eval_metrics_from_json(obs.result.metrics.at("eval_held"));
   EXPECT_GT(led.n, 150);
   EXPECT_LT(led.rmse_m, 0.0002);
   // Taking each measurement as true on arrival costs far more than the tracker's error.
@@ -237,12 +239,12 @@ TEST(ThesisPipelines, CameraTrackingScoresTheTrackerAndTheLag) {
 TEST(ThesisPipelines, WebcamLocalizationsTaughtTableBeatsThePixelGain) {
   const auto obs = run_thesis_pipeline("webcam_localization.yaml", 8);
   ASSERT_TRUE(obs.result.ok) << obs.result.error;
-  const EvalMetrics& gain = obs.result.metrics.at("eval_gain");
-  const EvalMetrics& table = obs.result.metrics.at("eval_table");
+  const EvalMetrics gain = eval_metrics_from_json(obs.result.metrics.at("eval_gain"));
+  const EvalMetrics table = eval_metrics_from_json(obs.result.metrics.at("eval_table"));
   ASSERT_GT(table.n, 150);
   EXPECT_GT(gain.max_abs_m, 0.025);  // the lens distortion off-axis (section 4.2.1)
   EXPECT_LT(table.max_abs_m, 0.003);
-  EXPECT_LE(obs.result.metrics.at("eval_strict").n, table.n);
+  EXPECT_LE(eval_metrics_from_json(obs.result.metrics.at("eval_strict")).n, table.n);
 }
 
 // Issue 16, item 4: a tracker that publishes no deflection says why, once.

@@ -3,9 +3,9 @@
 // A Message is a small value: its timestamps, a sequence number and a payload held in a
 // std::variant. Fixed-size payloads (scalar, vector3, ...) live inside the variant, so
 // passing a message never touches the heap. The two variable-size payloads share their
-// data between readers instead of copying it: an Image holds a cv::Mat (reference
-// counted; publishers must not write to it after publishing) and an Event holds a
-// shared, immutable string.
+// data between readers instead of copying it: an Image holds a shared, immutable
+// cv::Mat and an Event a shared, immutable string. This header does not include OpenCV:
+// a node that makes or reads images includes tipcast/sdk/image.hpp.
 //
 // Every payload type knows its CSV columns and its JSON form (message_codec.hpp), so the
 // recorder, the replay node and the server need no per-type code of their own.
@@ -19,9 +19,11 @@
 #include <type_traits>
 #include <variant>
 
-#include <opencv2/core/mat.hpp>
-
 #include "tipcast/time.hpp"
+
+namespace cv {
+class Mat;
+}  // namespace cv
 
 namespace tipcast {
 
@@ -40,9 +42,13 @@ struct Count {
   std::int64_t count = 0;
 };
 
-/// An 8-bit grayscale image. The pixels are shared, never copied, between readers.
+/// An 8-bit grayscale image. The pixels are shared, never copied, between readers; a
+/// publisher must not write to them after publishing. Made with make_image() and read
+/// with mat(), both in tipcast/sdk/image.hpp.
 struct Image {
-  cv::Mat mat;
+  std::shared_ptr<const cv::Mat> frame;
+  /// The pixels (an empty cv::Mat when there is no frame).
+  const cv::Mat& mat() const;
 };
 
 /// Ground truth of the simulated rig: tip deflection w relative to the base and its

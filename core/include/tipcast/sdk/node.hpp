@@ -37,8 +37,8 @@
 #include <type_traits>
 #include <vector>
 
-#include "tipcast/message.hpp"
-#include "tipcast/param.hpp"
+#include "tipcast/sdk/message.hpp"
+#include "tipcast/sdk/params.hpp"
 
 namespace tipcast {
 
@@ -96,6 +96,17 @@ class InputBuilder {
   int index_;
 };
 
+/// A described struct a node is configured by: which parameters are its fields, and the
+/// struct's validate() run over a copy holding given values (so a change that would make
+/// the struct invalid is refused before the node sees it).
+struct ParamGroup {
+  std::string name;                 ///< the struct's description, for documentation
+  std::vector<std::string> fields;  ///< parameter names
+  /// Builds a copy of the struct from `values` (parameter name -> value; fields not in it
+  /// keep their defaults) and checks it with its validate().
+  std::function<std::optional<FieldProblem>(const std::map<std::string, ParamValue>& values)> check;
+};
+
 /// A node's declared interface: ports and parameter schema.
 class NodeSpec {
  public:
@@ -107,6 +118,11 @@ class NodeSpec {
                      std::string description);
   ParamBuilder param(Param<YamlText>& member, std::string name, std::string default_yaml,
                      std::string description);
+  /// Declares every field of a described struct (FieldList) as a parameter: the node's
+  /// `member` starts at the struct's defaults and receives every validated value. `group`
+  /// names the struct in documentation ("voltage schedule"); empty: none.
+  template <DescribedParams S>
+  void params(S& member, std::string group = {});
 
   /// Marks a source: the node is woken at t = 0 with no input.
   void source(bool value = true) { source_ = value; }
@@ -122,6 +138,9 @@ class NodeSpec {
   std::vector<InputSpec>& mutable_inputs() { return inputs_; }
   const std::vector<ParamSpec>& params() const { return params_; }
   const ParamSpec* find_param(std::string_view name) const;
+  const std::vector<ParamGroup>& param_groups() const { return groups_; }
+  /// Every group's check over `values`; the first problem found.
+  std::optional<FieldProblem> check_groups(const std::map<std::string, ParamValue>& values) const;
   int find_input(std::string_view name) const;
   int find_output(std::string_view name) const;
   bool is_source() const { return source_; }
@@ -133,6 +152,7 @@ class NodeSpec {
   std::vector<InputSpec> inputs_;
   std::vector<OutputSpec> outputs_;
   std::vector<ParamSpec> params_;
+  std::vector<ParamGroup> groups_;
   bool source_ = false;
   bool device_ = false;
 };
@@ -150,54 +170,26 @@ class ConfigError : public std::runtime_error {
 };
 
 /// Given to configure(): adds outputs whose existence depends on parameter values, and
-/// lets a node fill parameters the pipeline left unset (from a preset file, say).
+/// lets a node fill parameters the pipeline left unset (from a preset file, say). The
+/// runtime implements it; a node sees only this interface.
 class ConfigureContext {
  public:
-  ConfigureContext(NodeSpec& spec, std::string node_name, std::string pipeline_dir, double* realtime_speed = nullptr,
-                   const std::set<std::string>* given = nullptr,
-                   std::map<std::string, ParamValue>* param_values = nullptr)
-      : spec_(spec),
-        node_name_(std::move(node_name)),
-        pipeline_dir_(std::move(pipeline_dir)),
-        realtime_speed_(realtime_speed),
-        given_(given),
-        param_values_(param_values) {}
+  virtual ~ConfigureContext() = default;
   /// Adds an output; `topic` empty means "NODE/OUTPUT".
-  OutputPort add_output(std::string name, MessageType type, std::string topic = {});
+  virtual OutputPort add_output(std::string name, MessageType type, std::string topic = {}) = 0;
   /// Sets the type of a declared input (for nodes whose types follow a parameter).
-  void set_input_type(InputPort port, MessageType type) { spec_.mutable_inputs().at(port.index).type = type; }
-  const std::string& node_name() const { return node_name_; }
+  virtual void set_input_type(InputPort port, MessageType type) = 0;
+  virtual const std::string& node_name() const = 0;
   /// Directory of the pipeline file, for resolving relative paths in parameters.
-  const std::string& pipeline_dir() const { return pipeline_dir_; }
+  virtual const std::string& pipeline_dir() const = 0;
   /// Asks that realtime mode run at `speed` simulated seconds per wall second (a replay
   /// played faster or slower than it was recorded).
-  void request_realtime_speed(double speed) {
-    if (realtime_speed_) *realtime_speed_ = speed;
-  }
+  virtual void request_realtime_speed(double speed) = 0;
   /// True when the pipeline file (or --set) gave this parameter a value.
-  bool is_given(std::string_view param) const { return given_ && given_->count(std::string(param)) > 0; }
+  virtual bool is_given(std::string_view param) const = 0;
   /// Sets a parameter as if the pipeline had: checked against the schema (a bad value
   /// throws ConfigError naming the parameter), assigned, and shown in the run's values.
-  void set_param(std::string_view param, const ParamValue& value);
-
- private:
-  NodeSpec& spec_;
-  std::string node_name_;
-  std::string pipeline_dir_;
-  double* realtime_speed_;
-  const std::set<std::string>* given_;
-  std::map<std::string, ParamValue>* param_values_;
-};
-
-/// Scores of an evaluation node, reported in the run summary (contract section 3). The
-/// `_m` names are the contract's; the values are in `unit`, the SI unit of the quantity
-/// scored ("m", "m/s", "m/s^2", "V", ...), which the summary carries as "unit".
-struct EvalMetrics {
-  double rmse_m = 0.0;
-  double max_abs_m = 0.0;
-  std::int64_t n = 0;
-  double rms_truth_m = 0.0;
-  std::string unit = "m";
+  virtual void set_param(std::string_view param, const ParamValue& value) = 0;
 };
 
 /// The node's window onto the runtime during process() and finish().
@@ -272,41 +264,14 @@ class Node {
   virtual void on_parameter_changed(std::string_view /*name*/) {}
   /// End of the run: flush what is pending.
   virtual void finish(Context& /*ctx*/) {}
-  /// Scores, for evaluation nodes; others return nothing.
-  virtual std::optional<EvalMetrics> metrics() const { return std::nullopt; }
+  /// What the node reports in the run summary's "metrics" (an evaluation node's scores,
+  /// a JSON object its plugin defines, docs/recording-format.md); null for none.
+  virtual nlohmann::json metrics() const { return nullptr; }
 };
 
 // ---------------------------------------------------------------------------------
 // Template implementation.
 
-namespace detail {
-template <class T>
-struct ParamTypeOf;
-template <>
-struct ParamTypeOf<bool> {
-  static constexpr ParamType value = ParamType::boolean;
-};
-template <>
-struct ParamTypeOf<std::int64_t> {
-  static constexpr ParamType value = ParamType::integer;
-};
-template <>
-struct ParamTypeOf<double> {
-  static constexpr ParamType value = ParamType::number;
-};
-template <>
-struct ParamTypeOf<std::string> {
-  static constexpr ParamType value = ParamType::string;
-};
-template <>
-struct ParamTypeOf<std::vector<double>> {
-  static constexpr ParamType value = ParamType::number_list;
-};
-template <>
-struct ParamTypeOf<std::vector<std::string>> {
-  static constexpr ParamType value = ParamType::string_list;
-};
-}  // namespace detail
 
 template <class T>
 ParamBuilder NodeSpec::param(Param<T>& member, std::string name, std::type_identity_t<T> default_value,
@@ -316,6 +281,38 @@ ParamBuilder NodeSpec::param(Param<T>& member, std::string name, std::type_ident
                               std::move(description));
   spec.assign = [&member](const ParamValue& v) { member.set(std::get<T>(v)); };
   return ParamBuilder(spec);
+}
+
+template <DescribedParams S>
+void NodeSpec::params(S& member, std::string group) {
+  ParamGroup g;
+  g.name = std::move(group);
+  for (const auto& f : fields_of<S>().fields()) {
+    ParamSpec& spec = add_param(f.spec.name, f.spec.type, f.spec.default_value, f.spec.description);
+    const std::string name = spec.name;
+    spec = f.spec;
+    spec.group = g.name.empty() ? std::string("params") : g.name;
+    f.set(member, f.spec.default_value);
+    auto set = f.set;
+    spec.assign = [&member, set](const ParamValue& v) { set(member, v); };
+    g.fields.push_back(name);
+  }
+  // The check builds its own copy (never reads `member`): the runtime calls it from the
+  // thread that requests a change while the node runs.
+  g.check = [](const std::map<std::string, ParamValue>& values) -> std::optional<FieldProblem> {
+    if constexpr (requires(const S& s) { { s.validate() } -> std::convertible_to<std::optional<FieldProblem>>; }) {
+      S copy{};
+      for (const auto& f : fields_of<S>().fields()) {
+        auto it = values.find(f.spec.name);
+        if (it != values.end()) f.set(copy, normalize_param_value(f.spec, it->second));
+      }
+      return copy.validate();
+    } else {
+      (void)values;
+      return std::nullopt;
+    }
+  };
+  groups_.push_back(std::move(g));
 }
 
 }  // namespace tipcast

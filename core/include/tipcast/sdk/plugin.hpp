@@ -14,7 +14,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "tipcast/node.hpp"
+#include "tipcast/sdk/node.hpp"
 
 // Major 2: EvalMetrics gained its `unit` (a std::string, returned by value from
 // Node::metrics()), and Context warn(), warn_again(), device_opened(), NodeSpec::device().

@@ -1,22 +1,32 @@
-// oot.double: y = 2 x. The smallest useful tipcast plugin.
-#include <tipcast/plugin.hpp>
+// oot.double: y = factor x (factor 2 by default). The smallest useful tipcast plugin, with one
+// parameter: a described struct (docs/plugin-sdk.md). It includes no OpenCV header.
+#include <tipcast/sdk/plugin.hpp>
 
 namespace {
+
+struct DoubleParams {
+  double factor = 2.0;
+  static void describe(tipcast::FieldList<DoubleParams>& f) {
+    f.field(&DoubleParams::factor, "factor", "multiplies the input").range(-1e6, 1e6).runtime();
+  }
+};
 
 class Double final : public tipcast::Node {
  public:
   void setup(tipcast::NodeSpec& spec) override {
     in_ = spec.input("in", tipcast::MessageType::scalar);
-    out_ = spec.output("out", tipcast::MessageType::scalar, "2 * in");
+    out_ = spec.output("out", tipcast::MessageType::scalar, "factor * in");
+    spec.params(params_);
   }
   void process(tipcast::Context& ctx) override {
     const tipcast::Message& m = ctx.input();
-    ctx.publish(out_, m.t, tipcast::Scalar{2.0 * m.as<tipcast::Scalar>().value}, m.t_avail);
+    ctx.publish(out_, m.t, tipcast::Scalar{params_.factor * m.as<tipcast::Scalar>().value}, m.t_avail);
   }
 
  private:
   tipcast::InputPort in_;
   tipcast::OutputPort out_;
+  DoubleParams params_;
 };
 
 const tipcast::KindDescriptor kKinds[] = {
