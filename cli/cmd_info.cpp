@@ -6,6 +6,8 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "configure_context.hpp"  // core/src: the host's ConfigureContext
+#include "tipcast/describe_json.hpp"
 #include "tipcast/runtime.hpp"
 #include "tipcast/message_codec.hpp"
 
@@ -16,8 +18,6 @@ namespace {
 nlohmann::json port_json(const std::string& name, MessageType type) {
   return {{"name", name}, {"type", std::string(message_type_name(type))}};
 }
-
-nlohmann::json optional_number(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); }
 
 std::string range_text(const ParamSpec& p) {
   if (!p.choices.empty()) {
@@ -100,7 +100,7 @@ int plugins_command(bool json, const std::string& only_kind) {
     // Some kinds add their outputs (and set their input types) in configure(), from their
     // parameters: show them as they are with the defaults.
     try {
-      ConfigureContext ctx(spec, k->descriptor->kind, ".");
+      SpecConfigureContext ctx(spec, k->descriptor->kind, ".");
       node->configure(ctx);
     } catch (const std::exception&) {
       // No usable default (replay.recording needs a recording): the ports as declared.
@@ -109,16 +109,7 @@ int plugins_command(bool json, const std::string& only_kind) {
     for (const auto& in : spec.inputs()) inputs.push_back(port_json(in.name, in.type));
     for (const auto& out : spec.outputs()) outputs.push_back(port_json(out.name, out.type));
     for (const auto& p : spec.params()) {
-      params.push_back({{"name", p.name},
-                        {"type", std::string(param_type_name(p.type))},
-                        {"default", param_value_to_json(p.default_value)},
-                        {"min", optional_number(p.min)},
-                        {"max", optional_number(p.max)},
-                        {"runtime", p.runtime},
-                        {"path", p.path},
-                        {"description", p.description},
-                        {"unit", p.unit},
-                        {"choices", p.choices}});
+      params.push_back(param_spec_to_json(p));
     }
     if (json) {
       kinds.push_back({{"kind", k->descriptor->kind},

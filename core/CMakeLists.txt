@@ -13,6 +13,7 @@ add_library(tipcast_core SHARED
   src/runtime.cpp
   src/recording.cpp
   src/summary.cpp
+  src/describe_json.cpp
   src/loader.cpp
   src/sweep.cpp
   src/opencv_threads.cpp

@@ -1,21 +1,14 @@
 #include "tipcast/summary.hpp"
 
+#include "tipcast/describe_json.hpp"
+
 namespace tipcast {
 
 nlohmann::json run_summary_json(const Graph& graph, const RunResult& result) {
   const double sim_s = time_to_seconds(result.sim_end);
   nlohmann::json nodes = nlohmann::json::object();
   for (const NodeStats& s : result.nodes) {
-    nodes[s.name] = {{"kind", s.kind},
-                     {"in", s.in},
-                     {"out", s.out},
-                     {"dropped", s.dropped},
-                     {"errors", s.errors},
-                     {"mean_ns", s.mean_ns},
-                     {"p99_ns", s.p99_ns},
-                     {"rejected_nonfinite", s.rejected_nonfinite},
-                     {"wakeups", s.wakeups},
-                     {"warnings", s.warnings}};
+    nodes[s.name] = node_stats_to_json(s);
   }
   nlohmann::json metrics = nlohmann::json::object();
   for (const auto& [name, m] : result.metrics) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "image_channel.hpp"
+#include "tipcast/describe_json.hpp"
 #include "tipcast/message_codec.hpp"
 
 namespace tipcast::server::protocol {
@@ -233,8 +234,6 @@ ClientMessage parse_client_message(std::string_view data, bool text) {
 
 namespace {
 
-json optional_number(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
-
 json port_topic(const Graph& g, int topic) {
   return topic >= 0 ? json("/" + g.topics[topic].name) : json(nullptr);
 }
@@ -263,23 +262,16 @@ json graph_json(const Runtime& runtime, const ServerStats& stats, const std::str
     const auto values = runtime.parameters(n.name);
     for (const ParamSpec& spec : n.spec.params()) {
       auto it = values.find(spec.name);
-      params.push_back({{"name", spec.name},
-                        {"path", parameter_name(n.name, spec.name)},
-                        {"type", param_type_name(spec.type)},
-                        {"value", it != values.end() ? param_value_to_json(it->second) : json(nullptr)},
-                        {"default", param_value_to_json(spec.default_value)},
-                        {"min", optional_number(spec.min)},
-                        {"max", optional_number(spec.max)},
-                        {"choices", spec.choices},
-                        {"unit", spec.unit},
-                        {"runtime", spec.runtime},
-                        {"description", spec.description}});
+      // The shared schema, where "path" is the parameter's Foxglove name (/NODE/PARAM) and
+      // "value" its current value.
+      json e = param_spec_to_json(spec);
+      e["path"] = parameter_name(n.name, spec.name);
+      e["value"] = it != values.end() ? param_value_to_json(it->second) : json(nullptr);
+      params.push_back(std::move(e));
     }
     json c = json::object();
     if (i < counters.size()) {
-      const NodeStats& s = counters[i];
-      c = {{"in", s.in},         {"out", s.out},         {"dropped", s.dropped}, {"errors", s.errors},
-           {"wakeups", s.wakeups}, {"mean_ns", s.mean_ns}, {"p99_ns", s.p99_ns}, {"warnings", s.warnings}};
+      c = node_stats_to_json(counters[i]);
     }
     nodes.push_back({{"name", n.name},
                      {"kind", n.kind->descriptor->kind},

@@ -287,6 +287,28 @@ TEST(CliPlugins, JsonDescribesPortsAndParametersFaithfully) {
   ASSERT_EQ((*score)["inputs"].size(), 2u);
 }
 
+// Every parameter in the shared schema form (tipcast/describe_json.hpp, the one the
+// server's /api/graph uses too): the contract's fields and the rest of the schema, the
+// struct group included.
+TEST(CliPlugins, JsonParamsAreTheSharedSchema) {
+  const auto j = nlohmann::json::parse(run_tipcast({"plugins", "--json"}).out);
+  std::size_t n = 0;
+  for (const auto& k : j["kinds"]) {
+    for (const auto& p : k["params"]) {
+      ++n;
+      std::set<std::string> keys;
+      for (const auto& [key, value] : p.items()) keys.insert(key);
+      EXPECT_EQ(keys, (std::set<std::string>{"name", "type", "default", "min", "max", "choices", "unit", "runtime",
+                                             "required", "path", "group", "description"}))
+          << k["kind"] << " " << p.dump();
+      EXPECT_TRUE(p["group"].is_string()) << p.dump();
+      EXPECT_TRUE(p["path"].is_boolean()) << p.dump();
+      EXPECT_TRUE(p["choices"].is_array()) << p.dump();
+    }
+  }
+  EXPECT_GT(n, 50u);
+}
+
 TEST(CliPlugins, HumanTableListsEveryKindWithItsPortsAndParams) {
   const auto r = run_tipcast({"plugins"});
   ASSERT_EQ(r.exit_code, 0) << describe(r);

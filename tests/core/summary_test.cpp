@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core_helpers.hpp"
+#include "tipcast/describe_json.hpp"
 #include "tipcast/summary.hpp"
 
 using namespace tipcast;
@@ -119,4 +120,78 @@ TEST(CoreSummary, MetricsCarryTheirUnit) {
   EXPECT_EQ(j.at("metrics").at("eval_d").at("unit"), "m");
   EXPECT_EQ(j.at("metrics").at("eval_v").at("unit"), "m/s");
   EXPECT_DOUBLE_EQ(j.at("metrics").at("eval_v").at("rmse_m").get<double>(), 2.0);  // the contract's name, in m/s
+}
+
+// One JSON form of a node's counters (tipcast/describe_json.hpp), the summary's and the
+// server's /api/graph's: every NodeStats field a consumer reads, with its value.
+TEST(CoreDescribeJson, NodeStatsCarryEveryCounter) {
+  NodeStats s;
+  s.name = "n";
+  s.kind = "basic.gain";
+  s.in = 1;
+  s.out = 2;
+  s.dropped = 3;
+  s.rejected_nonfinite = 4;
+  s.errors = 5;
+  s.wakeups = 6;
+  s.mean_ns = 7.5;
+  s.p99_ns = 8.5;
+  s.warnings = 9;
+  EXPECT_EQ(node_stats_to_json(s), nlohmann::json::parse(R"({"kind": "basic.gain", "in": 1, "out": 2, "dropped": 3,
+      "rejected_nonfinite": 4, "errors": 5, "wakeups": 6, "mean_ns": 7.5, "p99_ns": 8.5, "warnings": 9})"));
+}
+
+TEST(CoreDescribeJson, TheSummaryNodesAreTheSharedStatsJson) {
+  Runtime rt(build(kScored), fast(1));
+  const RunResult r = rt.run();
+  ASSERT_TRUE(r.ok) << r.error;
+  const auto j = run_summary_json(rt.graph(), r);
+  ASSERT_EQ(j.at("nodes").size(), r.nodes.size());
+  for (const NodeStats& s : r.nodes) EXPECT_EQ(j.at("nodes").at(s.name), node_stats_to_json(s)) << s.name;
+}
+
+// One JSON form of a parameter's schema, the `plugins --json` listing's and the server's:
+// bounds as numbers or null, the struct group, the path flag.
+TEST(CoreDescribeJson, ParamSpecCarriesTheWholeSchema) {
+  ParamSpec p;
+  p.name = "step";
+  p.type = ParamType::number;
+  p.default_value = 2e-3;
+  p.min = 1e-4;
+  p.unit = "s";
+  p.description = "filter step";
+  p.runtime = true;
+  p.group = "modal filter";
+  EXPECT_EQ(param_spec_to_json(p), nlohmann::json::parse(R"({"name": "step", "type": "double", "default": 0.002,
+      "min": 0.0001, "max": null, "choices": [], "unit": "s", "runtime": true, "required": false, "path": false,
+      "group": "modal filter", "description": "filter step"})"));
+
+  ParamSpec dir;
+  dir.name = "dir";
+  dir.type = ParamType::string;
+  dir.default_value = std::string("rec");
+  dir.path = true;
+  dir.required = true;
+  dir.choices = {"a", "b"};
+  const auto j = param_spec_to_json(dir);
+  EXPECT_EQ(j.at("type"), "string");
+  EXPECT_EQ(j.at("default"), "rec");
+  EXPECT_TRUE(j.at("min").is_null());
+  EXPECT_EQ(j.at("path"), true);
+  EXPECT_EQ(j.at("required"), true);
+  EXPECT_EQ(j.at("group"), "");
+  EXPECT_EQ(j.at("choices"), nlohmann::json::parse(R"(["a", "b"])"));
+}
+
+TEST(CoreDescribeJson, EveryParameterOfARealNodeKind) {
+  const Graph g = build(kScored);
+  const GraphNode& gain = g.nodes[g.find_node("zero")];
+  ASSERT_FALSE(gain.spec.params().empty());
+  for (const ParamSpec& p : gain.spec.params()) {
+    const auto j = param_spec_to_json(p);
+    EXPECT_EQ(j.at("name"), p.name);
+    EXPECT_EQ(j.at("type"), std::string(param_type_name(p.type)));
+    EXPECT_EQ(j.at("default"), param_value_to_json(p.default_value));
+    EXPECT_EQ(j.at("group"), p.group);
+  }
 }

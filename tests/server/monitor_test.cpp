@@ -4,6 +4,7 @@
 // never reads. Each test runs a small pipeline in-process on its own free port.
 #include <map>
 #include <cstring>
+#include <set>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -11,6 +12,7 @@
 #include <fstream>
 
 #include "served.hpp"
+#include "tipcast/describe_json.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -46,6 +48,24 @@ TEST(MonitorHttp, HealthzGraphDashboardAndNotFound) {
   }
   EXPECT_TRUE(found);
   EXPECT_TRUE(gain["counters"].contains("in"));
+  // The shared forms (tipcast/describe_json.hpp): each parameter the schema of `tipcast
+  // plugins --json` with "path" its Foxglove name and its "value"; the counters those of
+  // the run summary's nodes.
+  const tipcast::Graph& graph_of_run = s.runtime().graph();
+  const tipcast::GraphNode& gain_node = graph_of_run.nodes[graph_of_run.find_node("gain")];
+  ASSERT_EQ(gain["params"].size(), gain_node.spec.params().size());
+  for (std::size_t i = 0; i < gain_node.spec.params().size(); ++i) {
+    json expected = tipcast::param_spec_to_json(gain_node.spec.params()[i]);
+    expected["path"] = "/gain/" + gain_node.spec.params()[i].name;
+    expected["value"] = gain["params"][i]["value"];
+    EXPECT_EQ(gain["params"][i], expected);
+  }
+  std::set<std::string> counter_keys, summary_keys;
+  for (const auto& [key, value] : gain["counters"].items()) counter_keys.insert(key);
+  const json summary_form = tipcast::node_stats_to_json(tipcast::NodeStats{});
+  for (const auto& [key, value] : summary_form.items()) summary_keys.insert(key);
+  EXPECT_EQ(counter_keys, summary_keys);
+  EXPECT_EQ(gain["counters"]["kind"], "basic.gain");
   EXPECT_TRUE(g["lateness"].contains("max_s"));
   EXPECT_TRUE(g["server"].contains("clients"));
 
