@@ -18,7 +18,7 @@
 #include <string>
 
 #include "model_params.hpp"
-#include "tipcast/plugin.hpp"
+#include "tipcast/sdk/plugin.hpp"
 
 namespace tipcast::models {
 

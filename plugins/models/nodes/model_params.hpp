@@ -8,7 +8,7 @@
 #include <string>
 
 #include "tipcast/models/model_preset.hpp"
-#include "tipcast/node.hpp"
+#include "tipcast/sdk/node.hpp"
 
 namespace tipcast::models {
 

@@ -23,7 +23,7 @@
 #include "model_params.hpp"
 #include "tipcast/models/mflm_model.hpp"
 #include "tipcast/models/vibration_fit.hpp"
-#include "tipcast/plugin.hpp"
+#include "tipcast/sdk/plugin.hpp"
 
 namespace tipcast::models {
 

@@ -1,7 +1,10 @@
 # The thesis's constants: the models' defaults (tests check this file matches them).
 # Sources: Table 4.4 (motor), Appendix D.11 (load torque and masses), Table 5.3 (vehicle),
 # Table 5.1 (beam). A pipeline names a preset with `preset: thesis` (or a path), and any
-# constant set in the pipeline's params overrides the preset.
+# constant set in the pipeline's params overrides the preset. Each section is read through
+# its struct's description (tipcast/models/model_preset.hpp: motor = MotorConstants and
+# LoadTorqueParams, vehicle = VehicleParams, beam = BeamParams, payload = TipPayload), so
+# the keys, types and ranges are the parameters' own.
 motor:
   ke: 0.482               # V s/rad, back-EMF constant
   resistance: 4.36        # ohm
