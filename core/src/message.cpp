@@ -1,7 +1,9 @@
-#include "tipcast/message.hpp"
+#include "tipcast/sdk/message.hpp"
 
 #include <array>
 #include <cmath>
+
+#include <opencv2/core/mat.hpp>
 
 #include "tipcast/payload_fields.hpp"
 
@@ -15,6 +17,11 @@ constexpr std::array<std::string_view, kMessageTypeCount + 1> kTypeNames = {
 const std::string& Event::str() const {
   static const std::string empty;
   return text ? *text : empty;
+}
+
+const cv::Mat& Image::mat() const {
+  static const cv::Mat empty;
+  return frame ? *frame : empty;
 }
 
 std::string_view message_type_name(MessageType type) { return kTypeNames.at(static_cast<std::size_t>(type)); }

@@ -1,4 +1,5 @@
 #include "tipcast/message_codec.hpp"
+#include "tipcast/sdk/image.hpp"
 
 #include <array>
 #include <charconv>
@@ -182,8 +183,8 @@ void assign_message_json(const Message& msg, nlohmann::json& j) {
     }
   }
   if (const Image* image = std::get_if<Image>(&msg.payload)) {
-    member(j, "width") = image->mat.cols;
-    member(j, "height") = image->mat.rows;
+    member(j, "width") = image->mat().cols;
+    member(j, "height") = image->mat().rows;
   } else if (const Event* event = std::get_if<Event>(&msg.payload)) {
     member(j, "text") = event->str();
   }

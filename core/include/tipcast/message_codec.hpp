@@ -13,7 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "tipcast/message.hpp"
+#include "tipcast/sdk/message.hpp"
 #include "tipcast/sdk/text.hpp"
 
 namespace tipcast {
