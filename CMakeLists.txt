@@ -17,7 +17,7 @@ option(TIPCAST_BUILD_BENCHMARKS "Build the benchmarks" ON)
 set(TIPCAST_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined or thread")
 
 include(GNUInstallDirs)
-# Build-tree layout of contract section 1: build/bin/tipcast, build/lib/tipcast/*.so.
+# Build-tree layout (docs/cli.md#set-up-make-run-and-make-test): build/bin/tipcast, build/lib/tipcast/*.so.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)

@@ -1,4 +1,4 @@
-// The tipcast subcommands (contract section 2). Each returns the process exit status:
+// The tipcast subcommands (docs/cli.md). Each returns the process exit status (docs/cli.md#exit-status):
 // 0 success, 1 failure while running, 2 bad usage or bad configuration.
 #pragma once
 

@@ -1,4 +1,4 @@
-// 8-bit grayscale PNG frames of the recording directory (contract section 5), through
+// 8-bit grayscale PNG frames of the recording directory (docs/recording-format.md#image-frames), through
 // libpng's simplified API rather than OpenCV's imgcodecs: imgcodecs links GDAL, and with it
 // about 120 more libraries (armadillo, BLAS, HDF5, ...) loaded by every process that loads
 // libtipcast (0.5 s of wall time at start-up here, and a BLAS that may start threads before

@@ -1,6 +1,6 @@
 // How each message type is written to and read from CSV rows and JSON.
 //
-// The column lists are those of contract section 5. Times are written with
+// The column lists are docs/recording-format.md#csv-columns-by-message-type. Times are written with
 // format_time (exact, 9 decimals) and doubles with the shortest text that reads
 // back to the same bits, so a record -> replay -> record round trip is exact.
 #pragma once

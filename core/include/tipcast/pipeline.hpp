@@ -1,4 +1,4 @@
-// Pipeline files (contract section 4): parsing, argument substitution and overrides.
+// Pipeline files (docs/pipeline-file.md): parsing, argument substitution and overrides.
 //
 //   name: demo
 //   clock: fast            # or realtime

@@ -1,4 +1,4 @@
-// Recording directories (contract section 5): writer and reader.
+// Recording directories (docs/recording-format.md#recording-directory): writer and reader.
 //
 //   DIR/meta.yaml          format, pipeline, seed, topics
 //   DIR/<topic>.csv        one per topic, '/' replaced by '.', header row first

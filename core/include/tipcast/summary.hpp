@@ -1,4 +1,4 @@
-// The run summary of contract section 3 (`--summary-json FILE`).
+// The run summary (`--summary-json FILE`, docs/recording-format.md#run-summary).
 #pragma once
 
 #include <string>

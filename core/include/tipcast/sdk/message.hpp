@@ -93,7 +93,7 @@ enum class MessageType : std::uint8_t {
 
 constexpr std::size_t kMessageTypeCount = std::variant_size_v<Payload>;
 
-/// "scalar", "vector3", ... (the names of contract section 5).
+/// "scalar", "vector3", ... (the type names of docs/recording-format.md#csv-columns-by-message-type).
 std::string_view message_type_name(MessageType type);
 std::optional<MessageType> message_type_from_name(std::string_view name);
 
