@@ -1,4 +1,4 @@
-# compare_predictors.yaml fed from a recording instead of the rig (contract section 4): the
+# compare_predictors.yaml fed from a recording instead of the rig (docs/pipeline-file.md#the-shipped-pipelines): the
 # replay publishes the recorded rig/accel, rig/camera, rig/encoder, rig/voltage and
 # rig/truth under their names, so the same processing graph runs on them. The predictors
 # take the recorded voltage (held over the horizon) instead of a known schedule.

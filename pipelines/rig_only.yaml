@@ -6,7 +6,7 @@
 # frames of the ceiling marker 2.4 m above the start).
 # Record the truth (and the rest) with:
 #   tipcast run pipelines/rig_only.yaml --record out/
-# args.horizon is accepted as by every rig-driven pipeline (contract section 4); nothing
+# args.horizon is accepted as by every rig-driven pipeline (docs/pipeline-file.md#arguments-of-the-shipped-pipelines); nothing
 # here predicts, so it is unused.
 name: rig_only
 clock: fast

@@ -1,4 +1,4 @@
-# The thesis's own platform and beam model, alone: no rig, no sensors (contract section 4).
+# The thesis's own platform and beam model, alone: no rig, no sensors (docs/pipeline-file.md#the-shipped-pipelines).
 #
 # A step voltage (args.voltage from args.step_start for args.step_duration seconds, as
 # the thesis's 10 s tests) drives `model` (model.mflm): eq. 3.48 with the load torque of

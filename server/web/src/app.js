@@ -223,8 +223,9 @@ requestAnimationFrame(redraw);
 
 // --- choosing what to subscribe to from the advertised channels ---------------------------
 
-/// Maps a channel to what it feeds, by message type and the contract's node names (rig,
-/// fusion, predictor, eval), so the page works for the main pipeline and for others.
+/// Maps a channel to what it feeds, by message type and the shipped pipelines' node names (rig,
+/// fusion, predictor, eval; docs/pipeline-file.md#the-shipped-pipelines), so the page works
+/// for the main pipeline and for others.
 function roleOf(ch, all) {
   const type = ch.schemaName.replace(/^tipcast\./, "");
   const node = ch.topic.split("/")[1] ?? "";

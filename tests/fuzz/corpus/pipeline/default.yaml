@@ -1,4 +1,4 @@
-# tipcast's main job (contract section 4): the simulated rig, its sensors conditioned, EKF
+# tipcast's main job (docs/pipeline-file.md#the-shipped-pipelines): the simulated rig, its sensors conditioned, EKF
 # fusion type 4 feeding the type-4 EKF model-based predictor 0.15 s ahead, both scored live
 # against the rig's truth, streamed on 127.0.0.1:8765, paced to the wall clock.
 #
