@@ -7,7 +7,7 @@
 //
 // The beam is rig.mflm's (tipcast::rig::MflmRig with the base held for ever: same modes,
 // D.12 calibration, damping and amplitude softening; every rig constant is a parameter
-// under its rig_constants() name, `payload` among them), released at t = 0 from rest in
+// under its RigParams name, `payload` and the D.12 table among them), released at t = 0 from rest in
 // its static shape under a tip force with tip deflection `initial_deflection`. The IR
 // sensor sits on the fixed base `ir_standoff` ahead of the tip at rest (d = standoff + w),
 // the camera at the beam's root; their parameters are rig.mflm's (sensor_node_params.hpp).
@@ -26,6 +26,18 @@ namespace tipcast::rig {
 
 namespace {
 
+/// rig.beam_bench's own: where the beam is released from.
+struct BeamBenchParams {
+  double initial_deflection = 0.08;  ///< m
+
+  static void describe(FieldList<BeamBenchParams>& f) {
+    f.field(&BeamBenchParams::initial_deflection, "initial_deflection",
+            "tip deflection the beam is released from at t = 0 (thesis: 0.04, 0.05, 0.08, 0.10 m)")
+        .unit("m")
+        .range(-0.15, 0.15);
+  }
+};
+
 class BeamBenchNode final : public Node {
  public:
   void setup(NodeSpec& spec) override {
@@ -34,31 +46,18 @@ class BeamBenchNode final : public Node {
     ir_out_ = spec.output("ir_tip", MessageType::scalar, "short-range IR sensor output voltage (distance to the tip), V");
     camera_out_ = spec.output("camera", MessageType::image,
                               "tip-LED camera frames (8-bit), t mid-exposure, t_avail after the processing lag");
-    spec.param(initial_w_, "initial_deflection", 0.08,
-               "tip deflection the beam is released from at t = 0 (thesis: 0.04, 0.05, 0.08, 0.10 m)")
-        .unit("m")
-        .range(-0.15, 0.15);
-    spec.param(modes_, "modes", std::int64_t{2}, "assumed bending modes of the beam").range(1, kMaxModes);
-    spec.param(truth_rate_, "truth_rate", 2000.0, "truth sample rate").unit("Hz").range(1, 1e6);
-    const RigParams defaults;
-    constants_.reserve(rig_constants().size());
-    for (const auto& c : rig_constants()) {
-      constants_.emplace_back();
-      spec.param(constants_.back(), c.name, defaults.*c.field, c.description).range(c.min, c.max).unit(c.unit);
-    }
-    ir_.declare(spec);
-    camera_.declare(spec);
+    spec.params(bench_, "rig.beam_bench");
+    spec.params(truth_, "truth stream");
+    spec.params(constants_, "rig constants");
+    spec.params(ir_params_, "tip IR sensor");
+    spec.params(camera_params_, "tip-LED camera");
   }
 
   void configure(ConfigureContext&) override {
-    RigParams p;
-    for (std::size_t i = 0; i < rig_constants().size(); ++i) p.*(rig_constants()[i].field) = constants_[i].get();
-    p.modes = static_cast<int>(modes_.get());
-    rig_.emplace(p, step_voltage(0.0, 0.0, 0.0));
+    rig_.emplace(constants_, step_voltage(0.0, 0.0, 0.0));
     rig_->hold_base(true);
-    rig_->set_tip_deflection(initial_w_);
-    ir_params_ = ir_.build();
-    camera_params_ = camera_.build();
+    rig_->set_tip_deflection(bench_.initial_deflection);
+    camera_params_.y_spot = camera_params_.height / 2.0;  // computed: the LED's row is the frame's middle
     truth_k_ = ir_k_ = 0;
     ir_sensor_.reset();
     camera_driver_ = CameraDriver{};
@@ -70,7 +69,7 @@ class BeamBenchNode final : public Node {
     const Time now = ctx.now();
     rig_->advance_to(now);
     const RigTruth s = rig_->sample(now);
-    if (at(truth_k_, truth_rate_) == now) {
+    if (at(truth_k_, truth_.truth_rate) == now) {
       ctx.publish(truth_out_, now, Truth{s.tip_w, s.tip_w_dot, s.tip_w_ddot, 0.0, 0.0, 0.0});
       ++truth_k_;
     }
@@ -80,7 +79,7 @@ class BeamBenchNode final : public Node {
     }
     camera_driver_.step(ctx, camera_out_, now, s.tip_w);
     Time next = -1;
-    for (const Time n : {at(truth_k_, truth_rate_), at(ir_k_, ir_params_.rate), camera_driver_.next()}) {
+    for (const Time n : {at(truth_k_, truth_.truth_rate), at(ir_k_, ir_params_.rate), camera_driver_.next()}) {
       if (n <= ctx.end_time() && (next < 0 || n < next)) next = n;
     }
     if (next >= 0) ctx.wake_at(next);
@@ -91,14 +90,12 @@ class BeamBenchNode final : public Node {
   static Time at(std::uint64_t k, double rate) { return static_cast<Time>(std::llround(static_cast<double>(k) * 1e9 / rate)); }
 
   OutputPort truth_out_, ir_out_, camera_out_;
-  Param<double> initial_w_, truth_rate_;
-  Param<std::int64_t> modes_;
-  std::vector<Param<double>> constants_;
-  IrParamDecl ir_;
-  CameraParamDecl camera_;
-  std::optional<MflmRig> rig_;
+  BeamBenchParams bench_;
+  TruthStreamParams truth_;
+  RigParams constants_;
   IrRangeParams ir_params_;
   LedCameraParams camera_params_;
+  std::optional<MflmRig> rig_;
   std::optional<IrRangeSensor> ir_sensor_;
   CameraDriver camera_driver_;
   std::uint64_t truth_k_ = 0, ir_k_ = 0;

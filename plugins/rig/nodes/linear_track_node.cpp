@@ -10,7 +10,7 @@
 // (default 0.8 m): constant `acceleration` up to `speed`, cruise, the same deceleration to
 // rest at `length`, where it stays. speed^2 / acceleration must not exceed the length
 // (else the cruise speed is never reached: a configuration error). The accelerometer
-// (accelerometer.hpp, rig.mflm's parameters, sensor_node_params.hpp) feels the carriage's
+// (accelerometer.hpp: AccelerometerParams, the same parameters as rig.mflm's) feels the carriage's
 // acceleration on x and gravity on z; it draws from its own seeded generators, the motion
 // has no randomness.
 #include <cmath>
@@ -28,6 +28,35 @@ namespace tipcast::rig {
 
 namespace {
 
+/// rig.linear_track's own: the carriage's trapezoidal motion and the gravity its
+/// accelerometer feels on z.
+struct LinearTrackParams {
+  double speed = 0.25;        ///< m/s
+  double acceleration = 2.0;  ///< m/s^2
+  double length = 0.8;        ///< m
+  double start = 1.0;         ///< s
+  double gravity = 9.81;      ///< m/s^2
+
+  static void describe(FieldList<LinearTrackParams>& f) {
+    using P = LinearTrackParams;
+    f.field(&P::speed, "speed", "cruise speed (section 3.1.7: 5 cm/s to 2 m/s)").unit("m/s").range(0.05, 2.0);
+    f.field(&P::acceleration, "acceleration", "acceleration and deceleration at the ends of the path")
+        .unit("m/s^2")
+        .range(0.01, 100);
+    f.field(&P::length, "length", "path length").unit("m").range(0.01, 10);
+    f.field(&P::start, "start", "time the carriage starts moving").unit("s").range(0, 1e6);
+    f.field(&P::gravity, "gravity", "gravitational acceleration (on z)").unit("m/s^2").range(0, 100);
+  }
+
+  /// The cruise speed must be reached within the path: speed^2 / acceleration <= length.
+  std::optional<FieldProblem> validate() const {
+    if (speed * speed / acceleration > length)
+      return FieldProblem{"acceleration", "must be at least speed^2 / length: speed " + std::to_string(speed) +
+                                              " m/s cannot be reached within the " + std::to_string(length) + " m path"};
+    return std::nullopt;
+  }
+};
+
 class LinearTrackNode final : public Node {
  public:
   void setup(NodeSpec& spec) override {
@@ -36,27 +65,16 @@ class LinearTrackNode final : public Node {
                              "accelerometer raw output voltages x (along the path), y, z (facing gravity), V");
     truth_out_ = spec.output("truth", MessageType::truth,
                              "carriage position, velocity, acceleration along the path (base_d, base_v, base_a); tip fields 0");
-    spec.param(speed_, "speed", 0.25, "cruise speed (section 3.1.7: 5 cm/s to 2 m/s)").unit("m/s").range(0.05, 2.0);
-    spec.param(acceleration_, "acceleration", 2.0, "acceleration and deceleration at the ends of the path")
-        .unit("m/s^2")
-        .range(0.01, 100);
-    spec.param(length_, "length", 0.8, "path length").unit("m").range(0.01, 10);
-    spec.param(start_, "start", 1.0, "time the carriage starts moving").unit("s").range(0, 1e6);
-    spec.param(gravity_, "gravity", 9.81, "gravitational acceleration (on z)").unit("m/s^2").range(0, 100);
-    spec.param(truth_rate_, "truth_rate", 2000.0, "truth sample rate").unit("Hz").range(1, 1e6);
-    accel_.declare(spec);
+    spec.params(track_, "rig.linear_track");
+    spec.params(truth_, "truth stream");
+    spec.params(accel_params_, "accelerometer");
   }
 
   void configure(ConfigureContext&) override {
-    const double v = speed_, a = acceleration_, l = length_;
-    if (v * v / a > l)
-      throw ConfigError(std::string("speed ").append(std::to_string(v)).append(" m/s cannot be reached within the ")
-                            .append(std::to_string(l))
-                            .append(" m path: acceleration must be at least speed^2 / length"),
-                        "acceleration");
+    const double v = track_.speed, a = track_.acceleration, l = track_.length;
     t_accel_ = v / a;
     t_cruise_ = (l - v * t_accel_) / v;
-    accel_params_ = accel_.build(gravity_);
+    accel_params_.gravity = track_.gravity;  // computed: the accelerometer feels the track's gravity
     accel_k_ = truth_k_ = 0;
     sensor_.reset();
   }
@@ -65,7 +83,7 @@ class LinearTrackNode final : public Node {
     if (!sensor_) sensor_.emplace(accel_params_, ctx.seed());
     const Time now = ctx.now();
     const RigTruth s = motion(time_to_seconds(now));
-    if (at(truth_k_, truth_rate_) == now) {
+    if (at(truth_k_, truth_.truth_rate) == now) {
       ctx.publish(truth_out_, now, Truth{0.0, 0.0, 0.0, s.base_d, s.base_v, s.base_a});
       ++truth_k_;
     }
@@ -75,7 +93,7 @@ class LinearTrackNode final : public Node {
       ++accel_k_;
     }
     Time next = -1;
-    for (const Time n : {at(truth_k_, truth_rate_), at(accel_k_, accel_params_.rate)}) {
+    for (const Time n : {at(truth_k_, truth_.truth_rate), at(accel_k_, accel_params_.rate)}) {
       if (n <= ctx.end_time() && (next < 0 || n < next)) next = n;
     }
     if (next >= 0) ctx.wake_at(next);
@@ -86,10 +104,10 @@ class LinearTrackNode final : public Node {
 
   /// The carriage at time t (s): position, velocity, acceleration (tip fields 0).
   RigTruth motion(double t) const {
-    const double v = speed_, a = acceleration_;
+    const double v = track_.speed, a = track_.acceleration;
     const double t1 = t_accel_, t2 = t1 + t_cruise_, t3 = t2 + t_accel_;
     const double d1 = 0.5 * a * t1 * t1;
-    const double u = t - start_;
+    const double u = t - track_.start;
     RigTruth s;
     if (u <= 0) return s;
     if (u < t1) {
@@ -101,18 +119,18 @@ class LinearTrackNode final : public Node {
       s.base_v = v;
     } else if (u < t3) {
       const double r = t3 - u;  // time to the stop
-      s.base_d = length_ - 0.5 * a * r * r;
+      s.base_d = track_.length - 0.5 * a * r * r;
       s.base_v = a * r;
       s.base_a = -a;
     } else {
-      s.base_d = length_;
+      s.base_d = track_.length;
     }
     return s;
   }
 
   OutputPort accel_out_, truth_out_;
-  Param<double> speed_, acceleration_, length_, start_, gravity_, truth_rate_;
-  AccelParamDecl accel_;
+  LinearTrackParams track_;
+  TruthStreamParams truth_;
   AccelerometerParams accel_params_;
   std::optional<Accelerometer> sensor_;
   double t_accel_ = 0.0, t_cruise_ = 0.0;

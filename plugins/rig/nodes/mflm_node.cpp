@@ -10,7 +10,10 @@
 //                           --> webcam  (image, 30 fps)    upward webcam: ceiling marker, t mid-exposure, t_avail + 0.05 s
 //
 // The truth dynamics are tipcast::rig::MflmRig (plugins/rig/include/tipcast/rig/): every
-// constant is a parameter here under the name of rig_constants(). The node wakes at each
+// constant is a parameter here under the name RigParams::describe gives it. Parameters, one
+// described struct per group: the drive (the shared models::VoltageSchedule plus the
+// profile and the disturbances), the rig's constants (RigParams), the node's own streams
+// (MflmNodeParams), each sensor's options (their library structs). The node wakes at each
 // output sample time, integrates the rig up to it and samples it. The camera (led_camera.hpp)
 // samples the tip at its blur instants across each exposure and publishes the frame at
 // the last one, to be delivered at its t_avail. The webcam (webcam.hpp) does the same with
@@ -59,10 +62,14 @@
 #include <numbers>
 #include <optional>
 #include <random>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <yaml-cpp/yaml.h>
 
-#include "tipcast/models/drive_cycle.hpp"
+#include "tipcast/models/voltage_schedule.hpp"
+#include "tipcast/sdk/image.hpp"
 #include "tipcast/node.hpp"
 #include "tipcast/plugin.hpp"
 #include "tipcast/rig/accelerometer.hpp"
@@ -77,6 +84,63 @@ namespace tipcast::rig {
 KindDescriptor beam_bench_kind(), linear_track_kind();  // beam_bench_node.cpp, linear_track_node.cpp
 
 namespace {
+
+/// The motor input: the run's voltage schedule (shared with the predictors) or a scripted
+/// profile, and the scripted disturbances.
+struct MflmDriveParams {
+  models::VoltageSchedule schedule;
+  std::vector<double> voltage_profile;         ///< [t0, V0, t1, V1, ...] (s, V); empty: the schedule
+  std::string profile_interpolation = "hold";  ///< "hold" or "linear"
+  YamlText disturbances{"[]"};                 ///< list of {kind, t, ...} (parse_disturbances)
+
+  static void describe(FieldList<MflmDriveParams>& f) {
+    using P = MflmDriveParams;
+    f.fields_of(&P::schedule);
+    f.field(&P::voltage_profile, "voltage_profile",
+            "scripted input [t0, V0, t1, V1, ...] (s, V) replacing the step when given; 0 V before t0")
+        .range(-1e6, 1e6);
+    f.field(&P::profile_interpolation, "profile_interpolation", "hold each profile value, or linear between points")
+        .choices({"hold", "linear"});
+    f.field(&P::disturbances, "disturbances",
+            "scripted disturbances: list of {kind: halt|push|jerks|payload, t, duration, impulse, payload, count}");
+  }
+
+  std::optional<FieldProblem> validate() const {
+    if (schedule.cycle() && !voltage_profile.empty()) return FieldProblem{"voltage_profile", "cannot be used with drive: cycle"};
+    if (voltage_profile.size() % 2 != 0) return FieldProblem{"voltage_profile", "needs (t, V) pairs"};
+    return std::nullopt;
+  }
+
+  /// The input voltage as a function of time: the profile when given, else the schedule.
+  VoltageFunction voltage_function() const {
+    if (voltage_profile.empty()) return [s = schedule](double t) { return s.at(t); };
+    std::vector<std::pair<double, double>> points;
+    for (std::size_t i = 0; i + 1 < voltage_profile.size(); i += 2) points.emplace_back(voltage_profile[i], voltage_profile[i + 1]);
+    return profile_voltage(std::move(points), profile_interpolation == "linear");
+  }
+};
+
+/// rig.mflm's own: the beam's start, a clamped base, the voltage and encoder streams.
+struct MflmNodeParams {
+  double initial_tip_deflection = 0.0;   ///< m
+  bool hold_base = false;
+  double encoder_rate = 1000.0;          ///< Hz
+  double voltage_rate = 1000.0;          ///< Hz
+  double encoder_counts_per_rev = 2248.8;
+  double encoder_error_rate = 2e-4;      ///< per edge
+
+  static void describe(FieldList<MflmNodeParams>& f) {
+    using P = MflmNodeParams;
+    f.field(&P::initial_tip_deflection, "initial_tip_deflection", "tip deflection released at t = 0 (static shape)")
+        .unit("m")
+        .range(-0.3, 0.3);
+    f.field(&P::hold_base, "hold_base", "clamp the platform for the whole run (beam alone)");
+    f.field(&P::encoder_rate, "encoder_rate", "encoder sample rate").unit("Hz").range(1, 1e6);
+    f.field(&P::voltage_rate, "voltage_rate", "voltage sample rate").unit("Hz").range(1, 1e6);
+    f.field(&P::encoder_counts_per_rev, "encoder_counts_per_rev", "encoder counts per wheel revolution").range(1, 1e7);
+    f.field(&P::encoder_error_rate, "encoder_error_rate", "probability that an edge is lost or counted twice").range(0, 0.5);
+  }
+};
 
 class MflmNode final : public Node {
  public:
@@ -95,101 +159,32 @@ class MflmNode final : public Node {
                                    "long-range IR sensor output voltage (platform to the wall ahead, 1-5.5 m), V");
     webcam_out_ = spec.output("webcam", MessageType::image,
                               "upward webcam frames (8-bit) of the ceiling marker, t mid-exposure, t_avail after the lag");
-    spec.param(voltage_, "voltage", 2.68, "step input voltage (args.voltage)").unit("V").range(-24, 24);
-    spec.param(step_start_, "step_start", 1.0, "time the step starts (args.step_start)").unit("s").min(0);
-    spec.param(step_duration_, "step_duration", 10.0, "how long the step lasts (args.step_duration; negative: for ever)")
-        .unit("s");
-    spec.param(profile_, "voltage_profile", std::vector<double>{},
-               "scripted input [t0, V0, t1, V1, ...] (s, V) replacing the step when given; 0 V before t0")
-        .range(-1e6, 1e6);
-    spec.param(drive_, "drive", "step",
-               "motor input: step (voltage from step_start for step_duration, or voltage_profile), or cycle "
-               "(the repeating 40 s drive cycle: steps of 0.5 to 1.25 x voltage both ways, stops, reversals; args.drive)")
-        .choices({"step", "cycle"});
-    spec.param(profile_mode_, "profile_interpolation", "hold", "hold each profile value, or linear between points")
-        .choices({"hold", "linear"});
-    spec.param(disturbances_, "disturbances", std::string("[]"),
-               "scripted disturbances: list of {kind: halt|push|jerks|payload, t, duration, impulse, payload, count}");
-    constants_.reserve(rig_constants().size());
-    const RigParams defaults;
-    for (const auto& c : rig_constants()) {
-      constants_.emplace_back();
-      spec.param(constants_.back(), c.name, defaults.*c.field, c.description).range(c.min, c.max).unit(c.unit);
-    }
-    spec.param(modes_, "modes", std::int64_t{2}, "assumed bending modes of the beam").range(1, kMaxModes);
-    spec.param(table_mass_, "table_mass", defaults.table_mass,
-               "beam + payload masses of the natural frequency table (D.12); empty: no calibration")
-        .unit("kg")
-        .range(0, 100);
-    spec.param(table_omega_, "table_omega", defaults.table_omega, "measured first-mode natural frequencies (D.12)")
-        .unit("rad/s")
-        .range(0.01, 1e5);
-    spec.param(initial_w_, "initial_tip_deflection", 0.0, "tip deflection released at t = 0 (static shape)")
-        .unit("m")
-        .range(-0.3, 0.3);
-    spec.param(hold_base_, "hold_base", false, "clamp the platform for the whole run (beam alone)");
-    spec.param(truth_rate_, "truth_rate", 2000.0, "truth sample rate").unit("Hz").range(1, 1e6);
-    spec.param(encoder_rate_, "encoder_rate", 1000.0, "encoder sample rate").unit("Hz").range(1, 1e6);
-    spec.param(voltage_rate_, "voltage_rate", 1000.0, "voltage sample rate").unit("Hz").range(1, 1e6);
-    spec.param(counts_per_rev_, "encoder_counts_per_rev", 2248.8, "encoder counts per wheel revolution").range(1, 1e7);
-    spec.param(encoder_error_rate_, "encoder_error_rate", 2e-4, "probability that an edge is lost or counted twice")
-        .range(0, 0.5);
-    accel_decl_.declare(spec);
-    ir_decl_.declare(spec);
-    const IrRangeParams far = long_range_ir_defaults();
-    spec.param(ir_platform_rate_, "ir_platform_rate", far.rate, "long-range IR sample rate (16.5 ms measuring period)")
-        .unit("Hz")
-        .range(1, 1000);
-    spec.param(ir_platform_wall_, "ir_platform_wall", 4.0, "distance from the long-range IR sensor to the wall ahead at the start")
-        .unit("m")
-        .range(0, 100);
-    spec.param(ir_platform_noise_, "ir_platform_noise", far.noise, "long-range IR output noise standard deviation")
-        .unit("V")
-        .range(0, 10);
-    camera_decl_.declare(spec);
-    webcam_decl_.declare(spec);
+    spec.params(drive_, "drive");
+    spec.params(constants_, "rig constants");
+    spec.params(node_, "rig.mflm");
+    spec.params(truth_, "truth stream");
+    spec.params(accel_params_, "accelerometer");
+    spec.params(ir_params_, "tip IR sensor");
+    spec.params(ir_platform_, "long-range IR sensor");
+    spec.params(camera_params_, "tip-LED camera");
+    spec.params(webcam_params_, "webcam");
   }
 
   void configure(ConfigureContext&) override {
-    RigParams p;
-    for (std::size_t i = 0; i < rig_constants().size(); ++i) p.*(rig_constants()[i].field) = constants_[i].get();
-    p.modes = static_cast<int>(modes_.get());
-    p.table_mass = table_mass_.get();
-    p.table_omega = table_omega_.get();
-    if (p.table_mass.size() != p.table_omega.size()) throw ConfigError("table_mass and table_omega differ in length", "table_omega");
-    for (std::size_t i = 1; i < p.table_mass.size(); ++i) {
-      if (!(p.table_mass[i] > p.table_mass[i - 1])) throw ConfigError("table_mass must increase", "table_mass");
-    }
-    if (!(p.rolling_static >= p.rolling_coulomb)) throw ConfigError("rolling_static must be at least rolling_coulomb", "rolling_static");
-    VoltageFunction v;
-    if (drive_.get() == "cycle") {
-      if (!profile_->empty()) throw ConfigError("voltage_profile cannot be used with drive: cycle", "voltage_profile");
-      v = [volts = voltage_.get()](double t) { return drive_cycle_voltage(t, volts); };
-    } else if (!profile_->empty()) {
-      if (profile_->size() % 2 != 0) throw ConfigError("voltage_profile needs (t, V) pairs", "voltage_profile");
-      std::vector<std::pair<double, double>> pts;
-      for (std::size_t i = 0; i < profile_->size(); i += 2) pts.emplace_back(profile_.get()[i], profile_.get()[i + 1]);
-      v = profile_voltage(std::move(pts), profile_mode_.get() == "linear");
-    } else {
-      v = step_voltage(voltage_, step_start_, step_duration_);
-    }
-    rig_.emplace(p, std::move(v), parse_disturbances());
-    if (initial_w_ != 0.0) rig_->set_tip_deflection(initial_w_);
-    rig_->hold_base(hold_base_);
-    accel_params_ = accel_decl_.build(p.gravity);
-    ir_params_ = ir_decl_.build();
-    ir_platform_params_ = long_range_ir_defaults();
-    ir_platform_params_.rate = ir_platform_rate_;
-    ir_platform_params_.noise = ir_platform_noise_;
-    camera_params_ = camera_decl_.build();
-    webcam_params_ = webcam_decl_.build();
+    rig_.emplace(constants_, drive_.voltage_function(), parse_disturbances());
+    if (node_.initial_tip_deflection != 0.0) rig_->set_tip_deflection(node_.initial_tip_deflection);
+    rig_->hold_base(node_.hold_base);
+    // Computed, not parameters: the accelerometer feels the rig's gravity; the LED's row
+    // is the frame's middle.
+    accel_params_.gravity = constants_.gravity;
+    camera_params_.y_spot = camera_params_.height / 2.0;
     accel_.reset();
     ir_.reset();
-    ir_platform_.reset();
+    ir_platform_sensor_.reset();
     camera_ = CameraDriver{};
     webcam_.reset();
-    streams_ = {{voltage_out_, voltage_rate_}, {encoder_out_, encoder_rate_}, {truth_out_, truth_rate_},
-                {accel_out_, accel_decl_.rate},     {ir_out_, ir_decl_.rate}, {ir_platform_out_, ir_platform_rate_}};
+    streams_ = {{voltage_out_, node_.voltage_rate},  {encoder_out_, node_.encoder_rate}, {truth_out_, truth_.truth_rate},
+                {accel_out_, accel_params_.rate},    {ir_out_, ir_params_.rate},         {ir_platform_out_, ir_platform_.sensor.rate}};
   }
 
   void process(Context& ctx) override {
@@ -199,7 +194,7 @@ class MflmNode final : public Node {
     }
     if (!accel_) accel_.emplace(accel_params_, ctx.seed());
     if (!ir_) ir_.emplace(ir_params_, ctx.seed());
-    if (!ir_platform_) ir_platform_.emplace(ir_platform_params_, ctx.seed(), 4);
+    if (!ir_platform_sensor_) ir_platform_sensor_.emplace(ir_platform_.sensor, ctx.seed(), 4);
     if (!camera_.started()) camera_.start(camera_params_, ctx.seed());
     if (!webcam_) webcam_.emplace(webcam_params_, ctx.seed());
     const Time now = ctx.now();
@@ -236,7 +231,7 @@ class MflmNode final : public Node {
     if (f->blur_times[webcam_x_.size()] == now) {
       webcam_x_.push_back(s.base_d);
       if (webcam_x_.size() == f->blur_times.size()) {
-        if (!f->dropped) ctx.publish(webcam_out_, f->mid, Image{webcam_->render(webcam_x_)}, f->available);
+        if (!f->dropped) ctx.publish(webcam_out_, f->mid, make_image(webcam_->render(webcam_x_)), f->available);
         webcam_x_.clear();
         webcam_->advance();
         f = &webcam_->next();
@@ -256,20 +251,21 @@ class MflmNode final : public Node {
     } else if (port.index == ir_out_.index) {
       ctx.publish(port, t, Scalar{ir_->sample(s)});
     } else if (port.index == ir_platform_out_.index) {
-      ctx.publish(port, t, Scalar{ir_platform_->sample_distance(ir_platform_wall_ - s.base_d)});
+      ctx.publish(port, t, Scalar{ir_platform_sensor_->sample_distance(ir_platform_.wall - s.base_d)});
     } else {
       ctx.publish(port, t, Truth{s.tip_w, s.tip_w_dot, s.tip_w_ddot, s.base_d, s.base_v, s.base_a});
     }
   }
 
   std::int64_t encoder_count(double wheel_angle) {
-    const auto ideal = static_cast<std::int64_t>(std::floor(wheel_angle * counts_per_rev_ / (2.0 * std::numbers::pi)));
+    const auto ideal =
+        static_cast<std::int64_t>(std::floor(wheel_angle * node_.encoder_counts_per_rev / (2.0 * std::numbers::pi)));
     const std::int64_t delta = ideal - last_ideal_;
     last_ideal_ = ideal;
-    if (encoder_error_rate_ > 0) {
+    if (node_.encoder_error_rate > 0) {
       const std::int64_t dir = delta > 0 ? 1 : -1;
       for (std::int64_t e = 0; e < std::abs(delta); ++e) {
-        if (uniform_(rng_) < encoder_error_rate_) error_ += (uniform_(rng_) < 0.5 ? -dir : dir);
+        if (uniform_(rng_) < node_.encoder_error_rate) error_ += (uniform_(rng_) < 0.5 ? -dir : dir);
       }
     }
     return ideal + error_;
@@ -279,7 +275,7 @@ class MflmNode final : public Node {
     std::vector<Disturbance> out;
     YAML::Node root;
     try {
-      root = YAML::Load(disturbances_->text);
+      root = YAML::Load(drive_.disturbances.text);
     } catch (const YAML::Exception& e) {
       throw ConfigError(std::string("disturbances: ").append(e.what()), "disturbances");
     }
@@ -341,31 +337,24 @@ class MflmNode final : public Node {
   }
 
   OutputPort voltage_out_, encoder_out_, truth_out_, accel_out_, ir_out_, ir_platform_out_, camera_out_, webcam_out_;
-  Param<double> ir_platform_rate_, ir_platform_wall_, ir_platform_noise_;
-  IrRangeParams ir_platform_params_;
-  std::optional<IrRangeSensor> ir_platform_;
-  WebcamParamDecl webcam_decl_;
-  WebcamParams webcam_params_;
-  std::optional<Webcam> webcam_;
-  std::vector<double> webcam_x_;
-  LedCameraParams camera_params_;
-  CameraDriver camera_;
-  AccelParamDecl accel_decl_;
-  IrParamDecl ir_decl_;
-  CameraParamDecl camera_decl_;
-  Param<double> voltage_, step_start_, step_duration_, initial_w_, truth_rate_, encoder_rate_, voltage_rate_, counts_per_rev_,
-      encoder_error_rate_;
-  Param<std::vector<double>> profile_, table_mass_, table_omega_;
-  Param<std::string> profile_mode_, drive_;
-  Param<YamlText> disturbances_;
-  Param<std::int64_t> modes_;
-  Param<bool> hold_base_;
-  std::vector<Param<double>> constants_;
-  std::optional<MflmRig> rig_;
+  // Parameters, each struct a group of the node's schema (setup()).
+  MflmDriveParams drive_;
+  RigParams constants_;
+  MflmNodeParams node_;
+  TruthStreamParams truth_;
   AccelerometerParams accel_params_;
   IrRangeParams ir_params_;
+  LongRangeIrParams ir_platform_;
+  LedCameraParams camera_params_;
+  WebcamParams webcam_params_;
+  // State.
+  std::optional<MflmRig> rig_;
   std::optional<Accelerometer> accel_;
   std::optional<IrRangeSensor> ir_;
+  std::optional<IrRangeSensor> ir_platform_sensor_;
+  CameraDriver camera_;
+  std::optional<Webcam> webcam_;
+  std::vector<double> webcam_x_;
   std::vector<Stream> streams_;
   std::mt19937_64 rng_;
   std::uniform_real_distribution<double> uniform_{0.0, 1.0};

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <utility>
 
 namespace tipcast::rig {
 
@@ -26,8 +27,46 @@ std::array<double, 3> tip_specific_force(const RigTruth& s, double gravity) {
   return {a * c - gravity * sn, 0.0, a * sn + gravity * c};
 }
 
+void AccelerometerParams::describe(FieldList<AccelerometerParams>& f) {
+  using P = AccelerometerParams;
+  f.field(&P::rate, "accel_rate", "accelerometer sample rate (section 3.1.3)").unit("Hz").range(1, 1e6);
+  f.field(&P::offset, "accel_offset", "accelerometer x, y, z output at 0 g (Table 4.2)").unit("V").range(-10, 10);
+  f.field(&P::gain, "accel_gain", "accelerometer x, y, z gain (Table 4.2)").unit("V/g").range(-10, 10);
+  f.field(&P::cross_axis, "accel_cross_axis",
+          "cross-axis sensitivities c_xy, c_xz, c_yx, c_yz, c_zx, c_zy (Table 4.3; datasheet: up to 5 %)")
+      .range(-1, 1);
+  f.field(&P::bandwidth, "accel_bandwidth", "x, y, z bandwidth of the single-pole output filter (section 3.1.3)")
+      .unit("Hz")
+      .range(1e-3, 1e6);
+  f.field(&P::noise_pp, "accel_noise_pp",
+          "x, y, z white noise: expected peak to peak at rest over accel_noise_window (section 4.1.1)")
+      .unit("m/s^2")
+      .range(0, 1e3);
+  f.field(&P::noise_window, "accel_noise_window", "window over which accel_noise_pp is the expected range")
+      .unit("s")
+      .range(1e-3, 1e4);
+  f.field(&P::bias_std, "accel_bias_std", "walking bias: stationary standard deviation (section 4.1.4)")
+      .unit("m/s^2")
+      .range(0, 100);
+  f.field(&P::bias_tau, "accel_bias_tau", "walking bias: correlation time (0: white)").unit("s").range(0, 1e6);
+  f.field(&P::supply, "accel_supply", "supply voltage: the outputs clip to [0, supply]").unit("V").range(0.1, 10);
+  f.field(&P::adc_range, "accel_adc_range", "acquisition input range +-accel_adc_range").unit("V").range(0.1, 100);
+  f.field(&P::adc_bits, "accel_adc_bits", "acquisition resolution").range(1, 32);
+}
+
+std::optional<FieldProblem> AccelerometerParams::validate() const {
+  const std::pair<const std::vector<double>*, const char*> axes[] = {
+      {&offset, "accel_offset"}, {&gain, "accel_gain"}, {&bandwidth, "accel_bandwidth"}, {&noise_pp, "accel_noise_pp"}};
+  for (const auto& [values, name] : axes) {
+    if (values->size() != 3) return FieldProblem{name, "needs 3 values (x, y, z)"};
+  }
+  if (cross_axis.size() != 6) return FieldProblem{"accel_cross_axis", "needs 6 values (c_xy, c_xz, c_yx, c_yz, c_zx, c_zy)"};
+  return std::nullopt;
+}
+
 Accelerometer::Accelerometer(const AccelerometerParams& p, std::uint64_t seed)
     : p_(p), noise_(sensor_seed(seed, 1)), walk_(sensor_seed(seed, 2)) {
+  if (auto problem = p_.validate()) throw std::invalid_argument(problem->field + " " + problem->message);
   if (!(p_.rate > 0) || !(p_.gravity > 0) || p_.adc_bits < 1 || p_.adc_bits > 32 || !(p_.adc_range > 0))
     throw std::invalid_argument("accelerometer: rate, gravity, adc_bits and adc_range must be positive");
   const double dt = 1.0 / p_.rate;

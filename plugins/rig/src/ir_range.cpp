@@ -5,6 +5,25 @@
 
 namespace tipcast::rig {
 
+void IrRangeParams::describe(FieldList<IrRangeParams>& f) {
+  using P = IrRangeParams;
+  f.field(&P::rate, "ir_rate", "IR sensor sample rate (the thesis: 25 kHz)").unit("Hz").range(1, 25000);
+  f.field(&P::curve_a, "ir_curve_a", "IR curve V = a / (d + b): a").unit("V m").range(1e-6, 100);
+  f.field(&P::curve_b, "ir_curve_b", "IR curve V = a / (d + b): b").unit("m").range(-0.09, 10);
+  f.field(&P::standoff, "ir_standoff", "IR sensor to tip distance at rest (sensor on the base, ahead of the tip)")
+      .unit("m")
+      .range(0, 10);
+  f.field(&P::d_min, "ir_d_min", "IR sensor range: shortest distance (clamped below)").unit("m").range(0, 10);
+  f.field(&P::d_max, "ir_d_max", "IR sensor range: longest distance (clamped above)").unit("m").range(0, 10);
+  f.field(&P::noise, "ir_noise", "IR output noise standard deviation").unit("V").range(0, 10);
+}
+
+std::optional<FieldProblem> IrRangeParams::validate() const {
+  if (!(d_max > d_min)) return FieldProblem{"ir_d_max", "must exceed ir_d_min"};
+  if (!(d_min + curve_b > 0)) return FieldProblem{"ir_curve_b", "must make ir_d_min + ir_curve_b positive"};
+  return std::nullopt;
+}
+
 IrRangeParams long_range_ir_defaults() {
   IrRangeParams p;
   p.rate = 60.0;  // the datasheet's 16.5 ms measuring period

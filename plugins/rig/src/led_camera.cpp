@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace tipcast::rig {
 
@@ -12,18 +13,39 @@ constexpr int kNoiseFrames = 8;
 double uniform01(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * 0x1.0p-53; }
 }  // namespace
 
-void validate(const LedCameraParams& p) {
-  auto check = [](bool ok, const char* what) {
-    if (!ok) throw std::invalid_argument(what);
+void LedCameraParams::describe(FieldList<LedCameraParams>& f) {
+  using P = LedCameraParams;
+  f.field(&P::fps_min, "camera_fps_min", "camera frame rate, lowest (section 5.7.1)").unit("Hz").range(0.1, 1000);
+  f.field(&P::fps_max, "camera_fps_max", "camera frame rate, highest").unit("Hz").range(0.1, 1000);
+  f.field(&P::width, "camera_width", "camera frame width").unit("px").range(8, 8192);
+  f.field(&P::height, "camera_height", "camera frame height").unit("px").range(8, 8192);
+  f.field(&P::x_rest, "camera_x_rest", "LED column at zero deflection").unit("px").range(-1e5, 1e5);
+  f.field(&P::px_per_m, "camera_px_per_m", "image scale at the tip (26.02 px/cm, section 3.2.4)").unit("px/m").range(1, 1e7);
+  f.field(&P::exposure, "camera_exposure", "exposure time (section 4.2.5)").unit("s").range(1e-6, 1);
+  f.field(&P::lag_mean, "camera_lag_mean", "mean mid-exposure to arrival lag (sections 4.2.5, 6.3.3)").unit("s").range(0, 10);
+  f.field(&P::lag_spread, "camera_lag_spread", "lag standard deviation").unit("s").range(0, 1);
+  f.field(&P::drop_probability, "camera_drop_probability", "probability a frame is lost").range(0, 0.99);
+  f.field(&P::noise, "camera_noise", "camera temporal noise (grey levels, sd)").range(0, 100);
+}
+
+std::optional<FieldProblem> LedCameraParams::validate() const {
+  const std::pair<bool, FieldProblem> checks[] = {
+      {fps_min > 0 && fps_max >= fps_min, {"camera_fps_min", "must be > 0 and <= camera_fps_max"}},
+      {width >= 8 && width <= 8192, {"camera_width", "must be 8..8192 px"}},
+      {height >= 8 && height <= 8192, {"camera_height", "must be 8..8192 px"}},
+      {spot_sigma > 0.1, {"camera_spot_sigma", "must be above 0.1 px"}},
+      {exposure > 0 && exposure < 1.0 / fps_max, {"camera_exposure", "must be positive and shorter than a frame"}},
+      {blur_samples >= 1 && blur_samples <= 64, {"camera_blur_samples", "must be 1..64"}},
+      {lag_mean >= 0, {"camera_lag_mean", "must not be negative"}},
+      {lag_spread >= 0, {"camera_lag_spread", "must not be negative"}},
+      {drop_probability >= 0 && drop_probability < 1, {"camera_drop_probability", "must be in [0, 1)"}},
+      {noise >= 0, {"camera_noise", "must not be negative"}},
+      {pattern_noise >= 0, {"camera_pattern_noise", "must not be negative"}},
   };
-  check(p.fps_min > 0 && p.fps_max >= p.fps_min, "camera_fps_min must be > 0 and <= camera_fps_max");
-  check(p.width >= 8 && p.height >= 8 && p.width <= 8192 && p.height <= 8192, "camera frame size must be 8..8192 px");
-  check(p.spot_sigma > 0.1, "camera_spot_sigma must be above 0.1 px");
-  check(p.exposure > 0 && p.exposure < 1.0 / p.fps_max, "camera_exposure must be positive and shorter than a frame");
-  check(p.blur_samples >= 1 && p.blur_samples <= 64, "camera_blur_samples must be 1..64");
-  check(p.lag_mean >= 0 && p.lag_spread >= 0, "camera lag mean and spread must not be negative");
-  check(p.drop_probability >= 0 && p.drop_probability < 1, "camera_drop_probability must be in [0, 1)");
-  check(p.noise >= 0 && p.pattern_noise >= 0, "camera noise must not be negative");
+  for (const auto& [ok, problem] : checks) {
+    if (!ok) return problem;
+  }
+  return std::nullopt;
 }
 
 LedCamera::LedCamera(const LedCameraParams& p, std::uint64_t seed, Time first_start)
@@ -32,7 +54,7 @@ LedCamera::LedCamera(const LedCameraParams& p, std::uint64_t seed, Time first_st
       lag_noise_(sensor_seed(seed, 0xCA3E7B)),
       pixel_noise_(sensor_seed(seed, 0xCA3E7C)),
       choose_(sensor_seed(seed, 0xCA3E7E)) {
-  validate(p_);
+  if (auto problem = p_.validate()) throw std::invalid_argument(problem->field + " " + problem->message);
   // Fixed-pattern noise is the same in every frame; temporal noise is drawn per frame
   // in the rendered region and taken from a few pre-drawn frames elsewhere.
   Gaussian pattern(sensor_seed(seed, 0xCA3E7D));

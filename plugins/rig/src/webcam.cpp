@@ -6,6 +6,7 @@
 #include <limits>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 #include "tipcast/opencv_threads.hpp"
 
@@ -19,24 +20,56 @@ constexpr int kMaxSubInstants = 512;
 constexpr int kEdgePoints = 3;            // points per marker edge (distortion bends them)
 }  // namespace
 
-void validate(const WebcamParams& p) {
-  auto check = [](bool ok, const char* what) {
-    if (!ok) throw std::invalid_argument(what);
+void WebcamParams::describe(FieldList<WebcamParams>& f) {
+  using P = WebcamParams;
+  f.field(&P::fps, "webcam_fps", "webcam frame rate (section 5.7.1)").unit("Hz").range(0.1, 1000);
+  f.field(&P::width, "webcam_width", "webcam frame width").unit("px").range(8, 8192);
+  f.field(&P::height, "webcam_height", "webcam frame height").unit("px").range(8, 8192);
+  f.field(&P::focal_px, "webcam_focal", "webcam focal length (554.3 px: 60 deg horizontal field of view at 640 px)")
+      .unit("px")
+      .range(1, 1e6);
+  f.field(&P::ceiling_height, "webcam_ceiling_height", "webcam lens to ceiling (section 3.2.3)").unit("m").range(0.01, 100);
+  f.field(&P::marker_size, "webcam_marker_size", "side of the black square ceiling marker").unit("m").range(1e-4, 10);
+  f.field(&P::marker_x, "webcam_marker_x", "ceiling marker along the path (0: above the start)").unit("m").range(-1e4, 1e4);
+  f.field(&P::marker_y, "webcam_marker_y", "ceiling marker across the path").unit("m").range(-1e4, 1e4);
+  f.field(&P::k1, "webcam_k1", "radial distortion k1 (-0.0933: 28 mm uncorrected error at 1.2 m off-axis, section 4.2.1)")
+      .range(-10, 10);
+  f.field(&P::exposure, "webcam_exposure", "webcam exposure (motion blur, section 4.2.3)").unit("s").range(1e-6, 10);
+  f.field(&P::defocus, "webcam_defocus", "fixed-focus lens blur (Gaussian sd)").unit("px").range(0, 20);
+  f.field(&P::lag, "webcam_lag", "mean mid-exposure to arrival lag").unit("s").range(0, 10);
+  f.field(&P::lag_spread, "webcam_lag_spread", "webcam lag standard deviation").unit("s").range(0, 1);
+  f.field(&P::ceiling_level, "webcam_ceiling_level", "white ceiling at the image centre (grey levels)").range(0, 255);
+  f.field(&P::gradient, "webcam_gradient", "illumination gradient, +- fraction top-left to bottom-right (Fig. 3.9)")
+      .range(0, 0.99);
+  f.field(&P::vignetting, "webcam_vignetting", "illumination fall-off at the corners (fraction)").range(0, 0.99);
+  f.field(&P::noise, "webcam_noise", "webcam temporal noise (grey levels, sd)").range(0, 100);
+  f.field(&P::drop_probability, "webcam_drop_probability", "probability a webcam frame is lost").range(0, 0.99);
+}
+
+std::optional<FieldProblem> WebcamParams::validate() const {
+  const std::pair<bool, FieldProblem> checks[] = {
+      {fps > 0 && fps <= 1000, {"webcam_fps", "must be in (0, 1000]"}},
+      {width >= 8 && width <= 8192, {"webcam_width", "must be 8..8192 px"}},
+      {height >= 8 && height <= 8192, {"webcam_height", "must be 8..8192 px"}},
+      {focal_px > 1, {"webcam_focal", "must be above 1 px"}},
+      {ceiling_height > 0, {"webcam_ceiling_height", "must be positive"}},
+      {marker_size > 0, {"webcam_marker_size", "must be positive"}},
+      {exposure > 0 && exposure <= 1.0 / fps, {"webcam_exposure", "must be positive and at most a frame period"}},
+      {blur_samples >= 1 && blur_samples <= 64, {"webcam_blur_samples", "must be 1..64"}},
+      {defocus >= 0 && defocus <= 20, {"webcam_defocus", "must be 0..20 px"}},
+      {marker_reflectance >= 0 && marker_reflectance <= 1, {"webcam_marker_reflectance", "must be in [0, 1]"}},
+      {gradient >= 0 && gradient < 1, {"webcam_gradient", "must be in [0, 1)"}},
+      {vignetting >= 0 && vignetting < 1, {"webcam_vignetting", "must be in [0, 1)"}},
+      {lag >= 0, {"webcam_lag", "must not be negative"}},
+      {lag_spread >= 0, {"webcam_lag_spread", "must not be negative"}},
+      {noise >= 0, {"webcam_noise", "must not be negative"}},
+      {pattern_noise >= 0, {"webcam_pattern_noise", "must not be negative"}},
+      {drop_probability >= 0 && drop_probability < 1, {"webcam_drop_probability", "must be in [0, 1)"}},
   };
-  check(p.fps > 0 && p.fps <= 1000, "webcam_fps must be in (0, 1000]");
-  check(p.width >= 8 && p.height >= 8 && p.width <= 8192 && p.height <= 8192, "webcam frame size must be 8..8192 px");
-  check(p.focal_px > 1, "webcam_focal must be above 1 px");
-  check(p.ceiling_height > 0, "webcam_ceiling_height must be positive");
-  check(p.marker_size > 0, "webcam_marker_size must be positive");
-  check(p.exposure > 0 && p.exposure <= 1.0 / p.fps, "webcam_exposure must be positive and at most a frame period");
-  check(p.blur_samples >= 1 && p.blur_samples <= 64, "webcam_blur_samples must be 1..64");
-  check(p.defocus >= 0 && p.defocus <= 20, "webcam_defocus must be 0..20 px");
-  check(p.marker_reflectance >= 0 && p.marker_reflectance <= 1, "webcam_marker_reflectance must be in [0, 1]");
-  check(p.gradient >= 0 && p.gradient < 1 && p.vignetting >= 0 && p.vignetting < 1,
-        "webcam_gradient and webcam_vignetting must be in [0, 1)");
-  check(p.lag >= 0 && p.lag_spread >= 0, "webcam lag and its spread must not be negative");
-  check(p.noise >= 0 && p.pattern_noise >= 0, "webcam noise must not be negative");
-  check(p.drop_probability >= 0 && p.drop_probability < 1, "webcam drop probability must be in [0, 1)");
+  for (const auto& [ok, problem] : checks) {
+    if (!ok) return problem;
+  }
+  return std::nullopt;
 }
 
 Webcam::Webcam(const WebcamParams& p, std::uint64_t seed, Time first_start)
@@ -48,7 +81,7 @@ Webcam::Webcam(const WebcamParams& p, std::uint64_t seed, Time first_start)
       pixel_noise_(sensor_seed(seed, 0x3EBCA2)),
       choose_(sensor_seed(seed, 0x3EBCA3)),
       drop_(sensor_seed(seed, 0x3EBCA5)) {
-  validate(p_);
+  if (auto problem = p_.validate()) throw std::invalid_argument(problem->field + " " + problem->message);
   keep_opencv_on_calling_thread();
   Gaussian pattern(sensor_seed(seed, 0x3EBCA4));
   illumination_ = cv::Mat(p_.height, p_.width, CV_32F);

@@ -4,4 +4,6 @@ foreach(source ${rig_tests})
   get_filename_component(name ${source} NAME_WE)
   tipcast_add_gtest(rig_${name} ${source})
   target_link_libraries(rig_${name} PRIVATE tipcast_rig_library opencv_imgproc opencv_imgcodecs)
+  # The rig nodes' shared parameter structs (TruthStreamParams, LongRangeIrParams), for rig_params_test.
+  target_include_directories(rig_${name} PRIVATE ${PROJECT_SOURCE_DIR}/plugins/rig/nodes)
 endforeach()

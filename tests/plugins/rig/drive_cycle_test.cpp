@@ -104,7 +104,7 @@ TEST(RigDriveCycle, CycleWithAVoltageProfileIsRefused) {
                            "  rig: {kind: rig.mflm, params: {drive: cycle, voltage_profile: [0, 1]}}\n");
   const auto r = run_tipcast({"validate", (tmp / "both.yaml").string()});
   EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_NE(r.err.find("voltage_profile cannot be used with drive: cycle"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("parameter 'rig.voltage_profile' cannot be used with drive: cycle"), std::string::npos) << r.err;
   tipcast_test::write_file(tmp / "bad.yaml",
                            "name: bad\nclock: fast\nduration: 1\nnodes:\n  rig: {kind: rig.mflm, params: {drive: loop}}\n");
   const auto bad = run_tipcast({"validate", (tmp / "bad.yaml").string()});

@@ -32,29 +32,39 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
+#include <vector>
 
 #include "tipcast/rig/mflm_rig.hpp"
 #include "tipcast/rig/sensor_random.hpp"
+#include "tipcast/sdk/params.hpp"
 
 namespace tipcast::rig {
 
+/// The accelerometer's options; described under the `accel_*` names of the rig nodes.
+/// The per-axis lists hold 3 values (x, y, z), the cross-axis one 6 (validate()).
 struct AccelerometerParams {
   double rate = 11000.0;                                   ///< Hz (section 3.1.3: 11 kHz)
-  std::array<double, 3> offset = {0.96885, 1.0187, 1.2715};  ///< V at 0 g (Table 4.2)
-  std::array<double, 3> gain = {0.43215, 0.4383, 0.4305};    ///< V per g (Table 4.2)
+  std::vector<double> offset = {0.96885, 1.0187, 1.2715};  ///< V at 0 g (Table 4.2)
+  std::vector<double> gain = {0.43215, 0.4383, 0.4305};    ///< V per g (Table 4.2)
   /// Cross-axis sensitivities c_xy, c_xz, c_yx, c_yz, c_zx, c_zy (c_ij: axis i's response to
   /// axis j). Defaults: Table 4.3's readings of the other axes when one axis faces gravity,
   /// divided by g (0.45 % to 3.1 %, within the datasheet's 5 %).
-  std::array<double, 6> cross_axis = {0.0155, 0.0045, 0.0309, 0.0217, 0.0065, 0.0214};
-  std::array<double, 3> bandwidth = {350.0, 350.0, 150.0};  ///< Hz, -3 dB of the single-pole filter
-  std::array<double, 3> noise_pp = {3.36, 3.36, 3.36};      ///< m/s^2, expected p-p at rest (4.1.1)
-  double noise_window = 1.0;                                ///< s over which noise_pp is the expected range
-  double bias_std = 0.05;                                   ///< m/s^2, stationary std of the walking bias
-  double bias_tau = 0.4;                                    ///< s, correlation time of the walking bias
-  double supply = 3.3;                                      ///< V, output clips to [0, supply]
-  double adc_range = 10.0;                                  ///< V, converter input +-adc_range
+  std::vector<double> cross_axis = {0.0155, 0.0045, 0.0309, 0.0217, 0.0065, 0.0214};
+  std::vector<double> bandwidth = {350.0, 350.0, 150.0};  ///< Hz, -3 dB of the single-pole filter
+  std::vector<double> noise_pp = {3.36, 3.36, 3.36};      ///< m/s^2, expected p-p at rest (4.1.1)
+  double noise_window = 1.0;                              ///< s over which noise_pp is the expected range
+  double bias_std = 0.05;                                 ///< m/s^2, stationary std of the walking bias
+  double bias_tau = 0.4;                                  ///< s, correlation time of the walking bias
+  double supply = 3.3;                                    ///< V, output clips to [0, supply]
+  double adc_range = 10.0;                                ///< V, converter input +-adc_range
   int adc_bits = 12;
-  double gravity = 9.81;                                    ///< m/s^2 per g
+  /// m/s^2 per g; not described: the rig node sets its own `gravity` here.
+  double gravity = 9.81;
+
+  static void describe(FieldList<AccelerometerParams>& f);
+  /// The lists' lengths: 3 per-axis values, 6 cross-axis sensitivities.
+  std::optional<FieldProblem> validate() const;
 };
 
 /// Expected range (max - min) of n independent standard normal numbers.

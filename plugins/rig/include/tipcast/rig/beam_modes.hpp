@@ -19,7 +19,6 @@
 
 namespace tipcast::rig {
 
-constexpr int kMaxModes = 4;
 using ModeMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxModes, kMaxModes>;
 using ModeVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxModes, 1>;
 

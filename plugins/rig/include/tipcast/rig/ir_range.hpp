@@ -22,12 +22,16 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 
 #include "tipcast/rig/mflm_rig.hpp"
 #include "tipcast/rig/sensor_random.hpp"
+#include "tipcast/sdk/params.hpp"
 
 namespace tipcast::rig {
 
+/// The IR sensor's options; described under the tip sensor's `ir_*` names (the long-range
+/// sensor's node parameters are fields of its own struct, rig nodes' sensor_node_params.hpp).
 struct IrRangeParams {
   double rate = 2500.0;     ///< Hz (the thesis acquired it at 25 kHz)
   double curve_a = 0.307;   ///< V m
@@ -36,7 +40,11 @@ struct IrRangeParams {
   double d_min = 0.10;      ///< m, datasheet range
   double d_max = 0.80;      ///< m
   double noise = 0.005;     ///< V, standard deviation of the output noise
-  double offset = 0.0;      ///< V added to the curve (the long-range sensor's c)
+  double offset = 0.0;      ///< V added to the curve (the long-range sensor's c; not described)
+
+  static void describe(FieldList<IrRangeParams>& f);
+  /// The clamp range is not empty (d_max > d_min) and the curve is finite on it (d_min + curve_b > 0).
+  std::optional<FieldProblem> validate() const;
 };
 
 /// The long-range GP2Y0A710K0F's defaults (standoff unused: the node gives the distance).

@@ -16,14 +16,19 @@
 #include <opencv2/core.hpp>
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
 #include "tipcast/rig/sensor_random.hpp"
+#include "tipcast/sdk/params.hpp"
 #include "tipcast/time.hpp"
 
 namespace tipcast::rig {
 
+/// The camera's options; described under the rig nodes' `camera_*` names (the spot's
+/// shape, the background, the fixed-pattern noise and the blur instants are not
+/// parameters; y_spot is the middle row, set by the node from the height).
 struct LedCameraParams {
   double fps_min = 57.0, fps_max = 60.0;  ///< frame rate range (section 5.7.1)
   int width = 430, height = 64;           ///< pixels (the thesis's full-rate frame)
@@ -40,10 +45,12 @@ struct LedCameraParams {
   double lag_mean = 0.097;                ///< s, mid-exposure to arrival (sections 4.2.5, 6.3.3)
   double lag_spread = 0.003;              ///< s (sd)
   double drop_probability = 0.01;         ///< per frame
-};
 
-/// Throws std::invalid_argument naming the first parameter that cannot work.
-void validate(const LedCameraParams& p);
+  static void describe(FieldList<LedCameraParams>& f);
+  /// The first field that cannot work (frame rates ordered, exposure shorter than a
+  /// frame, ...); LedCamera's constructor throws std::invalid_argument with it.
+  std::optional<FieldProblem> validate() const;
+};
 
 /// One frame's timing.
 struct CameraFrameTiming {

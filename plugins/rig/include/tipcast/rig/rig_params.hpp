@@ -4,7 +4,8 @@
 // deliberately richer than the thesis's models (plugins/models): a two-inertia drive with
 // gear compliance and backlash, stick-slip rolling resistance scaling with the mass, cable
 // drag, and a two-mode nonlinear beam coupled back onto the platform. Every constant is
-// a parameter of node `rig.mflm` under the name in rig_constants().
+// a parameter of node `rig.mflm` (and of rig.beam_bench) under the name RigParams::describe
+// gives it (src/rig_params.cpp).
 //
 // Motor constants (Table 4.4) are referred to the gearbox output shaft, as the thesis
 // measured them: k_e = 0.482 V s/rad agrees with the 120 rpm free-run speed at 6 V of the
@@ -61,10 +62,17 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "tipcast/models/beam.hpp"
+#include "tipcast/sdk/params.hpp"
+
 namespace tipcast::rig {
+
+/// The most assumed modes the beam model takes (`modes` 1 to 4).
+constexpr int kMaxModes = 4;
 
 struct RigParams {
   // Motor (Table 4.4, referred to the gearbox output shaft).
@@ -106,7 +114,7 @@ struct RigParams {
   double softening = 0.07;            ///< d: fraction of stiffness lost at large amplitude
   double softening_amplitude = 0.05;  ///< m, tip amplitude where half of it is lost
   double calibration_amplitude = 0.06;  ///< m, tip amplitude at which the table frequency holds
-  double table_beam_mass = 0.107;     ///< kg, the beam mass D.12 adds the payload to
+  double table_beam_mass = models::kD12LightestMass;  ///< kg, the beam mass D.12 adds the payload to (0.107)
   std::vector<double> table_mass = {0.107, 0.117, 0.127, 0.137, 0.147, 0.157, 0.167};  ///< kg
   std::vector<double> table_omega = {16.0719862410150, 14.16, 12.8715, 11.789484150148837,
                                      10.98, 10.26975310155627, 9.6843890106713};  ///< rad/s
@@ -115,18 +123,12 @@ struct RigParams {
 
   double beam_mass() const { return beam_density * beam_width * beam_thickness * beam_length; }
   double total_mass() const { return platform_mass + beam_mass() + tip_mass + payload; }
-};
 
-/// One entry of the constant table: the parameter name, unit, range and meaning.
-struct RigConstant {
-  const char* name;
-  const char* unit;
-  double min, max;
-  const char* description;
-  double RigParams::*field;
+  /// Every field but the derived masses: name, unit, range and meaning (src/rig_params.cpp).
+  static void describe(FieldList<RigParams>& f);
+  /// Across fields: table_mass and table_omega pair up (same length, masses increasing),
+  /// and breakaway friction is at least the sliding friction (rolling_static >= rolling_coulomb).
+  std::optional<FieldProblem> validate() const;
 };
-
-/// Every scalar constant of RigParams (not `modes` or the frequency table).
-const std::vector<RigConstant>& rig_constants();
 
 }  // namespace tipcast::rig

@@ -31,14 +31,18 @@
 #include <opencv2/core.hpp>
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
 #include "tipcast/rig/sensor_random.hpp"
+#include "tipcast/sdk/params.hpp"
 #include "tipcast/time.hpp"
 
 namespace tipcast::rig {
 
+/// The webcam's options; described under rig.mflm's `webcam_*` names (the blur instants,
+/// the marker's reflectance and the fixed-pattern noise are not parameters).
 struct WebcamParams {
   double fps = 30.0;                   ///< frame rate (section 5.7.1: its maximum, 30 fps)
   int width = 640, height = 480;       ///< pixels (section 3.2.3)
@@ -60,10 +64,12 @@ struct WebcamParams {
   double lag = 0.05;                   ///< s, mid-exposure to arrival
   double lag_spread = 0.002;           ///< s (sd, clipped to +-3 sd)
   double drop_probability = 0.01;      ///< chance a frame is lost on the USB link
-};
 
-/// Throws std::invalid_argument naming the first parameter that cannot work.
-void validate(const WebcamParams& p);
+  static void describe(FieldList<WebcamParams>& f);
+  /// The first field that cannot work (exposure at most a frame period, ...); Webcam's
+  /// constructor throws std::invalid_argument with it.
+  std::optional<FieldProblem> validate() const;
+};
 
 /// One webcam frame's timing.
 struct WebcamFrameTiming {
