@@ -108,7 +108,7 @@ TEST(CliBrokenCorpus, GraphRefusesBrokenPipelines) {
   }
 }
 
-// Every expected line of a configuration error has the contract's form.
+// Every expected line of a configuration error has the form of docs/pipeline-file.md#configuration-errors.
 TEST(CliBrokenCorpus, ErrorsHaveFileLineColumn) {
   for (const auto& name : corpus_names()) {
     const Case c = load_case(name);

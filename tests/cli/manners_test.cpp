@@ -1,4 +1,4 @@
-// Command-line manners (contract section 2): help, exit statuses of bad usage, clear
+// Command-line manners (docs/cli.md): help, exit statuses of bad usage, clear
 // messages, the plugin listing (human and JSON) and the graph views.
 #include <set>
 
@@ -288,7 +288,7 @@ TEST(CliPlugins, JsonDescribesPortsAndParametersFaithfully) {
 }
 
 // Every parameter in the shared schema form (tipcast/describe_json.hpp, the one the
-// server's /api/graph uses too): the contract's fields and the rest of the schema, the
+// server's /api/graph uses too): the fields of docs/cli.md#plugins and the rest of the schema, the
 // struct group included.
 TEST(CliPlugins, JsonParamsAreTheSharedSchema) {
   const auto j = nlohmann::json::parse(run_tipcast({"plugins", "--json"}).out);
@@ -357,7 +357,7 @@ TEST(CliGraph, TextShowsNodesAndConnections) {
   EXPECT_EQ(r.err, "");
   const auto set = run_tipcast({"graph", s.file.string(), "--set", "args.seed=7"});
   EXPECT_NE(set.out.find("(realtime clock, 3 s, seed 7)"), std::string::npos) << set.out;
-  // The shipped pipeline shows its contract nodes.
+  // The shipped pipeline shows its documented nodes (docs/pipeline-file.md#the-shipped-pipelines).
   const auto def = run_tipcast({"graph", default_pipeline().string()});
   ASSERT_EQ(def.exit_code, 0) << describe(def);
   for (const std::string node : {"rig", "fusion", "predictor", "eval"}) {

@@ -1,4 +1,4 @@
-// Recording and replay through the binary (contract section 5): a record -> replay ->
+// Recording and replay through the binary (docs/recording-format.md): a record -> replay ->
 // record round trip is exact, including images and their t_avail; a cut recording
 // replays up to its last whole row; a malformed row stops the replay with FILE:LINE; and
 // a node that throws stops the run (or is skipped) with the recording flushed and valid.

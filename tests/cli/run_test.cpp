@@ -1,4 +1,4 @@
-// `tipcast run` (contract sections 2 and 3): the summary, --duration, --set, the clock,
+// `tipcast run` (docs/cli.md#run, docs/recording-format.md#run-summary): the summary, --duration, --set, the clock,
 // and determinism of seeded runs.
 #include "cli_util.hpp"
 

@@ -1,4 +1,4 @@
-// `tipcast sweep` (contract section 2): every combination of the grids, in parallel,
+// `tipcast sweep` (docs/cli.md#sweep): every combination of the grids, in parallel,
 // summary.csv and summary.md; a run that fails is reported and the others finish; a grid
 // value that is a configuration error stops everything before any run.
 #include "cli_util.hpp"

@@ -1,4 +1,4 @@
-// tipcast/pipeline.hpp: pipeline files (contract section 4), ${ARG} substitution, --set.
+// tipcast/pipeline.hpp: pipeline files (docs/pipeline-file.md), ${ARG} substitution, --set.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 

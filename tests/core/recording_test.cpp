@@ -1,4 +1,4 @@
-// tipcast/recording.hpp: recording directories of contract section 5, written and read back.
+// tipcast/recording.hpp: recording directories of docs/recording-format.md, written and read back.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// tipcast/summary.hpp: the run summary of contract section 3.
+// tipcast/summary.hpp: the run summary of docs/recording-format.md#run-summary.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -52,7 +52,7 @@ TEST(CoreSummary, JsonHasTheContractFields) {
   EXPECT_EQ(nodes.at("zero").at("dropped"), 0);
   EXPECT_GT(nodes.at("zero").at("mean_ns").get<double>(), 0.0);
 
-  // Every eval node appears in metrics, with the four contract fields.
+  // Every eval node appears in metrics, with the four fields of docs/recording-format.md#metrics.
   const auto& metrics = j.at("metrics");
   EXPECT_EQ(metrics.size(), 2u);
   for (const char* name : {"eval", "eval_zero"}) {
@@ -71,7 +71,7 @@ TEST(CoreSummary, JsonHasTheContractFields) {
   const auto& z = metrics.at("eval_zero");
   EXPECT_DOUBLE_EQ(z.at("rmse_m").get<double>(), z.at("rms_truth_m").get<double>());
 
-  // The additions beyond the contract.
+  // The keys added after the first six (docs/recording-format.md#run-summary lists them all).
   EXPECT_EQ(j.at("ok"), true);
   EXPECT_EQ(j.at("error"), "");
   EXPECT_EQ(j.at("interrupted"), false);
@@ -119,7 +119,7 @@ TEST(CoreSummary, MetricsCarryTheirUnit) {
   const auto j = run_summary_json(rt.graph(), r);
   EXPECT_EQ(j.at("metrics").at("eval_d").at("unit"), "m");
   EXPECT_EQ(j.at("metrics").at("eval_v").at("unit"), "m/s");
-  EXPECT_DOUBLE_EQ(j.at("metrics").at("eval_v").at("rmse_m").get<double>(), 2.0);  // the contract's name, in m/s
+  EXPECT_DOUBLE_EQ(j.at("metrics").at("eval_v").at("rmse_m").get<double>(), 2.0);  // the documented name, in m/s
 }
 
 // One JSON form of a node's counters (tipcast/describe_json.hpp), the summary's and the

@@ -109,7 +109,7 @@ TEST(CoreSweep, GridCombinationsFirstAxisSlowest) {
 TEST(CoreSweep, SummaryCsvColumnsPerContract) {
   const auto csv = lines(sweep_summary_csv(axes(), runs()));
   ASSERT_EQ(csv.size(), 1u + 2u + 1u + 2u);
-  // The grid values, then eval,rmse_m,max_abs_m,n,rms_truth_m (contract section 2), then status.
+  // The grid values, then eval,rmse_m,max_abs_m,n,rms_truth_m (docs/recording-format.md#sweep-summaries), then status.
   EXPECT_EQ(csv[0], "args.payload,args.voltage,eval,rmse_m,max_abs_m,n,rms_truth_m,status");
   EXPECT_EQ(csv[1], "0,2.68,eval_ekf4_mbp,5e-04,0.002,1000,0.01,ok");  // eval nodes sorted by name; shortest text
   EXPECT_EQ(csv[2], "0,2.68,eval_mbp,0.001234,0.0045,1000,0.01,ok");

@@ -1,4 +1,4 @@
-// tipcast/time.hpp: integer nanoseconds, exact decimal text (contract: >= 9 decimals).
+// tipcast/time.hpp: integer nanoseconds, exact decimal text (docs/conventions.md#times: 9 decimals).
 #include <gtest/gtest.h>
 
 #include <cstdint>

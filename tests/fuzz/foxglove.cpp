@@ -1,4 +1,4 @@
-// Target "foxglove": one WebSocket message from a Foxglove client (contract section 7),
+// Target "foxglove": one WebSocket message from a Foxglove client (docs/network-api.md#websocket-protocol),
 // through protocol::parse_client_message(), the function the server's session reads every
 // client message with before acting on it (server/src/monitor_server.cpp).
 //

@@ -1,5 +1,6 @@
-// Target "frame": the bytes of a recorded camera frame (DIR/<topic>/NNNNNN.png, contract
-// section 5) through the path a replayed camera topic takes: RecordingTopicReader decodes
+// Target "frame": the bytes of a recorded camera frame (DIR/<topic>/NNNNNN.png,
+// docs/recording-format.md#image-frames) through the path a replayed camera topic takes:
+// RecordingTopicReader decodes
 // the file named by an image row with OpenCV, and vision.led_tracker's LedTracker measures
 // the tip LED in it (plugins/vision). The frame is tracked twice, 10 ms apart, so the second
 // search uses the predicted window of the first fix.

@@ -1,4 +1,4 @@
-// Target "recording": a recording directory (contract section 5) read the way
+// Target "recording": a recording directory (docs/recording-format.md) read the way
 // replay.recording reads it (plugins/replay): read_recording_meta() on meta.yaml, then a
 // RecordingTopicReader per topic streaming its CSV rows to the end.
 //

@@ -1,4 +1,4 @@
-// replay.recording on hand-written recordings (contract section 5) and on recordings the
+// replay.recording on hand-written recordings (docs/recording-format.md) and on recordings the
 // binary made.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
