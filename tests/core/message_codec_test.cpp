@@ -1,5 +1,5 @@
 // tipcast/message.hpp and tipcast/message_codec.hpp: payload storage, CSV columns of
-// contract section 5, bit-exact CSV round trips, JSON form and schema.
+// docs/recording-format.md#csv-columns-by-message-type, bit-exact CSV round trips, JSON form and schema.
 #include <gtest/gtest.h>
 
 #include <bit>
@@ -115,15 +115,20 @@ TEST(CoreMessage, ImagesAreSharedNotCopied) {
   cv::Mat pixels(48, 64, CV_8UC1, cv::Scalar(7));
   Message a = msg(1, make_image(pixels));
   ASSERT_NE(pixels.u, nullptr);
-  const int before = pixels.u->refcount;
+  // A copied message shares the one cv::Mat (Image::frame), not even a new header of it.
+  const int pixel_refs = pixels.u->refcount;
+  const long before = a.as<Image>().frame.use_count();
   Message b = a;  // what the runtime does when it hands a message on
   Message c = b;
   EXPECT_EQ(b.as<Image>().mat().data, pixels.data);
   EXPECT_EQ(c.as<Image>().mat().data, pixels.data);
-  EXPECT_EQ(pixels.u->refcount, before + 2);
+  EXPECT_EQ(c.as<Image>().frame, a.as<Image>().frame);
+  EXPECT_EQ(a.as<Image>().frame.use_count(), before + 2);
+  EXPECT_EQ(pixels.u->refcount, pixel_refs);
   Message moved = std::move(c);
   EXPECT_EQ(moved.as<Image>().mat().data, pixels.data);
-  EXPECT_EQ(pixels.u->refcount, before + 2);
+  EXPECT_EQ(a.as<Image>().frame.use_count(), before + 2);
+  EXPECT_EQ(pixels.u->refcount, pixel_refs);
 }
 
 TEST(CoreMessage, EventTextIsShared) {
@@ -352,7 +357,7 @@ TEST(CoreCodec, MalformedRowsAreRejectedNamingTheColumn) {
 }
 
 TEST(CoreCodec, ExtraTrailingColumnsAreAllowed) {
-  // The contract lets later versions add columns at the end of a CSV.
+  // Later versions may add columns at the end of a CSV (docs/recording-format.md#csv-columns-by-message-type).
   const Message back = reparse(MessageType::scalar, "1.000000000,2.5,extra,more");
   EXPECT_EQ(back.as<Scalar>().value, 2.5);
 }
