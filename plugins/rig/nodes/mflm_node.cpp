@@ -1,4 +1,4 @@
-// rig.mflm: the simulated test rig (issue 4, contract section 6).
+// rig.mflm: the simulated test rig (issue 4; docs/conventions.md#the-simulated-rigs-outputs).
 //
 //   (source) --> [rig.mflm] --> voltage (scalar, 1 kHz)   motor input voltage, V
 //                           --> encoder (count, 1 kHz)    driving wheel's encoder count
