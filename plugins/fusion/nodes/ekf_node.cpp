@@ -61,6 +61,7 @@
 #include <set>
 #include <string>
 
+#include "fusion_node_params.hpp"
 #include "tipcast/fusion/fill_sources.hpp"
 #include "tipcast/fusion/model_recalculation.hpp"
 #include "tipcast/models/beam.hpp"
@@ -91,57 +92,28 @@ class EkfNode final : public Node {
         spec.input("model_acceleration", MessageType::scalar).optional().describe("modelled platform acceleration, m/s^2");
     delay_in_ = spec.input("delay", MessageType::scalar).optional().describe("camera capture delay, s (realignment)");
     estimate_out_ = spec.output("estimate", MessageType::estimate, "tip deflection w (m), its rate (m/s), variance of w (m^2)");
-    spec.param(type_, "type", std::int64_t{4}, "EKF type of section 5.2.1: what stands in for missing camera data")
-        .range(1, 5)
-        .runtime();
-    spec.param(accel_noise_, "accel_noise", 1.2, "sd of the relative-acceleration input (process noise; D.14: 1.2)")
-        .unit("m/s^2")
-        .range(1e-6, 1e3)
-        .runtime();
-    spec.param(camera_noise_, "camera_noise", 1.2 / 2602.0, "sd of a camera deflection (D.14's 1.2, in camera pixels at 26.02 px/cm)")
-        .unit("m")
-        .range(1e-7, 1)
-        .runtime();
-    spec.param(fill_noise_, "fill_noise", 1.2 / 2602.0, "sd of one fill, the stand-in for a camera frame (as camera_noise)")
-        .unit("m")
-        .range(1e-7, 1)
-        .runtime();
-    spec.param(fill_rate_, "fill_rate", 60.0, "fills per second (the camera's frame rate)").unit("Hz").range(0.1, 1e5);
-    spec.param(history_, "history", 0.5, "how late a camera frame may arrive and still be applied").unit("s").range(0.001, 10);
-    spec.param(base_window_, "base_window", 0.1, "window of the platform-acceleration fit on the velocity").unit("s").range(0.002, 5);
-    spec.param(accel_limit_, "accel_limit", 14.7, "accelerometer reading taken as saturated (MMA7260Q: 1.5 g)")
-        .unit("m/s^2")
-        .range(0.1, 1e4);
-    spec.param(outage_, "outage", 0.5, "camera silence reported as an outage").unit("s").range(0.01, 1e3);
-    spec.param(extrapolate_, "extrapolate", 0.15,
-               "types 2 and 3: how far past the newest frame the camera is extrapolated (D.14: without limit)")
-        .unit("s")
-        .range(0.001, 10);
-    spec.param(initial_variance_, "initial_variance", 1e-4, "variance of w (and w') at the start").unit("m^2").range(1e-12, 1);
-    spec.param(bias_walk_, "bias_walk", 0.0, "random walk of an accelerometer-bias state (0: the thesis's two states)")
-        .unit("m/s^2/sqrt(s)")
-        .range(0, 100);
-    spec.param(initial_bias_, "initial_bias", 0.0, "sd of the accelerometer bias at the start (with bias_walk)").unit("m/s^2").range(0, 100);
-    spec.param(recalculation_, "recalculation", false,
-               "correct the modelled vibration once per cycle by a fit to the last cycle's camera frames (section 6.4.3)");
-    spec.param(payload_, "payload", 0.0, "tip payload, for the beam frequency of the recalculation").unit("kg").range(0, 1);
+    // Parameters: the filter's (TipEkfParams, tip_ekf.hpp: accel_noise, history, initial
+    // variance, bias) and the node's (EkfNodeParams, fusion_node_params.hpp: type, fills,
+    // robustness limits, recalculation).
+    spec.params(ekf_params_, "tip EKF");
+    spec.params(params_, "fusion node");
   }
 
   void configure(ConfigureContext&) override {
-    if (recalculation_) recalculated_.emplace(models::d12_natural_frequency(0.107 + payload_));
-    ekf_.emplace(TipEkfParams{accel_noise_, initial_variance_, history_, bias_walk_, initial_bias_});
-    base_ = SlopeEstimator(base_window_);
-    announced_type_ = type_;
+    if (params_.recalculation) recalculated_.emplace(models::d12_natural_frequency(beam_and_payload()));
+    ekf_.emplace(ekf_params_);
+    base_ = SlopeEstimator(params_.base_window);
+    announced_type_ = params_.type;
   }
 
   void on_parameter_changed(std::string_view name) override {
-    if (name == "accel_noise") ekf_->set_accel_noise(accel_noise_);
+    if (name == "accel_noise") ekf_->set_accel_noise(ekf_params_.accel_noise);
   }
 
   void process(Context& ctx) override {
-    if (recalculation_ && !mass_checked_) {
+    if (params_.recalculation && !mass_checked_) {
       mass_checked_ = true;
-      const double mass = 0.107 + payload_;
+      const double mass = beam_and_payload();
       if (mass > models::kD12HeaviestMass + 1e-12)
         ctx.warn("recalculation: beam + payload " + num(mass) + " kg is outside D.12's frequency table (up to " +
                  num(models::kD12HeaviestMass) + " kg: payloads 0 to 60 g): the vibration cycle is extrapolated; check `payload`");
@@ -165,12 +137,14 @@ class EkfNode final : public Node {
   }
 
  private:
-  bool modelled_input() const { return type_ == 1 || type_ == 2 || type_ == 4; }
+  bool modelled_input() const { return params_.type == 1 || params_.type == 2 || params_.type == 4; }
+  /// D.12's beam with the payload, kg (the recalculation's vibration cycle).
+  double beam_and_payload() const { return models::kD12LightestMass + params_.payload; }
 
   void accel(Context& ctx, const Message& m) {
-    if (type_ != announced_type_) {
-      ctx.event(std::string("fusion type ").append(std::to_string(announced_type_)).append(" -> ").append(std::to_string(type_.get())));
-      announced_type_ = type_;
+    if (params_.type != announced_type_) {
+      ctx.event(std::string("fusion type ").append(std::to_string(announced_type_)).append(" -> ").append(std::to_string(params_.type)));
+      announced_type_ = params_.type;
     }
     const Time t = m.t;
     if (ekf_->started() && t <= ekf_->time()) {  // out of order or repeated: the filter cannot go back
@@ -191,17 +165,17 @@ class EkfNode final : public Node {
       note_missing(ctx, modelled_input() ? "model_acceleration" : "velocity");
     }
     double a_x = m.as<Vector3>().x;
-    double noise = accel_noise_;
-    if (std::abs(a_x) > accel_limit_) {
+    double noise = ekf_params_.accel_noise;
+    if (std::abs(a_x) > params_.saturation.accel_limit) {
       ++saturated_;
       if (saturated_ == 1)
-        ctx.warn("accelerometer saturated (beyond accel_limit " + num(accel_limit_) +
+        ctx.warn("accelerometer saturated (beyond accel_limit " + num(params_.saturation.accel_limit) +
                  " m/s^2): such samples are replaced by the model's relative acceleration (or 0), the process noise raised; "
                  "check the sensor's range or accel_limit");
       else if (saturated_ % 1000 == 0)
         ctx.event(std::string("accelerometer saturated (").append(std::to_string(saturated_)).append(" samples so far)"));
       a_x = a_base;  // no information about the tip: relative acceleration 0
-      noise = accel_limit_;
+      noise = params_.saturation.accel_limit;
     }
     const double u = a_base - a_x;
 
@@ -211,21 +185,21 @@ class EkfNode final : public Node {
       if (const auto z = fill_value(ctx, t)) {
         const double dt = time_to_seconds(t - ekf_->time());
         fill_z = *z;
-        fill_r = fill_noise_ * fill_noise_ / std::max(dt * fill_rate_, 1e-9);  // one fill's weight per 1/fill_rate
+        fill_r = params_.fill_noise * params_.fill_noise / std::max(dt * params_.fill_rate, 1e-9);  // one fill's weight per 1/fill_rate
       }
     }
     fresh_camera_ = false;
     ekf_->set_accel_noise(noise);
     ekf_->step(t, u, fill_z, fill_r);
-    if (noise != accel_noise_) ekf_->set_accel_noise(accel_noise_);
+    if (noise != ekf_params_.accel_noise) ekf_->set_accel_noise(ekf_params_.accel_noise);
 
-    if (last_camera_arrival_ >= 0 && !outage_reported_ && time_to_seconds(t - last_camera_arrival_) > outage_) {
+    if (last_camera_arrival_ >= 0 && !outage_reported_ && time_to_seconds(t - last_camera_arrival_) > params_.outage) {
       outage_reported_ = true;
-      ctx.warn(std::string("camera outage: no frame for ").append(std::to_string(outage_.get())).append(" s, variance growing"));
+      ctx.warn(std::string("camera outage: no frame for ").append(std::to_string(params_.outage)).append(" s, variance growing"));
     }
-    if (!no_camera_warned_ && last_camera_arrival_ < 0 && type_ != 5 && time_to_seconds(t - *first_accel_) > outage_) {
+    if (!no_camera_warned_ && last_camera_arrival_ < 0 && params_.type != 5 && time_to_seconds(t - *first_accel_) > params_.outage) {
       no_camera_warned_ = true;
-      ctx.warn("no camera frame in the first " + num(outage_) + " s of accelerometer data: the estimate drifts with the variance growing "
+      ctx.warn("no camera frame in the first " + num(params_.outage) + " s of accelerometer data: the estimate drifts with the variance growing "
                      "until one arrives; check the node feeding `camera` (a vision.led_tracker with learn_rest publishes no deflection until "
                      "the LED stands still: set its x_rest), or use type 5 for the accelerometer alone");
     }
@@ -237,7 +211,7 @@ class EkfNode final : public Node {
   std::optional<double> modelled_deflection(Time t) const { return recalculated_ ? recalculated_->at(t) : model_w_; }
 
   std::optional<double> fill_value(Context& ctx, Time t) {
-    switch (type_.get()) {
+    switch (params_.type) {
       case 1:
         return camera_history_.last();
       case 2: {
@@ -264,14 +238,14 @@ class EkfNode final : public Node {
   /// The camera extrapolated to t (types 2 and 3), but no further than `extrapolate` past
   /// the newest frame: a parabola run on through a camera outage diverges.
   std::optional<double> extrapolated_camera(Time t) const {
-    if (newest_capture_ < 0 || time_to_seconds(t - newest_capture_) > extrapolate_) return std::nullopt;
+    if (newest_capture_ < 0 || time_to_seconds(t - newest_capture_) > params_.extrapolate) return std::nullopt;
     return camera_history_.at(t);
   }
 
   void camera(Context& ctx, const Message& m) {
     const Time t_capture = delay_ ? m.t_avail - seconds_to_time(*delay_) : m.t;
     const double z = m.as<Scalar>().value;
-    const auto result = ekf_->camera(t_capture, z, camera_noise_ * camera_noise_);
+    const auto result = ekf_->camera(t_capture, z, params_.camera_noise * params_.camera_noise);
     if (result != CameraResult::applied) {
       ctx.count_drop();
       ++rejected_camera_;
@@ -281,7 +255,7 @@ class EkfNode final : public Node {
         warn_once(ctx, "camera frame dropped (before the first accelerometer sample): counted in dropped; each frame is applied at "
                        "a step of the accelerometer's; check the node feeding `accel`");
       else
-        warn_once(ctx, "camera frame dropped (older than the history): counted in dropped; frames later than history (" + num(history_) +
+        warn_once(ctx, "camera frame dropped (older than the history): counted in dropped; frames later than history (" + num(ekf_params_.frames.history) +
                        " s) cannot be applied; raise history or check the camera's lag" + (delay_ ? " and the `delay` input" : ""));
       if (rejected_camera_ % 100 == 0)
         ctx.event(std::string("camera frame dropped (")
@@ -305,9 +279,9 @@ class EkfNode final : public Node {
   /// An input the type needs and has not had: said once it has been missing for `outage` s
   /// of accelerometer data (the first samples may come before the first of that input).
   void note_missing(Context& ctx, const char* what) {
-    if (time_to_seconds(accel_t_ - *first_accel_) <= outage_) return;
+    if (time_to_seconds(accel_t_ - *first_accel_) <= params_.outage) return;
     if (missing_noted_.insert(what).second)
-      ctx.warn(std::string("fusion type ").append(std::to_string(type_.get())).append(" has no ").append(what).append(" input: going without it"));
+      ctx.warn(std::string("fusion type ").append(std::to_string(params_.type)).append(" has no ").append(what).append(" input: going without it"));
   }
 
   void warn_once(Context& ctx, const std::string& text) {
@@ -316,10 +290,8 @@ class EkfNode final : public Node {
 
   InputPort accel_in_, camera_in_, velocity_in_, model_in_, model_accel_in_, delay_in_;
   OutputPort estimate_out_;
-  Param<std::int64_t> type_;
-  Param<double> accel_noise_, camera_noise_, fill_noise_, fill_rate_, history_, base_window_, accel_limit_, outage_,
-      extrapolate_, initial_variance_, bias_walk_, initial_bias_, payload_;
-  Param<bool> recalculation_;
+  TipEkfParams ekf_params_;  // accel_noise (runtime), history, initial_variance, bias_walk, initial_bias
+  EkfNodeParams params_;     // type (runtime), camera_noise and fill_noise (runtime), the rest
 
   std::optional<TipEkf> ekf_;
   std::optional<ModelRecalculation> recalculated_;

@@ -15,6 +15,7 @@
 #include <optional>
 #include <vector>
 
+#include "fusion_node_params.hpp"
 #include "tipcast/fusion/multisensor_kf.hpp"
 #include "tipcast/plugin.hpp"
 
@@ -30,15 +31,11 @@ class KfNode final : public Node {
     z_in_[1] = spec.input("z2", MessageType::scalar).optional().describe("measurement of w, m");
     z_in_[2] = spec.input("z3", MessageType::scalar).optional().describe("measurement of w, m");
     estimate_out_ = spec.output("estimate", MessageType::estimate, "w (m), w' (m/s), variance of w (m^2)");
-    spec.param(process_noise_, "process_noise", 1.2, "sd s of the input (Q)").unit("m/s^2").range(1e-9, 1e6);
-    spec.param(r_[0], "r1", 1.2e-3, "sd of z1").unit("m").range(1e-9, 1e3);
-    spec.param(r_[1], "r2", 1.2e-3, "sd of z2").unit("m").range(1e-9, 1e3);
-    spec.param(r_[2], "r3", 1.2e-3, "sd of z3").unit("m").range(1e-9, 1e3);
-    spec.param(initial_variance_, "initial_variance", 1e-4, "initial variance of w and w'").unit("m^2").range(1e-12, 1);
+    spec.params(params_, "multisensor KF");
   }
 
   void configure(ConfigureContext&) override {
-    kf_.emplace(Eigen::Vector2d::Zero(), Eigen::Matrix2d::Identity() * initial_variance_.get());
+    kf_.emplace(Eigen::Vector2d::Zero(), Eigen::Matrix2d::Identity() * params_.initial_variance);
   }
 
   void process(Context& ctx) override {
@@ -47,7 +44,7 @@ class KfNode final : public Node {
       if (ctx.is(z_in_[i])) {
         SensorMeasurement s{Eigen::MatrixXd(1, 2), Eigen::MatrixXd(1, 1), Eigen::VectorXd(1)};
         s.h << 1.0, 0.0;
-        s.r(0, 0) = r_[i] * r_[i];
+        s.r(0, 0) = params_.r(i) * params_.r(i);
         s.z(0) = m.as<Scalar>().value;
         pending_.push_back(std::move(s));
         return;
@@ -70,7 +67,7 @@ class KfNode final : public Node {
       g << 1, dt, 0, 1;
       Eigen::MatrixXd b(2, 1);
       b << 0.5 * dt * dt, dt;
-      const double s2 = process_noise_ * process_noise_;
+      const double s2 = params_.process_noise * params_.process_noise;
       Eigen::Matrix2d q;
       q << 0.25 * dt * dt * dt * dt, 0.5 * dt * dt * dt, 0.5 * dt * dt * dt, dt * dt;
       kf_->predict(g, b, Eigen::VectorXd::Constant(1, m.as<Scalar>().value), s2 * q);
@@ -84,8 +81,7 @@ class KfNode final : public Node {
   InputPort input_in_;
   InputPort z_in_[3];
   OutputPort estimate_out_;
-  Param<double> process_noise_, initial_variance_;
-  Param<double> r_[3];
+  KfNodeParams params_;
   std::optional<MultisensorKf> kf_;
   std::vector<SensorMeasurement> pending_;
   std::optional<Time> last_t_;

@@ -115,7 +115,7 @@ CameraResult TipEkf::camera(Time t_capture, double z, double r) {
 }
 
 void TipEkf::trim() {
-  const Time keep = seconds_to_time(params_.history);
+  const Time keep = seconds_to_time(params_.frames.history);
   while (history_.size() > 2 && t_ - history_.front().t > keep) history_.pop_front();
 }
 

@@ -36,6 +36,8 @@
 
 #include <Eigen/Dense>
 
+#include "tipcast/fusion/sensor_fields.hpp"
+#include "tipcast/sdk/params.hpp"
 #include "tipcast/time.hpp"
 
 namespace tipcast::fusion {
@@ -45,12 +47,29 @@ using Mat2 = Eigen::Matrix2d;
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
 
+/// The filter's options; describe() gives them fusion.ekf's parameter names, ranges and
+/// texts (accel_noise may change while a run goes on: TipEkf::set_accel_noise).
 struct TipEkfParams {
   double accel_noise = 1.2;        ///< s_a, m/s^2: sd of the relative-acceleration input (D.14's 1.2)
   double initial_variance = 1e-4;  ///< m^2 on w at the start (w' gets it per s^2)
-  double history = 0.5;            ///< s of steps kept for late camera frames
+  CameraFrameHistory frames;       ///< s of steps kept for late camera frames (`history`)
   double bias_walk = 0.0;          ///< s_b, m/s^2 per sqrt(s): random walk of the bias (0: no bias state)
   double initial_bias = 0.0;       ///< m/s^2, sd of the bias at the start
+
+  static void describe(FieldList<TipEkfParams>& f) {
+    f.field(&TipEkfParams::accel_noise, "accel_noise", "sd of the relative-acceleration input (process noise; D.14: 1.2)")
+        .unit("m/s^2")
+        .range(1e-6, 1e3)
+        .runtime();
+    f.fields_of(&TipEkfParams::frames);
+    f.field(&TipEkfParams::initial_variance, "initial_variance", "variance of w (and w') at the start").unit("m^2").range(1e-12, 1);
+    f.field(&TipEkfParams::bias_walk, "bias_walk", "random walk of an accelerometer-bias state (0: the thesis's two states)")
+        .unit("m/s^2/sqrt(s)")
+        .range(0, 100);
+    f.field(&TipEkfParams::initial_bias, "initial_bias", "sd of the accelerometer bias at the start (with bias_walk)")
+        .unit("m/s^2")
+        .range(0, 100);
+  }
 };
 
 /// Outcome of a camera measurement.
