@@ -34,7 +34,7 @@ class EkfModelBased final : public Node {
     estimate_in_ = spec.input("estimate", MessageType::estimate).describe("fused tip estimate (fusion.ekf)");
     voltage_in_ = spec.input("voltage", MessageType::scalar).optional().describe("measured motor voltage, V: held over the horizon instead of the schedule");
     prediction_out_ = spec.output("prediction", MessageType::prediction, "tip deflection at t + horizon, m");
-    spec.param(type_, "type", std::int64_t{4}, "EKF type: 4 adds the modelled input over the horizon, 3 does not").range(3, 4);
+    spec.params(params_, "EKF model-based predictor");
     schedule_.declare(spec);
   }
 
@@ -51,9 +51,9 @@ class EkfModelBased final : public Node {
   }
 
   void process(Context& ctx) override {
-    check_d12_mass(ctx, mass_checked_, 0.107 + schedule_.payload, "check `payload`");
+    check_d12_mass(ctx, mass_checked_, schedule_.run.beam_and_payload(), "check `payload`");
     handle(ctx);
-    silence_.input(ctx, schedule_.warn_after, kWaitingFor);
+    silence_.input(ctx, schedule_.run.warn_after, kWaitingFor);
   }
 
   void finish(Context& ctx) override { silence_.finish(ctx, kWaitingFor); }
@@ -78,7 +78,7 @@ class EkfModelBased final : public Node {
     }
     last_t_ = m.t;
     Vec2 x = phi_ * Vec2(e.value, e.rate);
-    if (type_ == 4) x += forcing_.forcing_at(m.t);
+    if (params_.type == 4) x += forcing_.forcing_at(m.t);
     else forcing_.forget_before(m.t);
     const double h = forcing_.horizon().horizon();
     const Time target = m.t + seconds_to_time(h);
@@ -88,8 +88,8 @@ class EkfModelBased final : public Node {
 
   InputPort estimate_in_, voltage_in_;
   OutputPort prediction_out_;
-  Param<std::int64_t> type_;
-  ScheduleParams schedule_;
+  EkfModelBasedParams params_;
+  ModelAheadParams schedule_;
   ForcingTracker forcing_;
   Mat2 phi_ = Mat2::Identity();
   std::optional<Time> last_t_;

@@ -37,6 +37,7 @@
 
 #include "predictor_support.hpp"
 #include "tipcast/plugin.hpp"
+#include "tipcast/models/voltage_schedule.hpp"
 #include "tipcast/predict/modal_filter.hpp"
 
 namespace tipcast::predict {
@@ -54,62 +55,34 @@ class Modal final : public Node {
     estimate_out_ = spec.output("estimate", MessageType::estimate, "tip deflection now (m), its rate (m/s), variance of w (m^2)");
     platform_out_ = spec.output("platform", MessageType::estimate, "platform velocity (m/s), acceleration (m/s^2), variance of the velocity");
     frequency_out_ = spec.output("frequency", MessageType::scalar, "estimated first-mode frequency, rad/s (10 Hz)");
-    schedule_.declare(spec, /*model_grid=*/false);
-    spec.param(step_, "step", 2e-3, "filter step; the accelerometer is averaged over it").unit("s").range(1e-4, 0.02);
-    spec.param(beam_mass_, "beam_mass", 0.107, "beam mass (D.12's 107 g)").unit("kg").range(1e-3, 10);
-    spec.param(tip_mass_, "tip_mass", 0.0075, "mass at the tip besides the payload (LED box, accelerometer)").unit("kg").range(0, 10);
-    spec.param(tilt_gain_, "tilt_gain", 27.9, "gravity leak into the accelerometer's x per metre of deflection (g x tilt / w)")
-        .unit("m/s^2/m")
-        .range(-1e3, 1e3);
-    spec.param(motor_gain_, "motor_gain", 0.0518, "platform steady speed per volt above the dead band").unit("m/s/V").range(1e-4, 10);
-    spec.param(dead_band_, "dead_band", 0.535, "voltage the platform's static friction holds").unit("V").range(0, 24);
-    spec.param(time_constant_, "time_constant", 0.206, "platform mechanical time constant").unit("s").range(1e-3, 10);
-    spec.param(drive_lag_, "drive_lag", 0.01, "how fast the platform's acceleration follows the motor model").unit("s").range(1e-4, 1);
-    spec.param(accel_noise_, "accel_noise", 0.3, "sd of a step's accelerometer mean (sensor noise, higher modes, walking bias within the step)").unit("m/s^2").range(1e-4, 100);
-    spec.param(camera_noise_, "camera_noise", 2e-5, "sd of a camera deflection (the LED tracker: about 5 um on the rig)").unit("m").range(1e-7, 1);
-    spec.param(encoder_noise_, "encoder_noise", 1e-4, "sd of the encoder position").unit("m").range(1e-7, 1);
-    spec.param(omega_sd_, "omega_sd", 0.05, "prior sd of the frequency, relative to D.12's").range(0, 1);
-    spec.param(gain_sd_, "gain_sd", 0.05, "prior sd of the forcing gain (the cantilever prior is within a few per cent)").range(0, 10);
-    spec.param(beam_noise_, "beam_noise", 0.01, "process noise on w'' (higher modes, softening)").unit("m/s^2/sqrt(s)").range(0, 100);
-    spec.param(platform_noise_, "platform_noise", 0.03, "process noise on the platform acceleration").unit("m/s^2/sqrt(s)").range(0, 100);
-    spec.param(transient_noise_, "transient_noise", 1.0, "platform process noise during a start or stop").unit("m/s^2/sqrt(s)").range(0, 1000);
-    spec.param(bias_walk_, "bias_walk", 0.11, "random walk of the accelerometer bias (the MMA7260Q's walking bias: 0.05 m/s^2 over 0.4 s)").unit("m/s^2/sqrt(s)").range(0, 100);
-    spec.param(transient_, "transient", 0.3, "how long a start or stop widens the platform's uncertainty").unit("s").range(0, 10);
-    spec.param(history_, "history", 0.5, "how late a camera frame may arrive and still be applied").unit("s").range(0.01, 10);
-    spec.param(accel_limit_, "accel_limit", 14.7, "accelerometer reading taken as saturated (MMA7260Q: 1.5 g)").unit("m/s^2").range(0.1, 1e4);
+    // Parameters: the horizon and the masses (ModalNodeParams, predictor_params.hpp), the
+    // voltage schedule (models/voltage_schedule.hpp), payload and warn_after, the filter's
+    // own (ModalFilterParams, modal_filter.hpp: step, motor, noises, history, accel_limit).
+    spec.params(params_, "modal predictor");
+    spec.params(schedule_, "voltage schedule");
+    spec.params(run_, "predictor");
+    spec.params(filter_params_, "modal filter");
   }
 
   void configure(ConfigureContext&) override {
     configure_filter();
-    schedule_fn_ = schedule_.schedule();
+    schedule_fn_ = schedule_.voltage_function();
   }
 
+  /// The filter from its parameters, with the priors the masses give: D.12's frequency for
+  /// beam + payload, the cantilever's tip participation for the forcing gain.
   void configure_filter() {
-    ModalFilterParams p;
-    p.step = step_;
-    p.motor = PlatformMotorModel{motor_gain_, dead_band_, time_constant_, drive_lag_};
-    p.omega = models::d12_natural_frequency(beam_mass_ + schedule_.payload);
-    p.gain = cantilever_tip_participation(beam_mass_, tip_mass_ + schedule_.payload);
-    p.tilt_gain = tilt_gain_;
-    p.accel_noise = accel_noise_;
-    p.camera_noise = camera_noise_;
-    p.encoder_noise = encoder_noise_;
-    p.history = history_;
-    p.beam_noise = beam_noise_;
-    p.platform_noise = platform_noise_;
-    p.transient_noise = transient_noise_;
-    p.bias_walk = bias_walk_;
-    p.omega_sd = omega_sd_;
-    p.gain_sd = gain_sd_;
-    p.accel_limit = accel_limit_;
+    ModalFilterParams p = filter_params_;
+    p.omega = models::d12_natural_frequency(params_.beam_mass + run_.payload);
+    p.gain = cantilever_tip_participation(params_.beam_mass, params_.tip_mass + run_.payload);
     filter_.emplace(p);
   }
 
   void process(Context& ctx) override {
-    check_d12_mass(ctx, mass_checked_, beam_mass_ + schedule_.payload,
+    check_d12_mass(ctx, mass_checked_, params_.beam_mass + run_.payload,
                    "the filter starts from the extrapolated frequency and estimates it (omega_sd); check `payload` and `beam_mass`");
     handle(ctx);
-    silence_.input(ctx, schedule_.warn_after, kWaitingFor);
+    silence_.input(ctx, run_.warn_after, kWaitingFor);
   }
 
   void finish(Context& ctx) override { silence_.finish(ctx, kWaitingFor); }
@@ -142,7 +115,7 @@ class Modal final : public Node {
       return;
     }
     last_accel_t_ = t;
-    const double h = step_;
+    const double h = filter_params_.step;
     const auto bin = static_cast<std::int64_t>(std::ceil(t / h - 1e-9));  // step (bin-1) h .. bin h
     if (!bin_) bin_ = bin;
     if (bin > *bin_) {
@@ -150,9 +123,9 @@ class Modal final : public Node {
       bin_ = bin;
     }
     const double x = m.as<Vector3>().x;
-    if (std::abs(x) > accel_limit_) {
+    if (std::abs(x) > filter_params_.saturation.accel_limit) {
       if (++saturated_ == 1)
-        ctx.warn("accelerometer saturated (beyond accel_limit " + num(accel_limit_) +
+        ctx.warn("accelerometer saturated (beyond accel_limit " + num(filter_params_.saturation.accel_limit) +
                  " m/s^2): such samples are left out of their step's mean; check the sensor's range or accel_limit");
       else if (saturated_ % 1000 == 0)
         ctx.event(std::string("accelerometer saturated (").append(std::to_string(saturated_)).append(" samples so far)"));
@@ -164,7 +137,7 @@ class Modal final : public Node {
 
   /// Closes the step ending at bin_ h (and empty steps up to the one before `next`).
   void close_steps(Context& ctx, std::int64_t next) {
-    const double h = step_;
+    const double h = filter_params_.step;
     if (next - *bin_ > 10000) {  // 10^4 empty steps: nothing to carry over such a gap
       ctx.event(std::string("accelerometer gap of ").append(std::to_string((next - *bin_) * h)).append(" s: filter restarted"));
       configure_filter();
@@ -188,7 +161,7 @@ class Modal final : public Node {
 
   void note_transients(Context& ctx, double t, double u) {
     if (last_u_ && u != *last_u_) {
-      filter_->transient_until(t + transient_);
+      filter_->transient_until(t + params_.transient);
       ctx.event(std::string(std::abs(u) > std::abs(*last_u_) ? "start" : "stop")
                     .append(": voltage ")
                     .append(std::to_string(*last_u_))
@@ -202,7 +175,7 @@ class Modal final : public Node {
     const double speed = std::abs(filter_->state()(ModalFilter::V));
     const bool moving = moving_ ? speed > 1e-3 : speed > 5e-3;
     if (moving != moving_) {
-      filter_->transient_until(t + transient_);
+      filter_->transient_until(t + params_.transient);
       ctx.event(moving ? "platform started moving" : "platform came to rest");
       moving_ = moving;
     }
@@ -240,7 +213,7 @@ class Modal final : public Node {
       ctx.warn("camera frame dropped (" + reason + "): counted in dropped; " +
                (reason == "no accelerometer to place it" ? std::string("check the node feeding `accel`")
                 : reason == "duplicate capture time"     ? std::string("check the camera source's time stamps")
-                                                         : "frames later than history (" + num(history_) + " s) cannot be applied; raise history or check the camera's lag"));
+                                                         : "frames later than history (" + num(filter_params_.frames.history) + " s) cannot be applied; raise history or check the camera's lag"));
     if (++dropped_frames_ % 100 == 0)
       ctx.event(std::string("camera frame dropped (").append(why).append("; ").append(std::to_string(dropped_frames_)).append(" so far)"));
   }
@@ -250,7 +223,7 @@ class Modal final : public Node {
     const auto& x = filter_->state();
     ctx.publish(estimate_out_, tt, Estimate{x(ModalFilter::W), x(ModalFilter::WD), filter_->covariance()(0, 0)});
     ctx.publish(platform_out_, tt, Estimate{x(ModalFilter::V), x(ModalFilter::A), filter_->covariance()(ModalFilter::V, ModalFilter::V)});
-    const double horizon = schedule_.horizon;
+    const double horizon = params_.horizon;
     double variance = 0.0;
     const double w = filter_->predict(horizon, [this](double s) { return voltage_at(s); }, &variance);
     ctx.publish(prediction_out_, tt, Prediction{tt + seconds_to_time(horizon), w, variance});
@@ -263,9 +236,10 @@ class Modal final : public Node {
 
   InputPort accel_in_, position_in_, camera_in_, voltage_in_;
   OutputPort prediction_out_, estimate_out_, platform_out_, frequency_out_;
-  ScheduleParams schedule_;
-  Param<double> step_, beam_mass_, tip_mass_, tilt_gain_, motor_gain_, dead_band_, time_constant_, drive_lag_, accel_noise_, camera_noise_,
-      encoder_noise_, omega_sd_, gain_sd_, beam_noise_, platform_noise_, transient_noise_, bias_walk_, transient_, history_, accel_limit_;
+  ModalNodeParams params_;             // horizon (runtime), beam_mass, tip_mass, transient
+  models::VoltageSchedule schedule_;   // the input without the `voltage` input connected
+  PredictorParams run_;                // payload, warn_after
+  ModalFilterParams filter_params_;    // the filter's own (the priors omega and gain computed)
 
   std::optional<ModalFilter> filter_;
   ModelLookahead::Schedule schedule_fn_;

@@ -39,7 +39,7 @@ class ModelBased final : public Node {
     voltage_in_ = spec.input("voltage", MessageType::scalar).optional().describe("measured motor voltage, V: held over the horizon instead of the schedule");
     prediction_out_ = spec.output("prediction", MessageType::prediction, "tip deflection at t + horizon, m");
     schedule_.declare(spec);
-    spec.param(history_, "history", 0.5, "displacement kept to carry a late frame to now").unit("s").range(0.01, 10);
+    spec.params(params_, "model-based predictor");
   }
 
   void configure(ConfigureContext&) override { forcing_.configure(schedule_); }
@@ -48,9 +48,9 @@ class ModelBased final : public Node {
   }
 
   void process(Context& ctx) override {
-    check_d12_mass(ctx, mass_checked_, 0.107 + schedule_.payload, "check `payload`");
+    check_d12_mass(ctx, mass_checked_, schedule_.run.beam_and_payload(), "check `payload`");
     handle(ctx);
-    silence_.input(ctx, schedule_.warn_after, kWaitingFor);
+    silence_.input(ctx, schedule_.run.warn_after, kWaitingFor);
   }
 
   void finish(Context& ctx) override { silence_.finish(ctx, kWaitingFor); }
@@ -82,7 +82,7 @@ class ModelBased final : public Node {
       return;
     }
     displacement_.emplace_back(m.t, v);
-    while (displacement_.size() > 2 && m.t - displacement_.front().first > seconds_to_time(history_)) displacement_.pop_front();
+    while (displacement_.size() > 2 && m.t - displacement_.front().first > seconds_to_time(params_.history)) displacement_.pop_front();
     if (!latest_) return;
     predict(ctx, m.t, latest_->second + v - displacement_at(latest_->first));
   }
@@ -106,8 +106,8 @@ class ModelBased final : public Node {
 
   InputPort camera_in_, displacement_in_, voltage_in_;
   OutputPort prediction_out_;
-  ScheduleParams schedule_;
-  Param<double> history_;
+  ModelAheadParams schedule_;
+  ModelBasedParams params_;
   ForcingTracker forcing_;
   fusion::CameraExtrapolator frames_;
   std::optional<std::pair<Time, double>> latest_;

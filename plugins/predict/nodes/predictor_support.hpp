@@ -1,8 +1,9 @@
 // What the thesis's predictors share (Appendix D.13-D.15): the input voltage schedule they
 // know in advance, the thesis's MFLM model run ahead with it, and the beam's horizon.
-// The schedule is the rig's (rig.mflm): `drive: step`, the step of `voltage` from
+// The schedule is the rig's (rig.mflm), one described struct both declare
+// (tipcast/models/voltage_schedule.hpp): `drive: step`, the step of `voltage` from
 // `step_start` for `step_duration`; `drive: cycle`, the repeating drive cycle of
-// tipcast/models/drive_cycle.hpp, the one definition the rig uses too.
+// tipcast/models/drive_cycle.hpp.
 #pragma once
 
 #include <cmath>
@@ -10,64 +11,44 @@
 #include <sstream>
 #include <string>
 
-#include "tipcast/models/drive_cycle.hpp"
+#include "predictor_params.hpp"
 #include "tipcast/models/beam.hpp"
+#include "tipcast/models/voltage_schedule.hpp"
 #include "tipcast/node.hpp"
 #include "tipcast/predict/horizon.hpp"
 
 namespace tipcast::predict {
 
-/// Parameters every predictor declares: the horizon and the run's known input schedule
-/// and payload (the thesis's predictors know them in advance, Appendix D.16); `grid` only
-/// for the ones that run the thesis's model ahead (model_grid).
-struct ScheduleParams {
-  Param<double> horizon, voltage, step_start, step_duration, payload, grid, warn_after;
-  Param<std::string> drive;
+/// The parameters of the predictors that run the thesis's model ahead (predict.model_based,
+/// predict.ekf_model_based): the beam's horizon (`horizon`, runtime; `grid`), the run's
+/// voltage schedule, the payload and warn_after. Three described groups, declared together.
+struct ModelAheadParams {
+  BeamHorizonParams beam;            ///< horizon, grid (omega, zeta, kappa: computed, beam_params())
+  models::VoltageSchedule schedule;  ///< voltage, step_start, step_duration, drive
+  PredictorParams run;               ///< payload, warn_after
 
-  void declare(NodeSpec& spec, bool model_grid = true) {
-    spec.param(horizon, "horizon", 0.15, "how far ahead to predict (the thesis's predict-ahead point, section 5.9)")
-        .unit("s")
-        .range(0.001, 2.0)
-        .runtime();
-    spec.param(voltage, "voltage", 2.68, "step input voltage the model is run ahead with (args.voltage)").unit("V").range(-24, 24);
-    spec.param(step_start, "step_start", 1.0, "when the step starts (args.step_start)").unit("s").min(0);
-    spec.param(step_duration, "step_duration", 10.0, "how long the step lasts (args.step_duration; negative: for ever)").unit("s");
-    spec.param(drive, "drive", "step",
-               "the rig's input (args.drive): step (voltage from step_start for step_duration) or cycle "
-               "(the repeating 40 s drive cycle of rig.mflm, levels multiples of voltage)")
-        .choices({"step", "cycle"});
-    spec.param(payload, "payload", 0.0, "tip payload (args.payload)").unit("kg").range(0, 1);
-    if (model_grid) spec.param(grid, "grid", 1e-3, "step of the model and of the horizon sum").unit("s").range(1e-5, 0.05);
-    spec.param(warn_after, "warn_after", 1.0, "inputs arriving this long with nothing predicted: a warning saying what is missing")
-        .unit("s")
-        .range(1e-3, 1e6);
-  }
-
-  /// The voltage at time t (s) by the schedule.
-  ModelLookahead::Schedule schedule() const {
-    const double v = voltage, t0 = step_start, d = step_duration;
-    if (drive.get() == "cycle") return [v](double t) { return drive_cycle_voltage(t, v); };
-    return [v, t0, d](double t) { return (t >= t0 && (d < 0 || t < t0 + d)) ? v : 0.0; };
+  void declare(NodeSpec& spec) {
+    spec.params(beam, "horizon");
+    spec.params(schedule, "voltage schedule");
+    spec.params(run, "predictor");
   }
 
   models::MflmParams model_params() const {
     models::MflmParams p;
-    p.beam.payload = payload;
+    p.beam.payload = run.payload;
     return p;
   }
 
   /// The beam as the thesis models it: D.12's frequency for beam + payload, zeta 0.0135,
-  /// eq. 3.128's forcing m / M.
+  /// eq. 3.128's forcing m / M; the grid and horizon as given.
   BeamHorizonParams beam_params() const {
     models::BeamParams b;
-    b.payload = payload;
+    b.payload = run.payload;
     const auto eq = models::beam_equation(b);
-    BeamHorizonParams h;
-    h.omega = models::d12_natural_frequency(0.107 + payload);
+    BeamHorizonParams h = beam;
+    h.omega = models::d12_natural_frequency(run.beam_and_payload());
     h.zeta = 0.0135;
     h.kappa = eq.forcing_mass / eq.modal_mass;
-    h.grid = grid;
-    h.horizon = horizon;
     return h;
   }
 };
@@ -116,14 +97,14 @@ inline void check_d12_mass(Context& ctx, bool& checked, double mass, const char*
 /// The forced response over the horizon, kept sliding with the run's time.
 class ForcingTracker {
  public:
-  void configure(const ScheduleParams& p) {
-    lookahead_.emplace(p.model_params(), p.schedule(), p.grid);
+  void configure(const ModelAheadParams& p) {
+    lookahead_.emplace(p.model_params(), p.schedule.voltage_function(), p.beam.grid);
     rebuild(p);
   }
   /// After a horizon change: the same model, a new horizon.
-  void rebuild(const ScheduleParams& p) {
+  void rebuild(const ModelAheadParams& p) {
     horizon_.emplace(p.beam_params());
-    grid_ = p.grid;
+    grid_ = p.beam.grid;
     k_.reset();
   }
   /// S for the window starting at the grid point at or before t.

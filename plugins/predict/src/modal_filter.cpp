@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 #include "tipcast/models/beam.hpp"
@@ -32,10 +33,17 @@ double cantilever_tip_participation(double beam_mass, double tip_mass) {
   return tip * (beam_mass * i1 + tip_mass * tip) / (beam_mass * i2 + tip_mass * tip * tip);
 }
 
-ModalFilter::ModalFilter(const ModalFilterParams& p) : p_(p), h_(p.step) {
-  if (!(h_ > 0) || !(p_.motor.time_constant > 0) || !(p_.motor.drive_lag >= h_) || !(p_.history > h_))
-    throw std::invalid_argument("modal filter: step, motor time constant and history must be positive, drive lag and history at least a step");
+std::optional<FieldProblem> ModalFilterParams::validate() const {
+  std::ostringstream step_text;
+  step_text << step;
+  if (!(motor.drive_lag >= step))
+    return FieldProblem{"drive_lag", "must be at least a filter step (step " + step_text.str() + " s): the acceleration follows the model over steps"};
+  if (!(frames.history > step))
+    return FieldProblem{"history", "must be longer than a filter step (step " + step_text.str() + " s): a late frame needs a step to land in"};
+  return std::nullopt;
 }
+
+ModalFilter::ModalFilter(const ModalFilterParams& p) : p_(p), h_(p.step) { require_valid_fields(p_); }
 
 double ModalFilter::friction(const State& x) const {
   return std::max(0.0, p_.motor.gain * p_.motor.dead_band / p_.motor.time_constant + x(F));
@@ -171,7 +179,7 @@ void ModalFilter::step(double t_end, double voltage, const double* accel_mean, c
   Entry e;
   e.t = t_end;
   e.voltage = voltage;
-  if (accel_mean && std::abs(*accel_mean) <= p_.accel_limit) {
+  if (accel_mean && std::abs(*accel_mean) <= p_.saturation.accel_limit) {
     e.has_accel = true;
     e.accel = *accel_mean;
   } else if (accel_mean) {
@@ -205,7 +213,7 @@ void ModalFilter::step(double t_end, double voltage, const double* accel_mean, c
     run_step(history_.back().x, history_.back().P, e);
   }
   history_.push_back(std::move(e));
-  while (history_.size() > 2 && history_.front().t < t_end - p_.history) history_.pop_front();
+  while (history_.size() > 2 && history_.front().t < t_end - p_.frames.history) history_.pop_front();
 }
 
 FrameResult ModalFilter::camera(double t_capture, double deflection) {

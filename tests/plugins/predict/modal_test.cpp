@@ -39,6 +39,13 @@ struct FreeBeam {
 
 ModalFilterParams free_beam_params(const FreeBeam& b) {
   ModalFilterParams p;
+  // The library's defaults are predict.modal's since issue 18; these tests were written
+  // against the earlier library defaults, given here so that they test the same filter.
+  p.step = 1e-3;  // the tests step the filter every 1 ms
+  p.omega_sd = 0.1;
+  p.gain_sd = 0.2;
+  p.platform_noise = 0.3;
+  p.transient_noise = 3.0;
   p.omega = b.omega * 1.03;  // the prior 3 % off: learned from the data
   p.zeta = b.zeta;
   p.tilt_gain = b.tilt;

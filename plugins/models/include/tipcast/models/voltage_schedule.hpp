@@ -16,6 +16,7 @@
 // refused with drive: cycle) checks those in its own struct.
 #pragma once
 
+#include <functional>
 #include <string>
 
 #include "tipcast/models/drive_cycle.hpp"
@@ -53,6 +54,12 @@ struct VoltageSchedule {
 
   /// The motor input voltage at time t (s since the start of the run).
   double at(double t) const { return cycle() ? drive_cycle_voltage(t, voltage) : step_at(t); }
+
+  /// at() as a function of t, the choice of drive made once (for a model run ahead).
+  std::function<double(double)> voltage_function() const {
+    if (cycle()) return [v = voltage](double t) { return drive_cycle_voltage(t, v); };
+    return [s = *this](double t) { return s.step_at(t); };
+  }
 };
 
 }  // namespace tipcast::models

@@ -21,18 +21,38 @@
 #include <Eigen/Dense>
 
 #include "tipcast/models/mflm_model.hpp"
+#include "tipcast/sdk/params.hpp"
 
 namespace tipcast::predict {
 
 using Vec2 = Eigen::Vector2d;
 using Mat2 = Eigen::Matrix2d;
 
+/// The prediction horizon's description, the same in every predictor (predict.*): how far
+/// ahead, s, settable while a run goes on. The default is the member's initialiser
+/// (kDefaultHorizon, the thesis's 0.15 s).
+inline constexpr double kDefaultHorizon = 0.15;  ///< s
+template <class S>
+ParamBuilder describe_horizon(FieldList<S>& f, double S::*member) {
+  return f.field(member, "horizon", "how far ahead to predict (the thesis's predict-ahead point, section 5.9)")
+      .unit("s")
+      .range(0.001, 2.0)
+      .runtime();
+}
+
+/// The beam's horizon. The predictors' `horizon` and `grid` parameters are its fields
+/// (describe()); omega, zeta and kappa they compute from the payload (not parameters).
 struct BeamHorizonParams {
   double omega = 16.07;   ///< w_n, rad/s
   double zeta = 0.0135;   ///< damping ratio (D.12)
   double kappa = 1.0;     ///< forcing per unit platform acceleration (eq. 3.128: m / M)
   double grid = 1e-3;     ///< T, s
-  double horizon = 0.15;  ///< s (rounded to whole grid steps)
+  double horizon = kDefaultHorizon;  ///< s (rounded to whole grid steps)
+
+  static void describe(FieldList<BeamHorizonParams>& f) {
+    describe_horizon(f, &BeamHorizonParams::horizon);
+    f.field(&BeamHorizonParams::grid, "grid", "step of the model and of the horizon sum").unit("s").range(1e-5, 0.05);
+  }
 };
 
 class BeamHorizon {

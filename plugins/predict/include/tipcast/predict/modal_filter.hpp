@@ -47,9 +47,13 @@
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Dense>
+
+#include "tipcast/fusion/sensor_fields.hpp"
+#include "tipcast/sdk/params.hpp"
 
 namespace tipcast::predict {
 
@@ -62,33 +66,71 @@ struct PlatformMotorModel {
   double drive_lag = 0.01;      ///< s: how fast the acceleration follows the model (current, gear play)
 };
 
+/// The filter's options, with predict.modal's defaults: describe() gives the node's
+/// parameter names, ranges, units and texts, so the node and a library user get the same
+/// filter. The priors omega and gain are computed by the node (D.12 and the cantilever's
+/// tip participation, from the masses) and the rest are not parameters: those are not
+/// described. validate(): the drive lag and the history at least a step.
 struct ModalFilterParams {
-  double step = 1e-3;  ///< s, the filter's step (the accelerometer is averaged over it)
+  double step = 2e-3;  ///< s, the filter's step (the accelerometer is averaged over it)
   PlatformMotorModel motor;
   // Priors.
-  double omega = 16.07, omega_sd = 0.1;  ///< rad/s; sd relative
-  double zeta = 0.0135, zeta_sd = 0.5;   ///< damping ratio; sd relative
-  double gain = 1.4, gain_sd = 0.2;      ///< forcing gain; sd absolute
-  double tilt_gain = 27.9;               ///< m/s^2 per m of w: gravity leaking through the tip's tilt
-  double initial_bias_sd = 0.3;          ///< m/s^2
-  double initial_friction_sd = 0.1;      ///< m/s^2
-  double delay_sd = 0.005;               ///< s
+  double omega = 16.07, omega_sd = 0.05;  ///< rad/s; sd relative
+  double zeta = 0.0135, zeta_sd = 0.5;    ///< damping ratio; sd relative
+  double gain = 1.4, gain_sd = 0.05;      ///< forcing gain; sd absolute
+  double tilt_gain = 27.9;                ///< m/s^2 per m of w: gravity leaking through the tip's tilt
+  double initial_bias_sd = 0.3;           ///< m/s^2
+  double initial_friction_sd = 0.1;       ///< m/s^2
+  double delay_sd = 0.005;                ///< s
   // Measurement noise (sd).
-  double accel_noise = 0.15;     ///< m/s^2, of a step's mean (sensor noise plus higher modes)
+  double accel_noise = 0.3;      ///< m/s^2, of a step's mean (sensor noise plus higher modes)
   double encoder_noise = 1e-4;   ///< m
-  double camera_noise = 2e-4;    ///< m
+  double camera_noise = 2e-5;    ///< m
   // Process noise (sd per sqrt(s)).
-  double beam_noise = 0.5;         ///< m/s^2 on w'' (higher modes, softening)
-  double platform_noise = 0.3;     ///< m/s^2 on the platform acceleration
-  double transient_noise = 3.0;    ///< m/s^2 on it during a start or stop
+  double beam_noise = 0.01;        ///< m/s^2 on w'' (higher modes, softening)
+  double platform_noise = 0.03;    ///< m/s^2 on the platform acceleration
+  double transient_noise = 1.0;    ///< m/s^2 on it during a start or stop
   double friction_walk = 0.02;     ///< m/s^2
-  double bias_walk = 0.05;         ///< m/s^2
+  double bias_walk = 0.11;         ///< m/s^2
   double omega_walk = 1e-3;        ///< relative per sqrt(s), on omega^2
   double damping_walk = 1e-3;      ///< 1/s, on 2 zeta omega
   double gain_walk = 1e-3;
   double delay_walk = 1e-4;        ///< s
-  double history = 0.5;            ///< s kept for frames that arrive late
-  double accel_limit = 14.7;       ///< m/s^2: beyond, the reading is saturated and skipped
+  fusion::CameraFrameHistory frames;            ///< `history`: s kept for frames that arrive late
+  fusion::AccelerometerSaturation saturation;   ///< `accel_limit`: beyond, the reading is saturated and skipped
+
+  static void describe(FieldList<ModalFilterParams>& f) {
+    using P = ModalFilterParams;
+    using M = PlatformMotorModel;
+    f.field(&P::step, "step", "filter step; the accelerometer is averaged over it").unit("s").range(1e-4, 0.02);
+    f.field(&P::tilt_gain, "tilt_gain", "gravity leak into the accelerometer's x per metre of deflection (g x tilt / w)")
+        .unit("m/s^2/m")
+        .range(-1e3, 1e3);
+    f.field(&P::motor, &M::gain, "motor_gain", "platform steady speed per volt above the dead band").unit("m/s/V").range(1e-4, 10);
+    f.field(&P::motor, &M::dead_band, "dead_band", "voltage the platform's static friction holds").unit("V").range(0, 24);
+    f.field(&P::motor, &M::time_constant, "time_constant", "platform mechanical time constant").unit("s").range(1e-3, 10);
+    f.field(&P::motor, &M::drive_lag, "drive_lag", "how fast the platform's acceleration follows the motor model").unit("s").range(1e-4, 1);
+    f.field(&P::accel_noise, "accel_noise",
+            "sd of a step's accelerometer mean (sensor noise, higher modes, walking bias within the step)")
+        .unit("m/s^2")
+        .range(1e-4, 100);
+    f.field(&P::camera_noise, "camera_noise", "sd of a camera deflection (the LED tracker: about 5 um on the rig)").unit("m").range(1e-7, 1);
+    f.field(&P::encoder_noise, "encoder_noise", "sd of the encoder position").unit("m").range(1e-7, 1);
+    f.field(&P::omega_sd, "omega_sd", "prior sd of the frequency, relative to D.12's").range(0, 1);
+    f.field(&P::gain_sd, "gain_sd", "prior sd of the forcing gain (the cantilever prior is within a few per cent)").range(0, 10);
+    f.field(&P::beam_noise, "beam_noise", "process noise on w'' (higher modes, softening)").unit("m/s^2/sqrt(s)").range(0, 100);
+    f.field(&P::platform_noise, "platform_noise", "process noise on the platform acceleration").unit("m/s^2/sqrt(s)").range(0, 100);
+    f.field(&P::transient_noise, "transient_noise", "platform process noise during a start or stop").unit("m/s^2/sqrt(s)").range(0, 1000);
+    f.field(&P::bias_walk, "bias_walk",
+            "random walk of the accelerometer bias (the MMA7260Q's walking bias: 0.05 m/s^2 over 0.4 s)")
+        .unit("m/s^2/sqrt(s)")
+        .range(0, 100);
+    f.fields_of(&P::frames);
+    f.fields_of(&P::saturation);
+  }
+
+  /// The rules across fields: the drive lag and the history cover at least one step.
+  std::optional<FieldProblem> validate() const;
 };
 
 /// The first mode's tip participation: how much tip deflection a unit platform acceleration

@@ -1,0 +1,67 @@
+// The predictors' parameters that no library struct holds (issue 18), described once each.
+// A predictor declares, besides these, the shared voltage schedule
+// (tipcast/models/voltage_schedule.hpp) and its library's options: BeamHorizonParams
+// (`horizon`, `grid`: predict.model_based, predict.ekf_model_based) or ModalFilterParams
+// (predict.modal). Tests compare the nodes' schemas with these descriptions.
+#pragma once
+
+#include <cstdint>
+
+#include "tipcast/models/beam.hpp"
+#include "tipcast/predict/horizon.hpp"
+#include "tipcast/sdk/params.hpp"
+
+namespace tipcast::predict {
+
+/// What every predictor knows of the run besides the voltage schedule (Appendix D.16), and
+/// when it says that it has predicted nothing.
+struct PredictorParams {
+  double payload = 0.0;     ///< kg at the tip (args.payload)
+  double warn_after = 1.0;  ///< s
+
+  static void describe(FieldList<PredictorParams>& f) {
+    f.field(&PredictorParams::payload, "payload", "tip payload (args.payload)").unit("kg").range(0, 1);
+    f.field(&PredictorParams::warn_after, "warn_after", "inputs arriving this long with nothing predicted: a warning saying what is missing")
+        .unit("s")
+        .range(1e-3, 1e6);
+  }
+
+  /// D.12's beam with the payload, kg.
+  double beam_and_payload() const { return models::kD12LightestMass + payload; }
+};
+
+/// predict.model_based's own: how much displacement it keeps.
+struct ModelBasedParams {
+  double history = 0.5;  ///< s
+
+  static void describe(FieldList<ModelBasedParams>& f) {
+    f.field(&ModelBasedParams::history, "history", "displacement kept to carry a late frame to now").unit("s").range(0.01, 10);
+  }
+};
+
+/// predict.ekf_model_based's own: which of the thesis's EKF predictors it is.
+struct EkfModelBasedParams {
+  std::int64_t type = 4;
+
+  static void describe(FieldList<EkfModelBasedParams>& f) {
+    f.field(&EkfModelBasedParams::type, "type", "EKF type: 4 adds the modelled input over the horizon, 3 does not").range(3, 4);
+  }
+};
+
+/// predict.modal's own, besides ModalFilterParams: the horizon, the masses its priors are
+/// computed from, how long a start or stop widens the platform's uncertainty.
+struct ModalNodeParams {
+  double horizon = kDefaultHorizon;          ///< s
+  double beam_mass = models::kD12LightestMass;  ///< kg, D.12's 107 g
+  double tip_mass = 0.0075;                  ///< kg besides the payload (LED box, accelerometer)
+  double transient = 0.3;                    ///< s
+
+  static void describe(FieldList<ModalNodeParams>& f) {
+    describe_horizon(f, &ModalNodeParams::horizon);
+    f.field(&ModalNodeParams::beam_mass, "beam_mass", "beam mass (D.12's 107 g)").unit("kg").range(1e-3, 10);
+    f.field(&ModalNodeParams::tip_mass, "tip_mass", "mass at the tip besides the payload (LED box, accelerometer)").unit("kg").range(0, 10);
+    f.field(&ModalNodeParams::transient, "transient", "how long a start or stop widens the platform's uncertainty").unit("s").range(0, 10);
+  }
+};
+
+}  // namespace tipcast::predict

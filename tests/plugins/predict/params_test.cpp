@@ -1,0 +1,195 @@
+// The predictors' parameters are their described structs (issue 18): each predict kind's
+// schema is its structs' fields (the shared VoltageSchedule among them); the names,
+// defaults, ranges, units and runtime flags are those pipelines saw before; the library's
+// ModalFilterParams{} is the filter predict.modal builds by default (it was not: step 1e-3,
+// accel_noise 0.15, beam_noise 0.5, ... against the node's 2e-3, 0.3, 0.01, ...); and
+// ModalFilterParams::validate() refuses a drive lag or a history shorter than a step, naming
+// the field, in the library and in a pipeline.
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+#include <string>
+
+#include "../fusion/schema_check.hpp"
+#include "harness.hpp"
+#include "predictor_params.hpp"
+#include "tipcast/fusion/sensor_fields.hpp"
+#include "tipcast/models/voltage_schedule.hpp"
+#include "tipcast/predict/horizon.hpp"
+#include "tipcast/predict/modal_filter.hpp"
+
+namespace {
+
+using namespace tipcast;
+using namespace tipcast::predict;
+using tipcast_test::group_of;
+using tipcast_test::Pinned;
+
+TEST(PredictParams, EachKindsSchemaIsItsStructs) {
+  tipcast_test::expect_schema_is_structs(
+      "predict.modal", {group_of<ModalNodeParams>("modal predictor"), group_of<models::VoltageSchedule>("voltage schedule"),
+                        group_of<PredictorParams>("predictor"), group_of<ModalFilterParams>("modal filter")});
+  tipcast_test::expect_schema_is_structs(
+      "predict.model_based", {group_of<BeamHorizonParams>("horizon"), group_of<models::VoltageSchedule>("voltage schedule"),
+                              group_of<PredictorParams>("predictor"), group_of<ModelBasedParams>("model-based predictor")});
+  tipcast_test::expect_schema_is_structs(
+      "predict.ekf_model_based", {group_of<EkfModelBasedParams>("EKF model-based predictor"), group_of<BeamHorizonParams>("horizon"),
+                                  group_of<models::VoltageSchedule>("voltage schedule"), group_of<PredictorParams>("predictor")});
+}
+
+// What every predictor declared through predictor_support.hpp's ScheduleParams at ad0ec8b.
+std::vector<Pinned> schedule_before(bool grid) {
+  std::vector<Pinned> p = {
+      {"horizon", 0.15, 0.001, 2.0, "s", true},
+      {"voltage", 2.68, -24, 24, "V"},
+      {"step_start", 1.0, 0, std::nullopt, "s"},
+      {"step_duration", 10.0, std::nullopt, std::nullopt, "s"},
+      {"drive", std::string("step"), std::nullopt, std::nullopt, "", false, {"step", "cycle"}},
+      {"payload", 0.0, 0, 1, "kg"},
+      {"warn_after", 1.0, 1e-3, 1e6, "s"},
+  };
+  if (grid) p.push_back({"grid", 1e-3, 1e-5, 0.05, "s"});
+  return p;
+}
+
+std::vector<Pinned> plus(std::vector<Pinned> a, const std::vector<Pinned>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+// The schemas at ad0ec8b, read off their spec.param calls. One deliberate change:
+// predict.modal's `history` is fusion.ekf's now (one definition, CameraFrameHistory), its
+// minimum 0.001 s where it was 0.01 s (wider: every value accepted before still is; the
+// new lower values are still refused by validate() unless longer than a step).
+TEST(PredictParams, NamesDefaultsRangesAndRuntimeFlagsAreThoseBefore) {
+  tipcast_test::expect_schema_pinned("predict.modal", plus(schedule_before(false), {
+                                                                                       {"step", 2e-3, 1e-4, 0.02, "s"},
+                                                                                       {"beam_mass", 0.107, 1e-3, 10, "kg"},
+                                                                                       {"tip_mass", 0.0075, 0, 10, "kg"},
+                                                                                       {"tilt_gain", 27.9, -1e3, 1e3, "m/s^2/m"},
+                                                                                       {"motor_gain", 0.0518, 1e-4, 10, "m/s/V"},
+                                                                                       {"dead_band", 0.535, 0, 24, "V"},
+                                                                                       {"time_constant", 0.206, 1e-3, 10, "s"},
+                                                                                       {"drive_lag", 0.01, 1e-4, 1, "s"},
+                                                                                       {"accel_noise", 0.3, 1e-4, 100, "m/s^2"},
+                                                                                       {"camera_noise", 2e-5, 1e-7, 1, "m"},
+                                                                                       {"encoder_noise", 1e-4, 1e-7, 1, "m"},
+                                                                                       {"omega_sd", 0.05, 0, 1, ""},
+                                                                                       {"gain_sd", 0.05, 0, 10, ""},
+                                                                                       {"beam_noise", 0.01, 0, 100, "m/s^2/sqrt(s)"},
+                                                                                       {"platform_noise", 0.03, 0, 100, "m/s^2/sqrt(s)"},
+                                                                                       {"transient_noise", 1.0, 0, 1000, "m/s^2/sqrt(s)"},
+                                                                                       {"bias_walk", 0.11, 0, 100, "m/s^2/sqrt(s)"},
+                                                                                       {"transient", 0.3, 0, 10, "s"},
+                                                                                       {"history", 0.5, 0.001, 10, "s"},
+                                                                                       {"accel_limit", 14.7, 0.1, 1e4, "m/s^2"},
+                                                                                   }));
+  tipcast_test::expect_schema_pinned("predict.model_based", plus(schedule_before(true), {{"history", 0.5, 0.01, 10, "s"}}));
+  tipcast_test::expect_schema_pinned("predict.ekf_model_based",
+                                     plus(schedule_before(true), {{"type", std::int64_t{4}, 3, 4, ""}}));
+}
+
+TEST(PredictParams, TheLibrarysModalFilterParamsAreTheNodesDefaults) {
+  const NodeSpec spec = tipcast_test::schema_of("predict.modal");
+  const ModalFilterParams library{};
+  ASSERT_FALSE(fields_of<ModalFilterParams>().fields().empty());
+  for (const auto& f : fields_of<ModalFilterParams>().fields()) {
+    const ParamSpec* p = spec.find_param(f.spec.name);
+    ASSERT_NE(p, nullptr) << f.spec.name;
+    EXPECT_EQ(p->default_value, f.get(library)) << f.spec.name;
+  }
+  // The values the issue found disagreeing, by name.
+  EXPECT_EQ(library.step, 2e-3);
+  EXPECT_EQ(library.accel_noise, 0.3);
+  EXPECT_EQ(library.beam_noise, 0.01);
+  EXPECT_EQ(library.camera_noise, 2e-5);
+  // accel_limit and history: the one definition fusion.ekf takes too.
+  EXPECT_EQ(library.saturation.accel_limit, fusion::AccelerometerSaturation{}.accel_limit);
+  const NodeSpec ekf = tipcast_test::schema_of("fusion.ekf");
+  for (const char* shared : {"accel_limit", "history"}) {
+    SCOPED_TRACE(shared);
+    const ParamSpec* a = spec.find_param(shared);
+    const ParamSpec* b = ekf.find_param(shared);
+    ASSERT_TRUE(a && b);
+    EXPECT_EQ(a->default_value, b->default_value);
+    EXPECT_EQ(a->min, b->min);
+    EXPECT_EQ(a->max, b->max);
+    EXPECT_EQ(a->description, b->description);
+  }
+}
+
+TEST(PredictParams, EveryPredictorTakesTheOneVoltageSchedule) {
+  const auto& schedule = fields_of<models::VoltageSchedule>().fields();
+  for (const char* kind : {"predict.modal", "predict.model_based", "predict.ekf_model_based"}) {
+    const NodeSpec spec = tipcast_test::schema_of(kind);
+    for (const auto& f : schedule) {
+      const ParamSpec* p = spec.find_param(f.spec.name);
+      ASSERT_NE(p, nullptr) << kind << "." << f.spec.name;
+      EXPECT_EQ(p->group, "voltage schedule") << kind << "." << f.spec.name;
+      EXPECT_EQ(p->description, f.spec.description) << kind << "." << f.spec.name;
+    }
+  }
+}
+
+TEST(PredictParams, TheVoltageScheduleIsTheStepOrTheDriveCycle) {
+  models::VoltageSchedule s;
+  EXPECT_EQ(s.at(0.999), 0.0);
+  EXPECT_EQ(s.at(1.0), 2.68);
+  EXPECT_EQ(s.at(10.999), 2.68);
+  EXPECT_EQ(s.at(11.0), 0.0);
+  s.step_duration = -1;  // for ever
+  EXPECT_EQ(s.voltage_function()(1e6), 2.68);
+  s.drive = "cycle";
+  for (double t : {0.5, 3.0, 12.0, 20.0, 34.0, 37.0, 77.0}) EXPECT_EQ(s.voltage_function()(t), drive_cycle_voltage(t, 2.68)) << t;
+  s.drive = "ramp";
+  const auto problem = check_fields(s);
+  ASSERT_TRUE(problem.has_value());
+  EXPECT_EQ(problem->field, "drive");
+}
+
+TEST(PredictParams, ADriveLagOrAHistoryShorterThanAStepIsRefusedWithTheFieldNamed) {
+  ModalFilterParams p;
+  EXPECT_EQ(check_fields(p), std::nullopt);
+  p.step = 0.02;  // in its range, but longer than the default drive lag 0.01 s
+  auto problem = check_fields(p);
+  ASSERT_TRUE(problem.has_value());
+  EXPECT_EQ(problem->field, "drive_lag");
+  try {
+    ModalFilter filter(p);
+    FAIL() << "the filter took a drive lag shorter than its step";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("drive_lag: ", 0), 0u) << e.what();
+  }
+  p = ModalFilterParams{};
+  p.frames.history = 0.001;  // in its range, shorter than a 2 ms step
+  problem = check_fields(p);
+  ASSERT_TRUE(problem.has_value());
+  EXPECT_EQ(problem->field, "history");
+
+  // In a pipeline: refused before the node starts, at the parameter, named.
+  const std::string errors = tipcast_test::build_errors(R"(
+name: modal_bad_step
+nodes:
+  acc: {kind: test.sequence, params: {type: vector3, t: [0.001], value: [0]}}
+  pos: {kind: test.sequence, params: {t: [0.001], value: [0]}}
+  pred:
+    kind: predict.modal
+    params: {step: 0.02}
+    inputs: {accel: acc/out, position: pos/out}
+)");
+  EXPECT_NE(errors.find("test.yaml:6:3: error: "), std::string::npos) << "at the node (drive_lag is not in the file): " << errors;
+  EXPECT_NE(errors.find("parameter 'pred.drive_lag' must be at least a filter step"), std::string::npos) << errors;
+  EXPECT_EQ(tipcast_test::build_errors(R"(
+name: modal_step_and_lag
+nodes:
+  acc: {kind: test.sequence, params: {type: vector3, t: [0.001], value: [0]}}
+  pos: {kind: test.sequence, params: {t: [0.001], value: [0]}}
+  pred:
+    kind: predict.modal
+    params: {step: 0.02, drive_lag: 0.02}
+    inputs: {accel: acc/out, position: pos/out}
+)"),
+            "");
+}
+
+}  // namespace
