@@ -151,12 +151,27 @@ struct HandoverLink {
     queue.push_back(Handover{topic, msg});
   }
 
+  /// Called by the runtime's parameter observer on the run thread, after the node got the
+  /// value: queued like a message (a short lock, no wake-up), pushed to the clients that
+  /// subscribed to the parameter at the next drain.
+  void offer_change(const ParameterChange& change) {
+    if (detached.load(std::memory_order_relaxed)) return;
+    std::lock_guard lock(mutex);
+    if (!attached) return;
+    if (changes.size() >= capacity) {
+      changes.pop_front();
+      drops.fetch_add(1, std::memory_order_relaxed);
+    }
+    changes.push_back(change);
+  }
+
   void detach() {
     detached.store(true);
     std::lock_guard lock(mutex);
     attached = false;
     incoming.clear();
     events.clear();
+    changes.clear();
   }
 
   std::unique_ptr<std::atomic<int>[]> sub_counts;  ///< subscriptions per topic
@@ -166,6 +181,7 @@ struct HandoverLink {
   std::atomic<std::uint64_t> drops{0};
   std::mutex mutex;
   std::deque<Handover> incoming, events;
+  std::deque<ParameterChange> changes;  ///< applied parameter changes, in the order the nodes got them
   bool attached = false;
 };
 
@@ -181,7 +197,6 @@ class Hub : public std::enable_shared_from_this<Hub> {
         strand_(net::make_strand(ioc)),
         timer_(strand_),
         link_(std::make_shared<HandoverLink>(runtime.graph().topics.size(), options_.handover_size)) {
-    for (const auto& n : runtime.graph().nodes) last_params_.push_back(runtime.parameters(n.name));
     topic_json_.resize(runtime.graph().topics.size());
     if (options_.history_s > 0) {
       history_ = std::make_unique<History>(runtime.graph(), options_.history_s, options_.history_bucket_s);
@@ -346,7 +361,7 @@ class Hub : public std::enable_shared_from_this<Hub> {
   void drain();
   void deliver_image(const Handover& h, std::uint64_t t_ns, Clock::time_point now,
                      const std::vector<std::shared_ptr<WsSession>>& sessions);
-  void check_parameters();
+  void push_parameter_changes(const std::vector<std::shared_ptr<WsSession>>& sessions);
 
   Runtime& runtime_;
   const ServerOptions options_;
@@ -360,6 +375,7 @@ class Hub : public std::enable_shared_from_this<Hub> {
   std::shared_ptr<HandoverLink> link_;
   // drain()'s, on the strand; capacity kept between drains.
   std::deque<Handover> batch_, events_;
+  std::deque<ParameterChange> changes_;
   std::vector<EncodedMessage> encoded_;
   std::vector<json> topic_json_;  // one object per topic, refilled per message (assign_message_json)
   std::unique_ptr<History> history_;
@@ -369,12 +385,9 @@ class Hub : public std::enable_shared_from_this<Hub> {
   std::mutex worker_mutex_;
   bool worker_closed_ = false;  // under worker_mutex_
   std::map<int, bool> image_error_said_;  // drain()'s, on the strand
-  std::uint64_t ticks_ = 0;  // the timer's, on the strand
 
   std::mutex sessions_mutex_;
   std::vector<std::weak_ptr<WsSession>> sessions_;
-
-  std::vector<std::map<std::string, ParamValue>> last_params_;  // on strand_
 
   std::mutex log_mutex_;
   Clock::time_point last_write_log_{};
@@ -840,8 +853,8 @@ void Hub::drain() {
     std::lock_guard lock(link_->mutex);
     batch_.swap(link_->incoming);
     events_.swap(link_->events);
+    changes_.swap(link_->changes);
   }
-  const bool saw_event = !events_.empty();
   const auto now = Clock::now();
   const auto sessions = this->sessions();
   const Graph& g = runtime_.graph();
@@ -869,7 +882,8 @@ void Hub::drain() {
   encoded_.clear();
   batch_.clear();
   events_.clear();
-  if (saw_event) check_parameters();
+  if (!changes_.empty()) push_parameter_changes(sessions);
+  changes_.clear();
 }
 
 /// Image frames are encoded only for a subscriber due one (image_rate a wall second each),
@@ -896,40 +910,32 @@ void Hub::deliver_image(const Handover& h, std::uint64_t t_ns, Clock::time_point
   for (const auto& s : sessions) s->image_due(h.topic, now, &encoded);
 }
 
-void Hub::check_parameters() {
+/// Every parameter change the runtime told the hand-over of, in order, as one
+/// parameterValues (no id) per change to each client subscribed to that parameter: a value
+/// set and set back between two drains is seen twice, not missed.
+void Hub::push_parameter_changes(const std::vector<std::shared_ptr<WsSession>>& sessions) {
   const Graph& g = runtime_.graph();
-  std::vector<std::pair<std::string, json>> changed;
-  for (std::size_t i = 0; i < g.nodes.size(); ++i) {
-    auto now = runtime_.parameters(g.nodes[i].name);
-    for (const auto& [name, value] : now) {
-      auto it = last_params_[i].find(name);
-      if (it != last_params_[i].end() && it->second == value) continue;
-      const ParamSpec* spec = g.nodes[i].spec.find_param(name);
-      if (!spec) continue;
-      const std::string full = protocol::parameter_name(g.nodes[i].name, name);
-      changed.emplace_back(full, protocol::parameter_entry(full, *spec, value));
+  for (const ParameterChange& c : changes_) {
+    const int node = g.find_node(c.node);
+    const ParamSpec* spec = node >= 0 ? g.nodes[node].spec.find_param(c.param) : nullptr;
+    if (!spec) continue;
+    const std::string full = protocol::parameter_name(c.node, c.param);
+    std::optional<json> message;
+    for (const auto& s : sessions) {
+      if (!s->parameter_subscribed(full)) continue;
+      if (!message) message = protocol::parameter_values(json::array({protocol::parameter_entry(full, *spec, c.new_value)}), std::nullopt);
+      s->send_json(*message);
     }
-    last_params_[i] = std::move(now);
-  }
-  if (changed.empty()) return;
-  for (const auto& s : sessions()) {
-    json entries = json::array();
-    for (const auto& [name, entry] : changed) {
-      if (s->parameter_subscribed(name)) entries.push_back(entry);
-    }
-    if (!entries.empty()) s->send_json(protocol::parameter_values(std::move(entries), std::nullopt));
   }
 }
 
+/// Once a second: tells each client what it lost (parameter changes are pushed as they
+/// come, by the drain).
 void Hub::start_timer() {
-  timer_.expires_after(std::chrono::milliseconds(500));
+  timer_.expires_after(std::chrono::seconds(1));
   timer_.async_wait([self = shared_from_this()](beast::error_code ec) {
     if (ec || self->stopping_.load()) return;
-    // Drops are reported once a second (every other tick), as one status line per client.
-    if (++self->ticks_ % 2 == 0) {
-      for (const auto& s : self->sessions()) s->report_drops();
-    }
-    self->check_parameters();
+    for (const auto& s : self->sessions()) s->report_drops();
     self->start_timer();
   });
 }
@@ -1131,7 +1137,9 @@ class MonitorServerImpl final : public MonitorServer {
     if (ec) throw std::runtime_error("cannot listen on " + options.listen + ": " + ec.message());
     address_ = endpoint_text(acceptor_.local_endpoint());
     hub_ = std::make_shared<Hub>(runtime, options, ioc_);
-    runtime.add_observer([link = hub_->link()](int topic, const Topic&, const Message& msg) { link->offer(topic, msg); });
+    auto link = hub_->link();
+    runtime.add_observer([link](int topic, const Topic&, const Message& msg) { link->offer(topic, msg); });
+    runtime.add_parameter_observer([link](const ParameterChange& change) { link->offer_change(change); });
     hub_->start_timer();
     do_accept();
     const int n = std::max(1, options.threads);

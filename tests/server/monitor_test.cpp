@@ -3,6 +3,7 @@
 // parameters with and without the token, every error path, limits, and a client that
 // never reads. Each test runs a small pipeline in-process on its own free port.
 #include <map>
+#include <cstdio>
 #include <cstring>
 #include <set>
 #include <sys/resource.h>
@@ -361,6 +362,45 @@ TEST(MonitorParameters, WithTheTokenASetReachesThePipelineAndIsPushed) {
   EXPECT_TRUE(event) << "the change on /runtime/events";
   EXPECT_TRUE(data) << "the gain's output at the new gain";
   EXPECT_EQ(std::get<double>(s.runtime().parameters("gain").at("gain")), 2.5);
+}
+
+// The server hears parameter changes from the runtime (Runtime::add_parameter_observer),
+// not by comparing parameter maps: a value set and set back before the node gets it is
+// pushed twice, in order, to a subscriber (a comparison would see no change at all and
+// push nothing), each as soon as the node has it.
+TEST(MonitorParameters, RuntimeChangesArePushedInOrderAsTheNodeGetsThem) {
+  Served s(Served::make_options(), kPipeline, tipcast::ClockMode::realtime, 600, /*start_now=*/false);
+  Client watcher(s.port());
+  watcher.handshake_messages();
+  watcher.send({{"op", "subscribeParameterUpdates"}, {"parameterNames", {"/gain/gain"}}});
+  // Round trip so the subscription is in place before the changes.
+  watcher.send({{"op", "getParameters"}, {"parameterNames", {"/gain/gain"}}, {"id", "sync"}});
+  EXPECT_EQ(watcher.read_op("parameterValues")["id"], "sync");
+
+  // Both accepted before the run: the node gets them one after the other at its start.
+  if (const auto why = s.runtime().set_parameter("gain", "gain", 2.5)) FAIL() << *why;
+  if (const auto why = s.runtime().set_parameter("gain", "gain", 1.0)) FAIL() << *why;
+  s.start();
+  std::vector<double> pushed;
+  auto next_push = [&] {
+    const json j = watcher.read_op("parameterValues");  // gives up after 10 s
+    EXPECT_FALSE(j.contains("id")) << j.dump();
+    EXPECT_EQ(j["parameters"].size(), 1u) << j.dump();
+    EXPECT_EQ(j["parameters"][0]["name"], "/gain/gain");
+    EXPECT_EQ(j["parameters"][0]["type"], "float64");
+    return j["parameters"][0]["value"].get<double>();
+  };
+  pushed.push_back(next_push());
+  pushed.push_back(next_push());
+  EXPECT_EQ(pushed, (std::vector<double>{2.5, 1.0}));
+
+  // While running: the push follows the change (the time is reported, not asserted).
+  const auto t0 = std::chrono::steady_clock::now();
+  if (const auto why = s.runtime().set_parameter("gain", "gain", 4.0)) FAIL() << *why;
+  EXPECT_EQ(next_push(), 4.0);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  RecordProperty("push_ms", std::to_string(ms));
+  std::printf("set_parameter to parameterValues push: %.2f ms\n", ms);
 }
 
 TEST(MonitorParameters, RefusedWritesSayWhy) {

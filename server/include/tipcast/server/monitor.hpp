@@ -3,14 +3,16 @@
 //   GET /            the live dashboard (server/web, bundled at build time)
 //   GET /api/graph   nodes, kinds, ports, parameter values and schemas, counters, lateness
 //   GET /healthz     "ok"
-//   WebSocket on /   subprotocol foxglove.websocket.v1 (contract section 7)
+//   WebSocket on /   subprotocol foxglove.websocket.v1 (docs/network-api.md#websocket-protocol)
 //
 // Every topic of the graph is a channel `/NODE/OUTPUT` with `encoding: json` and the JSON
 // Schema of its message type (message_codec.hpp); every node parameter is a Foxglove
 // parameter `/NODE/PARAM`. Runtime-settable parameters can be changed with setParameters
 // through Runtime::set_parameter (validated, applied between two process() calls and
 // announced on runtime/events); writes need the token, passed as `?token=...` on the
-// WebSocket URL. Without a configured token nobody can write.
+// WebSocket URL. Without a configured token nobody can write. The server hears every
+// applied change from the runtime (Runtime::add_parameter_observer, handed over like a
+// message) and pushes it, in order, to the clients subscribed to that parameter.
 //
 // Threads and back-pressure: the server runs on its own threads. The pipeline hands each
 // message of a subscribed topic (and every event) over through a bounded queue under a
@@ -68,7 +70,7 @@ struct ServerStats {
   std::uint64_t clients_refused = 0;  ///< refused: no subprotocol, too many clients, bad path
   std::uint64_t messages_sent = 0;    ///< MessageData frames written
   std::uint64_t client_drops = 0;     ///< messages dropped from full subscription queues
-  std::uint64_t handover_drops = 0;   ///< messages dropped before the server could take them
+  std::uint64_t handover_drops = 0;   ///< messages (and parameter changes) dropped before the server could take them
   std::uint64_t http_requests = 0;
   std::uint64_t accept_errors = 0;    ///< failed accepts (out of file descriptors), retried after 100 ms
   std::uint64_t connections_refused = 0;  ///< HTTP connections closed at once: max_connections were open
