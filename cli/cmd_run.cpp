@@ -21,6 +21,7 @@
 #include "tipcast/runtime.hpp"
 #include "tipcast/server/monitor.hpp"
 #include "tipcast/summary.hpp"
+#include "tipcast/sweep.hpp"
 
 namespace tipcast::cli {
 
@@ -287,7 +288,8 @@ int run_command(const RunArgs& args) {
       return kExitRunFailed;
     }
   }
-  for (const auto& [name, m] : result.metrics) {
+  for (const auto& [name, report] : result.metrics) {
+    const EvalMetrics m = eval_metrics_from_json(report);
     // Deflections read best in mm; any other quantity in its own SI unit.
     const bool metres = m.unit == "m";
     const double scale = metres ? 1e3 : 1.0;

@@ -43,8 +43,7 @@ SweepRun read_run(const std::string& summary_path, int status) {
   }
   if (j.is_object() && j.contains("metrics")) {
     for (const auto& [name, m] : j["metrics"].items()) {
-      r.metrics[name] = EvalMetrics{m.value("rmse_m", 0.0), m.value("max_abs_m", 0.0), m.value("n", std::int64_t{0}),
-                                    m.value("rms_truth_m", 0.0), m.value("unit", std::string("m"))};
+      r.metrics[name] = eval_metrics_from_json(m);
     }
   }
   r.ok = status == 0 && j.is_object();

@@ -11,10 +11,7 @@ nlohmann::json run_summary_json(const Graph& graph, const RunResult& result) {
     nodes[s.name] = node_stats_to_json(s);
   }
   nlohmann::json metrics = nlohmann::json::object();
-  for (const auto& [name, m] : result.metrics) {
-    metrics[name] = {
-        {"rmse_m", m.rmse_m}, {"max_abs_m", m.max_abs_m}, {"n", m.n}, {"rms_truth_m", m.rms_truth_m}, {"unit", m.unit}};
-  }
+  for (const auto& [name, m] : result.metrics) metrics[name] = m;
   return {{"pipeline", graph.config.name},
           {"sim_duration_s", sim_s},
           {"wall_s", result.wall_s},
