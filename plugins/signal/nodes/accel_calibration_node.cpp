@@ -22,21 +22,7 @@ class AccelCalibrationNode final : public Node {
   void setup(NodeSpec& spec) override {
     raw_in_ = spec.input("raw", MessageType::vector3).describe("raw output voltages x, y, z, V (rig/accel)");
     accel_out_ = spec.output("accel", MessageType::vector3, "acceleration x, y, z, m/s^2 (eq. 3.1); z reads +g at rest");
-    const AccelCalibration d;
-    const char* axes[] = {"x", "y", "z"};
-    for (int i = 0; i < 3; ++i) {
-      spec.param(offset_[i], std::string("offset_").append(axes[i]), d.offset[i],
-                 std::string("zero-g output of the ").append(axes[i]).append(" axis (Table 4.2, eq. 3.7)"))
-          .unit("V")
-          .range(-100, 100)
-          .runtime();
-      spec.param(gain_[i], std::string("gain_").append(axes[i]), d.gain[i],
-                 std::string("sensitivity of the ").append(axes[i]).append(" axis (Table 4.2, eq. 3.8)"))
-          .unit("V/g")
-          .range(1e-6, 100)
-          .runtime();
-    }
-    spec.param(gravity_, "gravity", d.gravity, "acceleration of 1 g").unit("m/s^2").range(0.1, 100);
+    spec.params(calibration_, "accelerometer calibration");
   }
 
   void process(Context& ctx) override {
@@ -45,15 +31,14 @@ class AccelCalibrationNode final : public Node {
     const std::array<double, 3> volts = {v.x, v.y, v.z};
     if (!gate_.accept(ctx, m.t, volts, 3)) return;
     std::array<double, 3> a{};
-    for (int i = 0; i < 3; ++i) a[i] = (volts[i] - offset_[i]) / gain_[i] * gravity_;
+    for (int i = 0; i < 3; ++i) a[i] = calibration_.to_accel(i, volts[i]);
     ctx.publish(accel_out_, m.t, Vector3{a[0], a[1], a[2]}, m.t_avail);
   }
 
  private:
   InputPort raw_in_;
   OutputPort accel_out_;
-  std::array<Param<double>, 3> offset_, gain_;
-  Param<double> gravity_;
+  AccelCalibration calibration_;
   SampleGate gate_{"raw"};
 };
 

@@ -12,29 +12,38 @@ namespace tipcast::signal {
 
 namespace {
 
+struct AxisParams {
+  std::string axis = "x";
+  double scale = 1.0;
+  double offset = 0.0;
+
+  static void describe(FieldList<AxisParams>& f) {
+    f.field(&AxisParams::axis, "axis", "component taken").choices({"x", "y", "z"});
+    f.field(&AxisParams::scale, "scale", "multiplies the component").runtime();
+    f.field(&AxisParams::offset, "offset", "added after scaling").runtime();
+  }
+};
+
 class AxisNode final : public Node {
  public:
   void setup(NodeSpec& spec) override {
     in_ = spec.input("in", MessageType::vector3).describe("vector3 stream");
     out_ = spec.output("out", MessageType::scalar, "scale * component + offset");
-    spec.param(axis_, "axis", "x", "component taken").choices({"x", "y", "z"});
-    spec.param(scale_, "scale", 1.0, "multiplies the component").runtime();
-    spec.param(offset_, "offset", 0.0, "added after scaling").runtime();
+    spec.params(params_, "axis");
   }
-  void configure(ConfigureContext&) override { index_ = axis_.get()[0] - 'x'; }
+  void configure(ConfigureContext&) override { index_ = params_.axis[0] - 'x'; }
   void process(Context& ctx) override {
     const Message& m = ctx.input();
     const auto& v = m.as<Vector3>();
     const double c = index_ == 0 ? v.x : index_ == 1 ? v.y : v.z;
     if (!gate_.accept(ctx, m.t, c)) return;
-    ctx.publish(out_, m.t, Scalar{scale_ * c + offset_});
+    ctx.publish(out_, m.t, Scalar{params_.scale * c + params_.offset});
   }
 
  private:
   InputPort in_;
   OutputPort out_;
-  Param<std::string> axis_;
-  Param<double> scale_, offset_;
+  AxisParams params_;
   int index_ = 0;
   SampleGate gate_;
 };

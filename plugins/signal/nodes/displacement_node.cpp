@@ -9,7 +9,7 @@
 //   velocity (scalar, m/s)    --+                           --> rate (scalar, m/s)
 //   (optional: odometry.encoder/velocity)
 //
-// Sign: the rig's convention (contract section 6, truth tip_w): w is the tip's lag behind the
+// Sign: the rig's convention (docs/conventions.md#signs, truth tip_w): w is the tip's lag behind the
 // base, positive backwards. The accelerometer's x reads the tip's absolute acceleration
 // base_a - w'', so with u = integral of a_x (the tip's absolute velocity) and v_p the
 // platform velocity (the tip starting at rest relative to the base):
@@ -35,6 +35,23 @@ namespace tipcast::signal {
 
 namespace {
 
+struct DisplacementParams {
+  std::string axis = "x";
+  double mean_window = 2.0;   ///< s
+  double leak = 0.0;          ///< s
+  std::int64_t publish_every = 1;
+  double subtract = 0.0;      ///< m/s^2
+
+  static void describe(FieldList<DisplacementParams>& f) {
+    f.field(&DisplacementParams::axis, "axis", "accelerometer axis along the vibration").choices({"x", "y", "z"});
+    f.field(&DisplacementParams::mean_window, "mean_window", "trailing window whose mean is removed (0: none)").unit("s").min(0);
+    f.field(&DisplacementParams::leak, "leak", "leak time constant of both integrations (0: none)").unit("s").min(0);
+    f.field(&DisplacementParams::publish_every, "publish_every", "publish one sample in N").range(1, 1e6);
+    f.field(&DisplacementParams::subtract, "subtract", "known constant acceleration taken off the axis first (e.g. 9.81 on z)")
+        .unit("m/s^2");
+  }
+};
+
 class DisplacementNode final : public Node {
  public:
   void setup(NodeSpec& spec) override {
@@ -43,17 +60,12 @@ class DisplacementNode final : public Node {
     displacement_out_ = spec.output("displacement", MessageType::scalar,
                                     "tip deflection w relative to the base (lag positive), m; drifts");
     rate_out_ = spec.output("rate", MessageType::scalar, "deflection rate w', m/s");
-    spec.param(axis_, "axis", "x", "accelerometer axis along the vibration").choices({"x", "y", "z"});
-    spec.param(mean_window_, "mean_window", 2.0, "trailing window whose mean is removed (0: none)").unit("s").min(0);
-    spec.param(leak_, "leak", 0.0, "leak time constant of both integrations (0: none)").unit("s").min(0);
-    spec.param(publish_every_, "publish_every", 1, "publish one sample in N").range(1, 1e6);
-    spec.param(subtract_, "subtract", 0.0, "known constant acceleration taken off the axis first (e.g. 9.81 on z)")
-        .unit("m/s^2");
+    spec.params(params_, "displacement");
   }
 
   void configure(ConfigureContext&) override {
-    axis_index_ = axis_.get()[0] - 'x';
-    position_ = Integrator(IntegrationRule::trapezoidal, leak_);
+    axis_index_ = params_.axis[0] - 'x';
+    position_ = Integrator(IntegrationRule::trapezoidal, params_.leak);
   }
 
   void process(Context& ctx) override {
@@ -68,14 +80,14 @@ class DisplacementNode final : public Node {
       return;
     }
     const auto& a = m.as<Vector3>();
-    const double ax = (axis_index_ == 0 ? a.x : axis_index_ == 1 ? a.y : a.z) - subtract_;
+    const double ax = (axis_index_ == 0 ? a.x : axis_index_ == 1 ? a.y : a.z) - params_.subtract;
     if (!gate_.accept(ctx, m.t, ax)) return;
     const double t = time_to_seconds(m.t);
     // The relative velocity w' integrates v_p' - a_x (trapezoidal for a_x; v_p enters by its
     // change since the last sample, so without a leak rate = v_p - integral of a_x exactly).
     if (started_) {
       const double h = t - last_t_;
-      const double decay = leak_ > 0 ? std::exp(-h / leak_) : 1.0;
+      const double decay = params_.leak > 0 ? std::exp(-h / params_.leak) : 1.0;
       rate_ = decay * rate_ + (platform_v_ - last_platform_v_) - 0.5 * h * (last_ax_ + ax);
     } else {
       rate_ = 0.0;  // the tip starts at rest relative to the base
@@ -87,10 +99,10 @@ class DisplacementNode final : public Node {
     position_.push(t, rate, buffer_);
     const double w = buffer_.back().y;
     double out = w;
-    if (mean_window_ > 0) {
+    if (params_.mean_window > 0) {
       window_.emplace_back(m.t, w);
       sum_ += w;
-      const Time span = seconds_to_time(mean_window_);
+      const Time span = seconds_to_time(params_.mean_window);
       while (window_.front().first < m.t - span) {
         sum_ -= window_.front().second;
         window_.pop_front();
@@ -102,7 +114,7 @@ class DisplacementNode final : public Node {
       }
       out = w - sum_ / static_cast<double>(window_.size());
     }
-    if (count_++ % static_cast<std::uint64_t>(publish_every_.get()) != 0) return;
+    if (count_++ % static_cast<std::uint64_t>(params_.publish_every) != 0) return;
     ctx.publish(displacement_out_, m.t, Scalar{out});
     ctx.publish(rate_out_, m.t, Scalar{rate});
   }
@@ -110,9 +122,7 @@ class DisplacementNode final : public Node {
  private:
   InputPort accel_in_, velocity_in_;
   OutputPort displacement_out_, rate_out_;
-  Param<std::string> axis_;
-  Param<double> mean_window_, leak_, subtract_;
-  Param<std::int64_t> publish_every_;
+  DisplacementParams params_;
   int axis_index_ = 0;
   Integrator position_;
   bool started_ = false;

@@ -25,16 +25,10 @@ class IntegratorNode final : public Node {
     in_ = spec.input("in", MessageType::scalar).describe("signal to integrate");
     reset_in_ = spec.input("reset", MessageType::scalar).optional().describe("restart the integral at this value");
     out_ = spec.output("out", MessageType::scalar, "integral of in since the start or the last reset");
-    spec.param(rule_, "rule", "trapezoidal", "eq. 3.4 rectangular, eq. 3.5 trapezoidal, Simpson's rule (eq. 3.6)")
-        .choices({"rectangular", "trapezoidal", "simpson"});
-    spec.param(leak_, "leak", 0.0, "leak time constant (0: no leak)").unit("s").min(0);
-    spec.param(initial_, "initial", 0.0, "value of the integral at the first sample");
+    spec.params(params_, "integrator");
   }
 
-  void configure(ConfigureContext&) override {
-    integrator_ = Integrator(*integration_rule_from_name(rule_.get()), leak_);
-    integrator_.reset(initial_);
-  }
+  void configure(ConfigureContext&) override { integrator_ = Integrator(params_); }
 
   void process(Context& ctx) override {
     const Message& m = ctx.input();
@@ -61,8 +55,7 @@ class IntegratorNode final : public Node {
  private:
   InputPort in_, reset_in_;
   OutputPort out_;
-  Param<std::string> rule_;
-  Param<double> leak_, initial_;
+  IntegratorParams params_;
   Integrator integrator_;
   SampleGate gate_;
   std::vector<Integrator::Output> out_buffer_;

@@ -51,6 +51,15 @@ struct Channels {
   }
 };
 
+/// The `type` parameter of a node that filters each axis of its stream alone (Channels).
+struct StreamTypeParams {
+  std::string type = "scalar";
+
+  static void describe(FieldList<StreamTypeParams>& f) {
+    f.field(&StreamTypeParams::type, "type", "stream type (vector3: each axis filtered)").choices(Channels::names());
+  }
+};
+
 /// Accepts a sample when its numbers are finite and its time is later than the last
 /// accepted one; otherwise counts a drop (NaN, inf, repeated or out-of-order times) and,
 /// the first time for each of the two reasons, warns (Context::warn) naming the input.

@@ -36,17 +36,24 @@ struct LowessFilter {
   }
 };
 
-class LowessNode final : public WindowFilterNode<LowessNode, LowessFilter> {
- public:
-  using Filter = LowessFilter;
-  static constexpr std::int64_t kDefaultWindow = 50, kMinWindow = 2;
-  void declare(NodeSpec& spec) {
-    spec.param(robust_, "robust_iterations", 0, "bisquare re-weightings (0: plain Lowess; MATLAB rlowess: 5)")
+struct LowessParams {
+  WindowFilterParams<50, 2> common;
+  std::int64_t robust_iterations = 0;
+
+  static void describe(FieldList<LowessParams>& f) {
+    f.fields_of(&LowessParams::common);
+    f.field(&LowessParams::robust_iterations, "robust_iterations", "bisquare re-weightings (0: plain Lowess; MATLAB rlowess: 5)")
         .range(0, 20);
   }
+};
+
+class LowessNode final : public WindowFilterNode<LowessNode, LowessFilter, LowessParams> {
+ public:
+  using Filter = LowessFilter;
+  static constexpr const char* kParamGroup = "Lowess filter";
   std::unique_ptr<Filter> make(std::size_t window, EvalPoint point) {
     auto f = std::make_unique<Filter>();
-    f->iterations = static_cast<int>(robust_.get());
+    f->iterations = static_cast<int>(params().robust_iterations);
     f->point = point;
     if (f->iterations == 0) {
       f->fir = WindowFir(lowess_coefficients(window, point));
@@ -55,9 +62,6 @@ class LowessNode final : public WindowFilterNode<LowessNode, LowessFilter> {
     }
     return f;
   }
-
- private:
-  Param<std::int64_t> robust_;
 };
 
 }  // namespace

@@ -25,20 +25,29 @@ namespace tipcast::signal {
 
 namespace {
 
+/// How the node measures its input's sample rate (the filter is designed for it).
+struct LowpassRateParams {
+  std::int64_t rate_samples = 16;
+  double rate_tolerance = 0.02;
+
+  static void describe(FieldList<LowpassRateParams>& f) {
+    f.field(&LowpassRateParams::rate_samples, "rate_samples", "intervals averaged to measure the sample rate").range(1, 1e6);
+    f.field(&LowpassRateParams::rate_tolerance, "rate_tolerance", "relative rate change that re-designs the filter")
+        .range(1e-6, 10);
+  }
+};
+
 class LowpassNode final : public Node {
  public:
   void setup(NodeSpec& spec) override {
-    spec.param(type_, "type", "scalar", "stream type (vector3: each axis filtered)").choices(Channels::names());
-    spec.param(order_, "order", 2, "Butterworth order (D.8: 2)").range(1, 20);
-    spec.param(cutoff_, "cutoff", 22.0, "-3 dB cut-off frequency").unit("Hz").range(1e-6, 1e9);
-    spec.param(rate_samples_, "rate_samples", 16, "intervals averaged to measure the sample rate").range(1, 1e6);
-    spec.param(rate_tolerance_, "rate_tolerance", 0.02, "relative rate change that re-designs the filter")
-        .range(1e-6, 10);
+    spec.params(stream_, "stream");
+    spec.params(design_, "Butterworth low-pass");
+    spec.params(rate_, "sample-rate measurement");
     in_ = spec.input("in", MessageType::scalar).describe("signal to filter");
   }
 
   void configure(ConfigureContext& ctx) override {
-    channels_.type = Channels::parse(type_.get());
+    channels_.type = Channels::parse(stream_.type);
     ctx.set_input_type(in_, channels_.type);
     out_ = ctx.add_output("out", channels_.type);
   }
@@ -48,7 +57,7 @@ class LowpassNode final : public Node {
     std::array<double, 3> v{};
     const int n = channels_.count();
     if (!channels_.read(m, v) || !gate_.accept(ctx, m.t, v, n)) return;
-    const auto block = static_cast<std::size_t>(rate_samples_.get());
+    const auto block = static_cast<std::size_t>(rate_.rate_samples);
     if (!designed_) {
       held_.push_back({m.t, v});
       if (held_.size() <= block) return;
@@ -62,14 +71,14 @@ class LowpassNode final : public Node {
     if (++block_count_ == block) {
       const double dt = time_to_seconds(m.t - block_start_) / static_cast<double>(block);
       const double rate = 1.0 / dt;
-      if (std::fabs(rate - rate_) > rate_tolerance_ * rate_) {
-        const double old = rate_;
+      if (std::fabs(rate - design_rate_) > rate_.rate_tolerance * design_rate_) {
+        const double old = design_rate_;
         design(ctx, dt, last_out_);
         ++rate_changes_;
         ctx.event(std::string("sample rate changed from ")
                       .append(std::to_string(old))
                       .append(" Hz to ")
-                      .append(std::to_string(rate_))
+                      .append(std::to_string(design_rate_))
                       .append(" Hz: low-pass re-designed"));
       }
       block_start_ = m.t;
@@ -88,10 +97,10 @@ class LowpassNode final : public Node {
   };
 
   void design(Context& ctx, double dt, const std::array<double, 3>& settle_at) {
-    rate_ = 1.0 / dt;
+    design_rate_ = 1.0 / dt;
     std::vector<Biquad> sos;
     try {
-      sos = design_butterworth_lowpass(static_cast<int>(order_.get()), cutoff_, rate_);
+      sos = design_butterworth_lowpass(design_, design_rate_);
     } catch (const std::invalid_argument& e) {
       throw std::runtime_error(std::string(e.what()).append(" (measured from the input's time stamps)"));
     }
@@ -110,16 +119,16 @@ class LowpassNode final : public Node {
 
   InputPort in_;
   OutputPort out_;
-  Param<std::string> type_;
-  Param<std::int64_t> order_, rate_samples_;
-  Param<double> cutoff_, rate_tolerance_;
+  StreamTypeParams stream_;
+  ButterworthParams design_;
+  LowpassRateParams rate_;
   Channels channels_;
   SampleGate gate_;
   std::array<SosFilter, 3> filters_;
   std::array<double, 3> last_out_{};
   std::vector<Held> held_;
   bool designed_ = false;
-  double rate_ = 0.0;
+  double design_rate_ = 0.0;  ///< Hz, the rate the filter is designed for
   Time block_start_ = 0;
   std::size_t block_count_ = 0;
   std::uint64_t rate_changes_ = 0;

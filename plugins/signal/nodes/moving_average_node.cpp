@@ -19,11 +19,12 @@ struct MovingAverageFilter {
   double value() const { return avg.value(); }
 };
 
-class MovingAverageNode final : public WindowFilterNode<MovingAverageNode, MovingAverageFilter> {
+using MovingAverageParams = WindowFilterParams<50, 1>;
+
+class MovingAverageNode final : public WindowFilterNode<MovingAverageNode, MovingAverageFilter, MovingAverageParams> {
  public:
   using Filter = MovingAverageFilter;
-  static constexpr std::int64_t kDefaultWindow = 50, kMinWindow = 1;
-  void declare(NodeSpec&) {}
+  static constexpr const char* kParamGroup = "moving average";
   std::unique_ptr<Filter> make(std::size_t window, EvalPoint) { return std::make_unique<Filter>(Filter{MovingAverage(window)}); }
 };
 

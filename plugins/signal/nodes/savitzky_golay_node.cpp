@@ -21,19 +21,28 @@ struct SgFilter {
   double value() const { return fir.value(); }
 };
 
-class SavitzkyGolayNode final : public WindowFilterNode<SavitzkyGolayNode, SgFilter> {
+struct SavitzkyGolayParams {
+  WindowFilterParams<51, 1> common;
+  std::int64_t order = 2;
+
+  static void describe(FieldList<SavitzkyGolayParams>& f) {
+    f.fields_of(&SavitzkyGolayParams::common);
+    f.field(&SavitzkyGolayParams::order, "order", "polynomial order (below window)").range(0, 20);
+  }
+  /// A polynomial of order p needs more than p samples to be fitted by least squares.
+  std::optional<FieldProblem> validate() const {
+    if (order >= common.window) return FieldProblem{"order", "must be below window"};
+    return std::nullopt;
+  }
+};
+
+class SavitzkyGolayNode final : public WindowFilterNode<SavitzkyGolayNode, SgFilter, SavitzkyGolayParams> {
  public:
   using Filter = SgFilter;
-  static constexpr std::int64_t kDefaultWindow = 51, kMinWindow = 1;
-  void declare(NodeSpec& spec) { spec.param(order_, "order", 2, "polynomial order (below window)").range(0, 20); }
+  static constexpr const char* kParamGroup = "Savitzky-Golay filter";
   std::unique_ptr<Filter> make(std::size_t window, EvalPoint point) {
-    if (static_cast<std::size_t>(order_.get()) >= window)
-      throw ConfigError("order must be below window", "order");
-    return std::make_unique<Filter>(Filter{WindowFir(savitzky_golay_coefficients(window, static_cast<int>(order_.get()), point))});
+    return std::make_unique<Filter>(Filter{WindowFir(savitzky_golay_coefficients(window, static_cast<int>(params().order), point))});
   }
-
- private:
-  Param<std::int64_t> order_;
 };
 
 }  // namespace

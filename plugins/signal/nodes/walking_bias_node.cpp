@@ -23,34 +23,28 @@ namespace tipcast::signal {
 
 namespace {
 
+/// The stream type; each axis is decided alone.
+struct WalkingBiasStream {
+  std::string type = "scalar";
+
+  static void describe(FieldList<WalkingBiasStream>& f) {
+    f.field(&WalkingBiasStream::type, "type", "stream type (vector3: each axis decided alone)").choices(Channels::names());
+  }
+};
+
 class WalkingBiasNode final : public Node {
  public:
   void setup(NodeSpec& spec) override {
-    spec.param(type_, "type", "scalar", "stream type (vector3: each axis decided alone)").choices(Channels::names());
-    const WalkingBiasParams d;
-    spec.param(window_, "window", static_cast<std::int64_t>(d.window), "samples whose standard deviation decides")
-        .range(2, 1e7);
-    spec.param(step_, "step", static_cast<std::int64_t>(d.step), "samples per decision (at most window)").range(1, 1e7);
-    spec.param(std_threshold_, "std_threshold", d.std_threshold, "standard deviation below which the acceleration is zero or constant")
-        .unit("m/s^2")
-        .min(0);
-    spec.param(mean_threshold_, "mean_threshold", d.mean_threshold, "|mean| below which a quiet window is zero acceleration")
-        .unit("m/s^2")
-        .min(0);
+    spec.params(stream_, "stream");
+    spec.params(params_, "walking-bias remover");
     in_ = spec.input("in", MessageType::scalar).describe("acceleration, m/s^2 (low-pass filtered)");
   }
 
   void configure(ConfigureContext& ctx) override {
-    channels_.type = Channels::parse(type_.get());
+    channels_.type = Channels::parse(stream_.type);
     ctx.set_input_type(in_, channels_.type);
     out_ = ctx.add_output("out", channels_.type);
-    WalkingBiasParams p;
-    p.window = static_cast<std::size_t>(window_.get());
-    p.step = static_cast<std::size_t>(step_.get());
-    p.std_threshold = std_threshold_;
-    p.mean_threshold = mean_threshold_;
-    if (p.step > p.window) throw ConfigError("step must not exceed window", "step");
-    for (auto& r : removers_) r = WalkingBiasRemover(p);
+    for (auto& r : removers_) r = WalkingBiasRemover(params_);  // validate(): step <= window
     times_.clear();
   }
 
@@ -74,9 +68,8 @@ class WalkingBiasNode final : public Node {
  private:
   InputPort in_;
   OutputPort out_;
-  Param<std::string> type_;
-  Param<std::int64_t> window_, step_;
-  Param<double> std_threshold_, mean_threshold_;
+  WalkingBiasStream stream_;
+  WalkingBiasParams params_;
   Channels channels_;
   SampleGate gate_;
   std::array<WalkingBiasRemover, 3> removers_;

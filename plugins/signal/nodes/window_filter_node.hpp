@@ -1,6 +1,6 @@
 // What signal.moving_average, signal.savitzky_golay and signal.lowess share: a windowed
 // filter per channel (one for scalar, three for vector3), the `type`, `window` and `point`
-// parameters, and the time stamps of a centred output.
+// parameters (WindowFilterParams), and the time stamps of a centred output.
 //
 //   in (scalar | vector3) --> [filter] --> out (same type)
 //
@@ -20,27 +20,41 @@
 
 namespace tipcast::signal {
 
+/// The parameters every window filter has: `type`, `window` and `point`. The filter picks
+/// its default window and the shortest window it can work with.
+template <std::int64_t DefaultWindow, std::int64_t MinWindow>
+struct WindowFilterParams {
+  StreamTypeParams stream;
+  std::int64_t window = DefaultWindow;
+  std::string point = "causal";
+
+  static void describe(FieldList<WindowFilterParams>& f) {
+    f.fields_of(&WindowFilterParams::stream);
+    f.field(&WindowFilterParams::window, "window", "samples in the window").range(MinWindow, 100000);
+    f.field(&WindowFilterParams::point, "point",
+            "where in the window the output is taken: causal (newest sample) or centred (middle sample, stamped with its time)")
+        .choices({"causal", "centred"});
+  }
+};
+
 /// Derived::make(window, point) builds a Filter, which has push(x) -> bool (window full)
-/// and value() -> double; Derived::declare(spec) adds its own parameters.
-template <class Derived, class Filter>
+/// and value() -> double. Params is the node's described struct: a WindowFilterParams, or a
+/// struct holding one as `common` next to the filter's own fields (declared after them).
+template <class Derived, class Filter, class Params>
 class WindowFilterNode : public Node {
  public:
   void setup(NodeSpec& spec) override {
-    spec.param(type_, "type", "scalar", "stream type (vector3: each axis filtered)").choices(Channels::names());
-    spec.param(window_, "window", Derived::kDefaultWindow, "samples in the window").range(Derived::kMinWindow, 100000);
-    spec.param(point_, "point", "causal", "where in the window the output is taken: causal (newest sample) or "
-                                          "centred (middle sample, stamped with its time)")
-        .choices({"causal", "centred"});
+    spec.params(params_, Derived::kParamGroup);
     in_ = spec.input("in", MessageType::scalar).describe("signal to smooth");
-    static_cast<Derived*>(this)->declare(spec);
   }
 
   void configure(ConfigureContext& ctx) override {
-    channels_.type = Channels::parse(type_.get());
+    const auto& common = common_params();
+    channels_.type = Channels::parse(common.stream.type);
     ctx.set_input_type(in_, channels_.type);
     out_ = ctx.add_output("out", channels_.type);
-    point_enum_ = point_.get() == "centred" ? EvalPoint::centred : EvalPoint::causal;
-    const auto w = static_cast<std::size_t>(window_.get());
+    point_enum_ = common.point == "centred" ? EvalPoint::centred : EvalPoint::causal;
+    const auto w = static_cast<std::size_t>(common.window);
     delay_ = eval_delay(w, point_enum_);
     try {
       for (int i = 0; i < channels_.count(); ++i) filters_[i] = static_cast<Derived*>(this)->make(w, point_enum_);
@@ -68,12 +82,20 @@ class WindowFilterNode : public Node {
 
  protected:
   EvalPoint point() const { return point_enum_; }
+  const Params& params() const { return params_; }
 
  private:
+  const auto& common_params() const {
+    if constexpr (requires { params_.common; }) {
+      return params_.common;
+    } else {
+      return params_;
+    }
+  }
+
   InputPort in_;
   OutputPort out_;
-  Param<std::string> type_, point_;
-  Param<std::int64_t> window_;
+  Params params_;
   Channels channels_;
   SampleGate gate_;
   EvalPoint point_enum_ = EvalPoint::causal;

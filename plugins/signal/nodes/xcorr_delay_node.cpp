@@ -42,6 +42,25 @@ namespace tipcast::signal {
 
 namespace {
 
+/// Where a camera value is placed in time (before the estimator's parameters).
+struct XcorrTimeBase {
+  std::string time_base = "t_avail";
+
+  static void describe(FieldList<XcorrTimeBase>& f) {
+    f.field(&XcorrTimeBase::time_base, "time_base", "camera value placed at its arrival (t_avail) or its stamp (t)")
+        .choices({"t_avail", "t"});
+  }
+};
+
+/// The prior `aligned` uses until the first estimate (section 4.2.5: the rig's 0.097 s).
+struct XcorrPrior {
+  double initial_delay = 0.097;  ///< s
+
+  static void describe(FieldList<XcorrPrior>& f) {
+    f.field(&XcorrPrior::initial_delay, "initial_delay", "delay used for `aligned` before the first estimate").unit("s").range(-10, 10);
+  }
+};
+
 class XcorrDelayNode final : public Node {
  public:
   void setup(NodeSpec& spec) override {
@@ -49,42 +68,15 @@ class XcorrDelayNode final : public Node {
     delayed_in_ = spec.input("delayed", MessageType::scalar).describe("camera-derived deflection, m (t frame time, t_avail arrival)");
     delay_out_ = spec.output("delay", MessageType::scalar, "estimated capture delay, s");
     aligned_out_ = spec.output("aligned", MessageType::scalar, "camera value re-timed to s - delay");
-    const DelayEstimatorParams d;
-    spec.param(time_base_, "time_base", "t_avail", "camera value placed at its arrival (t_avail) or its stamp (t)")
-        .choices({"t_avail", "t"});
-    spec.param(min_delay_, "min_delay", d.min_delay, "smallest delay searched").unit("s").range(-10, 10);
-    spec.param(max_delay_, "max_delay", d.max_delay, "largest delay searched").unit("s").range(-10, 10);
-    spec.param(resolution_, "resolution", d.resolution, "lag grid step").unit("s").range(1e-6, 1);
-    spec.param(window_, "window", d.window, "correlation window (M: camera values within it)").unit("s").range(1e-3, 1e4);
-    spec.param(k_, "k", d.k, "recency weight of eq. 5.22 (0.5: eq. 5.21)").range(1e-6, 1);
-    spec.param(normalise_, "normalise", d.normalise, "maximise the correlation coefficient instead of the raw product");
-    spec.param(min_samples_, "min_samples", static_cast<std::int64_t>(d.min_samples), "camera values before a delay is given")
-        .range(3, 1e9);
-    spec.param(min_correlation_, "min_correlation", d.min_correlation, "normalised peak needed for an estimate").range(-1, 1);
-    spec.param(detrend_, "detrend", d.detrend, "centred-mean removal span applied to both signals (0: none)")
-        .unit("s")
-        .range(0, 100);
-    spec.param(initial_delay_, "initial_delay", 0.097, "delay used for `aligned` before the first estimate").unit("s").range(-10, 10);
+    spec.params(time_base_, "time base");
+    spec.params(params_, "delay estimator");
+    spec.params(prior_, "prior");
   }
 
   void configure(ConfigureContext&) override {
-    DelayEstimatorParams p;
-    p.min_delay = min_delay_;
-    p.max_delay = max_delay_;
-    p.resolution = resolution_;
-    p.window = window_;
-    p.k = k_;
-    p.normalise = normalise_;
-    p.min_samples = static_cast<std::size_t>(min_samples_.get());
-    p.min_correlation = min_correlation_;
-    p.detrend = detrend_;
-    try {
-      estimator_.emplace(p);
-    } catch (const std::invalid_argument& e) {
-      throw ConfigError(e.what(), "max_delay");
-    }
-    use_arrival_ = time_base_.get() == "t_avail";
-    delay_ = initial_delay_;
+    estimator_.emplace(params_);  // validate() has checked the lag grid
+    use_arrival_ = time_base_.time_base == "t_avail";
+    delay_ = prior_.initial_delay;
   }
 
   void process(Context& ctx) override {
@@ -116,8 +108,8 @@ class XcorrDelayNode final : public Node {
       delay_ = e->delay;
       estimated_ = true;
       ctx.publish(delay_out_, ctx.now(), Scalar{delay_});
-    } else if (!estimated_ && !silence_warned_ && folded_ >= static_cast<std::uint64_t>(min_samples_.get()) &&
-               time_to_seconds(ctx.now() - *first_delayed_) >= window_) {
+    } else if (!estimated_ && !silence_warned_ && folded_ >= static_cast<std::uint64_t>(params_.min_samples) &&
+               time_to_seconds(ctx.now() - *first_delayed_) >= params_.window) {
       silence_warned_ = true;
       ctx.warn(no_estimate_text());
     }
@@ -130,10 +122,9 @@ class XcorrDelayNode final : public Node {
  private:
   InputPort reference_in_, delayed_in_;
   OutputPort delay_out_, aligned_out_;
-  Param<std::string> time_base_;
-  Param<double> min_delay_, max_delay_, resolution_, window_, k_, min_correlation_, detrend_, initial_delay_;
-  Param<bool> normalise_;
-  Param<std::int64_t> min_samples_;
+  XcorrTimeBase time_base_;
+  DelayEstimatorParams params_;
+  XcorrPrior prior_;
   std::optional<DelayEstimator> estimator_;
   SampleGate reference_gate_{"reference"}, delayed_gate_{"delayed"};
   bool use_arrival_ = true;
@@ -144,9 +135,9 @@ class XcorrDelayNode final : public Node {
 
   std::string no_estimate_text() const {
     std::ostringstream s;
-    s << "no delay estimate: the correlation of `delayed` with `reference` stays below min_correlation (" << min_correlation_.get()
-      << ") or fewer than min_samples (" << min_samples_.get() << ") camera values were folded; `aligned` uses initial_delay ("
-      << initial_delay_.get() << " s); check that both see the same motion, or lower min_correlation";
+    s << "no delay estimate: the correlation of `delayed` with `reference` stays below min_correlation (" << params_.min_correlation
+      << ") or fewer than min_samples (" << params_.min_samples << ") camera values were folded; `aligned` uses initial_delay ("
+      << prior_.initial_delay << " s); check that both see the same motion, or lower min_correlation";
     return s.str();
   }
 };

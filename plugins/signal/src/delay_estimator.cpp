@@ -7,13 +7,8 @@
 namespace tipcast::signal {
 
 DelayEstimator::DelayEstimator(const DelayEstimatorParams& p) : p_(p) {
-  if (!(p_.resolution > 0)) throw std::invalid_argument("delay resolution must be positive");
-  if (!(p_.max_delay > p_.min_delay)) throw std::invalid_argument("max_delay must exceed min_delay");
-  if (!(p_.k > 0 && p_.k <= 1)) throw std::invalid_argument("recency weight k must be in (0, 1]");
-  if (!(p_.window > 0)) throw std::invalid_argument("window must be positive");
-  if (!(p_.detrend >= 0)) throw std::invalid_argument("detrend must not be negative");
-  const auto n = static_cast<std::size_t>(std::floor((p_.max_delay - p_.min_delay) / p_.resolution + 1e-9)) + 1;
-  if (n > 100000) throw std::invalid_argument("too many lags (max_delay - min_delay) / resolution");
+  require_valid_fields(p_);  // the described ranges, then validate(): the lag grid
+  const std::size_t n = p_.lag_count();
   for (std::size_t i = 0; i < n; ++i) lags_.push_back(p_.min_delay + static_cast<double>(i) * p_.resolution);
   ab_.assign(n, 0.0);
   a_.assign(n, 0.0);
@@ -120,7 +115,7 @@ void DelayEstimator::fold(double s, double b) {
 }
 
 std::optional<DelayEstimate> DelayEstimator::estimate() const {
-  if (folded_ < std::max<std::size_t>(p_.min_samples, 3)) return std::nullopt;
+  if (folded_ < static_cast<std::size_t>(p_.min_samples)) return std::nullopt;
   const double var_b = bb_ - b_ * b_;
   std::vector<double>& c = scratch_;
   for (std::size_t i = 0; i < lags_.size(); ++i) {

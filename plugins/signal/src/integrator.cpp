@@ -13,6 +13,13 @@ std::optional<IntegrationRule> integration_rule_from_name(std::string_view name)
   return std::nullopt;
 }
 
+Integrator::Integrator(const IntegratorParams& p) {
+  require_valid_fields(p);
+  rule_ = *integration_rule_from_name(p.rule);  // one of the described choices
+  leak_tau_ = p.leak;
+  reset(p.initial);
+}
+
 double Integrator::decay(double h) const { return leak_tau_ > 0 ? std::exp(-h / leak_tau_) : 1.0; }
 
 void Integrator::reset(double y0) {

@@ -25,15 +25,41 @@
 #include <string>
 #include <vector>
 
+#include "tipcast/sdk/params.hpp"
+
 namespace tipcast::signal {
 
+/// One value per accelerometer axis, indexed 0 x, 1 y, 2 z.
+struct AxisValues {
+  double x = 0, y = 0, z = 0;
+  double& operator[](int axis) { return axis == 0 ? x : axis == 1 ? y : z; }
+  double operator[](int axis) const { return axis == 0 ? x : axis == 1 ? y : z; }
+};
+
 struct AccelCalibration {
-  std::array<double, 3> offset = {0.96885, 1.0187, 1.2715};  ///< V at 0 g (Table 4.2)
-  std::array<double, 3> gain = {0.43215, 0.4383, 0.4305};    ///< V per g (Table 4.2)
-  double gravity = 9.81;                                     ///< m/s^2 per g
+  AxisValues offset = {0.96885, 1.0187, 1.2715};  ///< V at 0 g (Table 4.2)
+  AxisValues gain = {0.43215, 0.4383, 0.4305};    ///< V per g (Table 4.2)
+  double gravity = 9.81;                          ///< m/s^2 per g
 
   /// Eq. 3.1 on axis i.
   double to_accel(int axis, double volts) const { return (volts - offset[axis]) / gain[axis] * gravity; }
+
+  /// offset_x, gain_x, offset_y, ... gravity: a new calibration may be set while running.
+  static void describe(FieldList<AccelCalibration>& f) {
+    constexpr double AxisValues::*axes[] = {&AxisValues::x, &AxisValues::y, &AxisValues::z};
+    for (int i = 0; i < 3; ++i) {
+      const std::string a(1, static_cast<char>('x' + i));
+      f.field(&AccelCalibration::offset, axes[i], "offset_" + a, "zero-g output of the " + a + " axis (Table 4.2, eq. 3.7)")
+          .unit("V")
+          .range(-100, 100)
+          .runtime();
+      f.field(&AccelCalibration::gain, axes[i], "gain_" + a, "sensitivity of the " + a + " axis (Table 4.2, eq. 3.8)")
+          .unit("V/g")
+          .range(1e-6, 100)
+          .runtime();
+    }
+    f.field(&AccelCalibration::gravity, "gravity", "acceleration of 1 g").unit("m/s^2").range(0.1, 100);
+  }
 };
 
 /// One of the six static orientations.

@@ -23,7 +23,21 @@
 #include <complex>
 #include <vector>
 
+#include "tipcast/sdk/params.hpp"
+
 namespace tipcast::signal {
+
+/// The low-pass design: order and cut-off. The defaults are Appendix D.8's filter on the
+/// rig's 11 kHz data: butter(2, 5 / 1250) at 11 kHz cuts at 5 * 11000 / 2500 = 22 Hz.
+struct ButterworthParams {
+  int order = 2;        ///< 1 to 20
+  double cutoff = 22.0;  ///< Hz, -3 dB
+
+  static void describe(FieldList<ButterworthParams>& f) {
+    f.field(&ButterworthParams::order, "order", "Butterworth order (D.8: 2)").range(1, 20);
+    f.field(&ButterworthParams::cutoff, "cutoff", "-3 dB cut-off frequency").unit("Hz").range(1e-6, 1e9);
+  }
+};
 
 /// y = (b0 x + b1 x^-1 + b2 x^-2) / (1 + a1 y^-1 + a2 y^-2); a first-order section has b2 = a2 = 0.
 struct Biquad {
@@ -32,6 +46,9 @@ struct Biquad {
 
 /// Throws std::invalid_argument unless 1 <= order <= 20 and 0 < cutoff < rate / 2.
 std::vector<Biquad> design_butterworth_lowpass(int order, double cutoff_hz, double rate_hz);
+inline std::vector<Biquad> design_butterworth_lowpass(const ButterworthParams& p, double rate_hz) {
+  return design_butterworth_lowpass(p.order, p.cutoff, rate_hz);
+}
 
 /// The cascade's complex response at frequency f (Hz) for sample rate `rate`.
 std::complex<double> sos_response(const std::vector<Biquad>& sections, double f_hz, double rate_hz);

@@ -37,11 +37,14 @@
 // come D/2 later (the node's `aligned` output does not wait).
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <deque>
 #include <optional>
 #include <vector>
+
+#include "tipcast/sdk/params.hpp"
 
 namespace tipcast::signal {
 
@@ -52,9 +55,40 @@ struct DelayEstimatorParams {
   double window = 4.0;         ///< s, M = measurements within this span
   double k = 0.5;              ///< recency weight of eq. 5.22 (1/2: eq. 5.21)
   bool normalise = true;       ///< maximise the correlation coefficient, not the raw product
-  std::size_t min_samples = 30;  ///< measurements folded in before an estimate is given
+  std::int64_t min_samples = 30;  ///< measurements folded in before an estimate is given
   double min_correlation = 0.5;  ///< normalised peak below this: no estimate (when normalise)
   double detrend = 0.3;          ///< s, centred-mean removal from both signals (0: none)
+
+  /// The most lags the grid may have (memory and time per measurement grow with it).
+  static constexpr std::size_t kMaxLags = 100000;
+
+  static void describe(FieldList<DelayEstimatorParams>& f) {
+    using P = DelayEstimatorParams;
+    f.field(&P::min_delay, "min_delay", "smallest delay searched").unit("s").range(-10, 10);
+    f.field(&P::max_delay, "max_delay", "largest delay searched").unit("s").range(-10, 10);
+    f.field(&P::resolution, "resolution", "lag grid step").unit("s").range(1e-6, 1);
+    f.field(&P::window, "window", "correlation window (M: camera values within it)").unit("s").range(1e-3, 1e4);
+    f.field(&P::k, "k", "recency weight of eq. 5.22 (0.5: eq. 5.21)").range(1e-6, 1);
+    f.field(&P::normalise, "normalise", "maximise the correlation coefficient instead of the raw product");
+    f.field(&P::min_samples, "min_samples", "camera values before a delay is given").range(3, 1e9);
+    f.field(&P::min_correlation, "min_correlation", "normalised peak needed for an estimate").range(-1, 1);
+    f.field(&P::detrend, "detrend", "centred-mean removal span applied to both signals (0: none)").unit("s").range(0, 100);
+  }
+
+  /// Lags of the grid min_delay, min_delay + resolution, ... up to max_delay.
+  std::size_t lag_count() const {
+    return static_cast<std::size_t>(std::floor((max_delay - min_delay) / resolution + 1e-9)) + 1;
+  }
+
+  /// The lag grid must be an interval (max_delay above min_delay) of at most kMaxLags steps.
+  std::optional<FieldProblem> validate() const {
+    if (!(max_delay > min_delay)) return FieldProblem{"max_delay", "must exceed min_delay"};
+    if (!(resolution > 0)) return FieldProblem{"resolution", "must be positive"};
+    if (lag_count() > kMaxLags) {
+      return FieldProblem{"resolution", "gives more than 100000 lags from min_delay to max_delay; make it coarser"};
+    }
+    return std::nullopt;
+  }
 };
 
 struct DelayEstimate {

@@ -29,14 +29,31 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <string_view>
 #include <vector>
+
+#include "tipcast/sdk/params.hpp"
 
 namespace tipcast::signal {
 
 enum class IntegrationRule { rectangular, trapezoidal, simpson };
 
 std::optional<IntegrationRule> integration_rule_from_name(std::string_view name);
+
+/// An integrator's rule, leak and start value, as the signal.integrator node takes them.
+struct IntegratorParams {
+  std::string rule = "trapezoidal";  ///< rectangular, trapezoidal or simpson (the thesis's choice: trapezoidal)
+  double leak = 0.0;                 ///< s, leak time constant tau (0: no leak)
+  double initial = 0.0;              ///< the integral at the first sample
+
+  static void describe(FieldList<IntegratorParams>& f) {
+    f.field(&IntegratorParams::rule, "rule", "eq. 3.4 rectangular, eq. 3.5 trapezoidal, Simpson's rule (eq. 3.6)")
+        .choices({"rectangular", "trapezoidal", "simpson"});
+    f.field(&IntegratorParams::leak, "leak", "leak time constant (0: no leak)").unit("s").min(0);
+    f.field(&IntegratorParams::initial, "initial", "value of the integral at the first sample");
+  }
+};
 
 class Integrator {
  public:
@@ -47,6 +64,8 @@ class Integrator {
 
   explicit Integrator(IntegrationRule rule = IntegrationRule::trapezoidal, double leak_tau = 0.0)
       : rule_(rule), leak_tau_(leak_tau) {}
+  /// Checks `p` (std::invalid_argument "field: why") and starts the integral at p.initial.
+  explicit Integrator(const IntegratorParams& p);
 
   /// Adds sample (t, x), t strictly increasing (the caller checks); appends the outputs
   /// that became known (one, except during Simpson's start-up: zero, then four at once).

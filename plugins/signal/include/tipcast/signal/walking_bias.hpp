@@ -23,15 +23,35 @@
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <optional>
 #include <vector>
+
+#include "tipcast/sdk/params.hpp"
 
 namespace tipcast::signal {
 
 struct WalkingBiasParams {
-  std::size_t window = 500;     ///< samples whose std decides (D.9: 500; section 3.1.6: 300)
-  std::size_t step = 25;        ///< samples per decision (D.9: 25)
+  std::int64_t window = 500;     ///< samples whose std decides (D.9: 500; section 3.1.6: 300)
+  std::int64_t step = 25;        ///< samples per decision (D.9: 25)
   double std_threshold = 0.045;  ///< m/s^2, below: zero or constant acceleration
   double mean_threshold = 1.0;   ///< m/s^2, |mean| below: zero acceleration
+
+  static void describe(FieldList<WalkingBiasParams>& f) {
+    f.field(&WalkingBiasParams::window, "window", "samples whose standard deviation decides").range(2, 1e7);
+    f.field(&WalkingBiasParams::step, "step", "samples per decision (at most window)").range(1, 1e7);
+    f.field(&WalkingBiasParams::std_threshold, "std_threshold",
+            "standard deviation below which the acceleration is zero or constant")
+        .unit("m/s^2")
+        .min(0);
+    f.field(&WalkingBiasParams::mean_threshold, "mean_threshold", "|mean| below which a quiet window is zero acceleration")
+        .unit("m/s^2")
+        .min(0);
+  }
+  /// A decision covers `step` samples of the window: step must not exceed window.
+  std::optional<FieldProblem> validate() const {
+    if (step > window) return FieldProblem{"step", "must not exceed window"};
+    return std::nullopt;
+  }
 };
 
 enum class BiasDecision : std::uint8_t { warming_up, changing, zero, constant };
@@ -47,6 +67,7 @@ class WalkingBiasRemover {
 
  private:
   WalkingBiasParams p_;
+  std::size_t window_n_ = 0, step_n_ = 0;  ///< p_.window, p_.step
   std::deque<double> window_;
   double sum_ = 0, sum_sq_ = 0;
   std::size_t in_block_ = 0, since_resum_ = 0;
