@@ -27,31 +27,12 @@ class EncoderNode final : public Node {
     count_in_ = spec.input("count", MessageType::count).describe("encoder counter value (rig/encoder, 1 kHz)");
     position_out_ = spec.output("position", MessageType::scalar, "wheel displacement since the first sample (eq. 3.12), m");
     velocity_out_ = spec.output("velocity", MessageType::scalar, "platform velocity (D.10), m/s");
-    const EncoderParams d;
-    spec.param(counts_per_rev_, "counts_per_rev", d.counts_per_rev, "counts per wheel revolution (section 3.3.3: 2248.8)").range(1e-6, 1e9);
-    spec.param(wheel_diameter_, "wheel_diameter", d.wheel_diameter, "driving wheel diameter (section 3.3.3: 65 mm)").unit("m").range(1e-6, 100);
-    spec.param(counter_bits_, "counter_bits", std::int64_t{d.counter_bits}, "width of a wrapping hardware counter (0: the count does not wrap)").range(0, 62);
-    spec.param(zero_after_, "zero_after", d.zero_after, "time without a count change after which the velocity is 0 (D.10: 1 s)").unit("s").range(1e-6, 1e6).runtime();
-    spec.param(window_, "velocity_window", d.window, "shortest span a velocity is measured over (0: between consecutive changes, as D.10)").unit("s").range(0, 1e3).runtime();
-    spec.param(reverse_, "reverse", d.reverse, "the count decreases when the platform moves forward");
+    spec.params(params_, "wheel encoder");
   }
 
-  void configure(ConfigureContext&) override {
-    EncoderParams p;
-    p.counts_per_rev = counts_per_rev_;
-    p.wheel_diameter = wheel_diameter_;
-    p.counter_bits = static_cast<int>(counter_bits_.get());
-    p.zero_after = zero_after_;
-    p.window = window_;
-    p.reverse = reverse_;
-    try {
-      odo_.emplace(p);
-    } catch (const std::invalid_argument& e) {
-      throw ConfigError(e.what());
-    }
-  }
+  void configure(ConfigureContext&) override { odo_.emplace(params_); }  // validated: cannot throw
 
-  void on_parameter_changed(std::string_view) override { odo_->set_velocity_timing(zero_after_, window_); }
+  void on_parameter_changed(std::string_view) override { odo_->set_velocity_timing(params_.zero_after, params_.window); }
 
   void process(Context& ctx) override {
     const Message& m = ctx.input();
@@ -75,9 +56,7 @@ class EncoderNode final : public Node {
  private:
   InputPort count_in_;
   OutputPort position_out_, velocity_out_;
-  Param<double> counts_per_rev_, wheel_diameter_, zero_after_, window_;
-  Param<std::int64_t> counter_bits_;
-  Param<bool> reverse_;
+  EncoderParams params_;
   std::optional<EncoderOdometry> odo_;
   bool reported_order_ = false, reported_range_ = false;
 };

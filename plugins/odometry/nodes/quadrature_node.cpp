@@ -22,16 +22,25 @@ namespace tipcast::odometry {
 
 namespace {
 
+struct QuadratureParams {
+  std::string decoding = "X2";
+
+  static void describe(FieldList<QuadratureParams>& f) {
+    f.field(&QuadratureParams::decoding, "decoding", "X1: one count per cycle, X2: both edges of A (D.10), X4: every edge")
+        .choices({"X1", "X2", "X4"});
+  }
+};
+
 class QuadratureNode final : public Node {
  public:
   void setup(NodeSpec& spec) override {
     ab_in_ = spec.input("ab", MessageType::count).describe("channel levels: bit 0 A, bit 1 B");
     count_out_ = spec.output("count", MessageType::count, "decoded count");
-    spec.param(decoding_, "decoding", "X2", "X1: one count per cycle, X2: both edges of A (D.10), X4: every edge").choices({"X1", "X2", "X4"});
+    spec.params(params_, "quadrature decoding");
   }
 
   void configure(ConfigureContext&) override {
-    const std::string& d = decoding_;
+    const std::string& d = params_.decoding;
     decoder_.emplace(d == "X1" ? Decoding::x1 : d == "X2" ? Decoding::x2 : Decoding::x4);
   }
 
@@ -59,7 +68,7 @@ class QuadratureNode final : public Node {
 
   InputPort ab_in_;
   OutputPort count_out_;
-  Param<std::string> decoding_;
+  QuadratureParams params_;
   std::optional<QuadratureDecoder> decoder_;
   std::set<std::string> reported_;  ///< the reasons warned about
 };

@@ -7,19 +7,9 @@
 
 namespace tipcast::odometry {
 
-void validate(const EncoderParams& p) {
-  auto fail = [](const char* what) { throw std::invalid_argument(std::string("encoder: ").append(what)); };
-  if (!(p.counts_per_rev > 0) || !std::isfinite(p.counts_per_rev)) fail("counts_per_rev must be > 0");
-  if (!(p.wheel_diameter > 0) || !std::isfinite(p.wheel_diameter)) fail("wheel_diameter must be > 0");
-  if (p.counter_bits < 0 || p.counter_bits > 62) fail("counter_bits must be in [0, 62]");
-  if (p.counter_bits == 1) fail("counter_bits must be 0 or at least 2");
-  if (!(p.zero_after > 0)) fail("zero_after must be > 0");
-  if (!(p.window >= 0)) fail("window must be >= 0");
-}
-
 EncoderOdometry::EncoderOdometry(const EncoderParams& p)
     : p_(p), metres_per_count_(std::numbers::pi * p.wheel_diameter / p.counts_per_rev) {
-  validate(p_);
+  require_valid_fields(p_);
   if (p_.reverse) metres_per_count_ = -metres_per_count_;
 }
 
@@ -27,7 +17,7 @@ void EncoderOdometry::set_velocity_timing(double zero_after, double window) {
   EncoderParams q = p_;
   q.zero_after = zero_after;
   q.window = window;
-  validate(q);
+  require_valid_fields(q);
   p_ = q;
 }
 

@@ -2,7 +2,7 @@
 file(GLOB odometry_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(source ${odometry_tests})
   get_filename_component(name ${source} NAME_WE)
-  if(name STREQUAL "odometry_nodes_test")
+  if(name MATCHES "nodes_test$")
     tipcast_add_plugin_gtest(odometry_${name} ${source})
     target_compile_definitions(odometry_${name} PRIVATE TIPCAST_TESTNODES_PLUGIN="$<TARGET_FILE:tipcast_testnodes>")
   else()

@@ -154,6 +154,20 @@ TEST(EncoderOdometry, RejectsParametersThatCannotWork) {
   EXPECT_THROW(EncoderOdometry{p}, std::invalid_argument);
 }
 
+TEST(EncoderOdometry, AOneBitCounterIsRefusedByValidate) {
+  // In the described range (0 to 62 bits), yet a counter that wraps at every change cannot
+  // be unwrapped: validate() refuses it, naming the field.
+  EncoderParams p;
+  p.counter_bits = 1;
+  const auto problem = tipcast::check_fields(p);
+  ASSERT_TRUE(problem);
+  EXPECT_EQ(problem->field, "counter_bits");
+  for (int bits : {0, 2, 62}) {
+    p.counter_bits = bits;
+    EXPECT_FALSE(tipcast::check_fields(p)) << bits;
+  }
+}
+
 namespace {
 /// A and B levels for quadrature phase k (A leads B turning forward).
 std::pair<bool, bool> channels(int k) {

@@ -30,6 +30,8 @@
 #include <deque>
 #include <optional>
 
+#include "tipcast/sdk/params.hpp"
+
 namespace tipcast::odometry {
 
 struct EncoderParams {
@@ -39,10 +41,30 @@ struct EncoderParams {
   double zero_after = 1.0;         ///< s without a change before the velocity is 0 (D.10)
   double window = 0.02;            ///< s, shortest span of a velocity estimate (0: D.10's)
   bool reverse = false;            ///< counts decrease when the platform moves forward
-};
 
-/// Throws std::invalid_argument naming the first parameter that cannot work.
-void validate(const EncoderParams& p);
+  static void describe(FieldList<EncoderParams>& f) {
+    using P = EncoderParams;
+    f.field(&P::counts_per_rev, "counts_per_rev", "counts per wheel revolution (section 3.3.3: 2248.8)").range(1e-6, 1e9);
+    f.field(&P::wheel_diameter, "wheel_diameter", "driving wheel diameter (section 3.3.3: 65 mm)").unit("m").range(1e-6, 100);
+    f.field(&P::counter_bits, "counter_bits", "width of a wrapping hardware counter (0: the count does not wrap)").range(0, 62);
+    f.field(&P::zero_after, "zero_after", "time without a count change after which the velocity is 0 (D.10: 1 s)")
+        .unit("s")
+        .range(1e-6, 1e6)
+        .runtime();
+    f.field(&P::window, "velocity_window",
+            "shortest span a velocity is measured over (0: between consecutive changes, as D.10)")
+        .unit("s")
+        .range(0, 1e3)
+        .runtime();
+    f.field(&P::reverse, "reverse", "the count decreases when the platform moves forward");
+  }
+  /// A one-bit counter cannot be unwrapped: it wraps at every change, so a difference
+  /// modulo 2 has no sign.
+  std::optional<FieldProblem> validate() const {
+    if (counter_bits == 1) return FieldProblem{"counter_bits", "must be 0 or at least 2"};
+    return std::nullopt;
+  }
+};
 
 struct EncoderReading {
   double position = 0;  ///< m since the first count
@@ -54,12 +76,13 @@ enum class EncoderError : std::uint8_t { none, out_of_order, out_of_range };
 
 class EncoderOdometry {
  public:
+  /// Checks `p` first: std::invalid_argument "field: why" (tipcast::require_valid_fields).
   explicit EncoderOdometry(const EncoderParams& p = {});
   /// One counter sample at t seconds. Returns nothing (and leaves the state) for a sample
   /// not later than the last one or outside the counter's range; `last_error()` says which.
   std::optional<EncoderReading> add(double t, std::int64_t count);
   EncoderError last_error() const { return error_; }
-  /// Changes zero_after and window while running (throws std::invalid_argument like validate).
+  /// Changes zero_after and window while running (throws std::invalid_argument as the constructor does).
   void set_velocity_timing(double zero_after, double window);
   double metres_per_count() const { return metres_per_count_; }
 
