@@ -16,56 +16,67 @@ namespace tipcast::basic {
 
 namespace {
 
+struct ProbeParams {
+  bool monotonic = true;
+  double min = -std::numeric_limits<double>::max();
+  double max = std::numeric_limits<double>::max();
+  std::int64_t min_count = 0;
+  std::int64_t max_count = -1;
+  std::int64_t throw_at = -1;
+
+  static void describe(FieldList<ProbeParams>& f) {
+    f.field(&ProbeParams::monotonic, "monotonic", "require non-decreasing t");
+    f.field(&ProbeParams::min, "min", "lowest scalar value allowed");
+    f.field(&ProbeParams::max, "max", "highest scalar value allowed");
+    f.field(&ProbeParams::min_count, "min_count", "messages required by the end").min(0);
+    f.field(&ProbeParams::max_count, "max_count", "messages allowed by the end (negative: no limit)");
+    f.field(&ProbeParams::throw_at, "throw_at", "throw on this message number, 1-based (negative: never)");
+  }
+};
+
 class Probe final : public Node {
  public:
   void setup(NodeSpec& spec) override {
     in_ = spec.input("in", MessageType::any).describe("anything");
-    spec.param(monotonic_, "monotonic", true, "require non-decreasing t");
-    spec.param(min_, "min", -std::numeric_limits<double>::max(), "lowest scalar value allowed");
-    spec.param(max_, "max", std::numeric_limits<double>::max(), "highest scalar value allowed");
-    spec.param(min_count_, "min_count", 0, "messages required by the end").min(0);
-    spec.param(max_count_, "max_count", -1, "messages allowed by the end (negative: no limit)");
-    spec.param(throw_at_, "throw_at", -1, "throw on this message number, 1-based (negative: never)");
+    spec.params(p_, "probe");
   }
   void process(Context& ctx) override {
     const Message& m = ctx.input();
     ++count_;
-    if (throw_at_ >= 0 && count_ == throw_at_) {
+    if (p_.throw_at >= 0 && count_ == p_.throw_at) {
       throw std::runtime_error("probe: throw_at reached at message " + std::to_string(count_));
     }
-    if (monotonic_ && count_ > 1 && m.t < last_t_) {
+    if (p_.monotonic && count_ > 1 && m.t < last_t_) {
       throw std::runtime_error("probe: t went backwards from " + format_time(last_t_) + " to " + format_time(m.t));
     }
     last_t_ = m.t;
     if (const auto* s = std::get_if<Scalar>(&m.payload)) {
       // Shortest exact text: std::to_string would print the default bounds (+-DBL_MAX)
       // with 300 digits and round small values to 0.000000.
-      if (s->value < min_) {
+      if (s->value < p_.min) {
         std::string what("probe: value ");
-        throw std::runtime_error(what.append(format_double(s->value)).append(" is below min ").append(format_double(min_)));
+        throw std::runtime_error(what.append(format_double(s->value)).append(" is below min ").append(format_double(p_.min)));
       }
-      if (s->value > max_) {
+      if (s->value > p_.max) {
         std::string what("probe: value ");
-        throw std::runtime_error(what.append(format_double(s->value)).append(" is above max ").append(format_double(max_)));
+        throw std::runtime_error(what.append(format_double(s->value)).append(" is above max ").append(format_double(p_.max)));
       }
     }
   }
   void finish(Context&) override {
-    if (count_ < min_count_) {
+    if (count_ < p_.min_count) {
       throw std::runtime_error("probe: received " + std::to_string(count_) + " messages, expected at least " +
-                               std::to_string(min_count_.get()));
+                               std::to_string(p_.min_count));
     }
-    if (max_count_ >= 0 && count_ > max_count_) {
+    if (p_.max_count >= 0 && count_ > p_.max_count) {
       throw std::runtime_error("probe: received " + std::to_string(count_) + " messages, expected at most " +
-                               std::to_string(max_count_.get()));
+                               std::to_string(p_.max_count));
     }
   }
 
  private:
   InputPort in_;
-  Param<bool> monotonic_;
-  Param<double> min_, max_;
-  Param<std::int64_t> min_count_, max_count_, throw_at_;
+  ProbeParams p_;
   std::int64_t count_ = 0;
   Time last_t_ = 0;
 };

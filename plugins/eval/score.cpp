@@ -1,5 +1,5 @@
 // eval.score: scores an estimate or a prediction against a reference (usually the rig's
-// truth), for the run summary's `metrics` (contract section 3). eval.prediction_error and
+// truth), for the run summary's `metrics` (docs/recording-format.md#metrics). eval.prediction_error and
 // eval.estimate_error are the same node with its value input typed (prediction, estimate),
 // so a pipeline that wires the wrong stream fails validation instead of scoring nonsense.
 //
@@ -16,7 +16,7 @@
 // (eq. 4.1) so far is published on `rmse` every `report_interval` seconds of scored time.
 // The scores are in the unit of the quantity scored (`unit`, by default the unit of the
 // truth `field`: m, m/s or m/s^2), which the summary and the printout carry; the `_m`
-// names of the metrics are the contract's.
+// names of the metrics are kept for every unit (docs/recording-format.md#metrics).
 #include <cmath>
 #include <deque>
 
@@ -31,6 +31,26 @@ struct Sample {
   double v;
 };
 
+struct ScoreParams {
+  std::string field = "tip_w";
+  double warmup = 0.0;            ///< s
+  double max_gap = 0.05;          ///< s
+  double report_interval = 0.1;   ///< s
+  std::string unit;
+
+  static void describe(FieldList<ScoreParams>& f) {
+    f.field(&ScoreParams::field, "field", "truth field used as the reference")
+        .choices({"tip_w", "tip_w_dot", "tip_w_ddot", "base_d", "base_v", "base_a"});
+    f.field(&ScoreParams::warmup, "warmup", "values before this time are not scored").unit("s").min(0);
+    f.field(&ScoreParams::max_gap, "max_gap", "longest reference gap to interpolate over").unit("s").range(1e-9, 1e6);
+    f.field(&ScoreParams::report_interval, "report_interval", "how often the running RMSE is published").unit("s").range(1e-6, 1e6);
+    f.field(&ScoreParams::unit, "unit",
+            "SI unit of the quantity scored, for the summary and the printout (m, m/s, m/s^2, V, ...); "
+            "empty: the unit of `field` (m for tip_w and base_d, m/s for tip_w_dot and base_v, m/s^2 for "
+            "tip_w_ddot and base_a)");
+  }
+};
+
 template <MessageType ValueType>
 class Score final : public Node {
  public:
@@ -41,23 +61,15 @@ class Score final : public Node {
     reference_in_ = spec.input("reference", MessageType::any).describe("scalar, estimate or truth");
     error_out_ = spec.output("error", MessageType::scalar, "value minus reference, at the value's time");
     rmse_out_ = spec.output("rmse", MessageType::scalar, "running RMSE of the scored values so far, in `unit`");
-    spec.param(field_, "field", "tip_w", "truth field used as the reference")
-        .choices({"tip_w", "tip_w_dot", "tip_w_ddot", "base_d", "base_v", "base_a"});
-    spec.param(warmup_, "warmup", 0.0, "values before this time are not scored").unit("s").min(0);
-    spec.param(max_gap_, "max_gap", 0.05, "longest reference gap to interpolate over").unit("s").range(1e-9, 1e6);
-    spec.param(report_interval_, "report_interval", 0.1, "how often the running RMSE is published").unit("s").range(1e-6, 1e6);
-    spec.param(unit_, "unit", "",
-               "SI unit of the quantity scored, for the summary and the printout (m, m/s, m/s^2, V, ...); "
-               "empty: the unit of `field` (m for tip_w and base_d, m/s for tip_w_dot and base_v, m/s^2 for "
-               "tip_w_ddot and base_a)");
+    spec.params(params_, "score");
   }
 
   void configure(ConfigureContext&) override {
-    if (!unit_.get().empty()) {
-      scored_unit_ = unit_;
+    if (!params_.unit.empty()) {
+      scored_unit_ = params_.unit;
       return;
     }
-    const std::string& f = field_.get();
+    const std::string& f = params_.field;
     scored_unit_ = f == "tip_w_dot" || f == "base_v" ? "m/s" : f == "tip_w_ddot" || f == "base_a" ? "m/s^2" : "m";
   }
 
@@ -83,21 +95,20 @@ class Score final : public Node {
         throw std::runtime_error("value input takes scalar, estimate or prediction, got " +
                                  std::string(message_type_name(m.type())));
       }
-      if (target >= seconds_to_time(warmup_)) pending_.push_back({target, value});
+      if (target >= seconds_to_time(params_.warmup)) pending_.push_back({target, value});
     }
     resolve(ctx);
   }
 
-  std::optional<EvalMetrics> metrics() const override {
-    EvalMetrics m;
-    m.n = n_;
-    if (n_ > 0) {
-      m.rmse_m = std::sqrt(sum_sq_error_ / static_cast<double>(n_));
-      m.rms_truth_m = std::sqrt(sum_sq_truth_ / static_cast<double>(n_));
-    }
-    m.max_abs_m = max_abs_;
-    m.unit = scored_unit_;
-    return m;
+  nlohmann::json metrics() const override {
+    // The summary's names end in _m for every unit (they were named for deflections);
+    // `unit` says what the values are in.
+    const double n = static_cast<double>(n_);
+    return {{"rmse_m", n_ > 0 ? std::sqrt(sum_sq_error_ / n) : 0.0},
+            {"max_abs_m", max_abs_},
+            {"n", n_},
+            {"rms_truth_m", n_ > 0 ? std::sqrt(sum_sq_truth_ / n) : 0.0},
+            {"unit", scored_unit_}};
   }
 
  private:
@@ -105,7 +116,7 @@ class Score final : public Node {
     if (const auto* s = std::get_if<Scalar>(&m.payload)) return s->value;
     if (const auto* e = std::get_if<Estimate>(&m.payload)) return e->value;
     if (const auto* t = std::get_if<Truth>(&m.payload)) {
-      const std::string& f = field_.get();
+      const std::string& f = params_.field;
       if (f == "tip_w") return t->tip_w;
       if (f == "tip_w_dot") return t->tip_w_dot;
       if (f == "tip_w_ddot") return t->tip_w_ddot;
@@ -128,7 +139,7 @@ class Score final : public Node {
       double ref = a.v;
       if (a.t < value.t) {
         const Sample& b = reference_[1];
-        if (b.t - a.t > seconds_to_time(max_gap_)) continue;
+        if (b.t - a.t > seconds_to_time(params_.max_gap)) continue;
         ref = a.v + (b.v - a.v) * static_cast<double>(value.t - a.t) / static_cast<double>(b.t - a.t);
       }
       const double err = value.v - ref;
@@ -139,16 +150,15 @@ class Score final : public Node {
       ctx.publish(error_out_, value.t, Scalar{err}, std::max(ctx.now(), value.t));
       if (next_report_ < 0 || value.t >= next_report_) {
         ctx.publish(rmse_out_, value.t, Scalar{std::sqrt(sum_sq_error_ / static_cast<double>(n_))}, std::max(ctx.now(), value.t));
-        next_report_ = value.t + seconds_to_time(report_interval_);
+        next_report_ = value.t + seconds_to_time(params_.report_interval);
       }
     }
   }
 
   InputPort value_in_, reference_in_;
   OutputPort error_out_, rmse_out_;
-  Param<std::string> field_, unit_;
+  ScoreParams params_;
   std::string scored_unit_ = "m";
-  Param<double> warmup_, max_gap_, report_interval_;
   Time next_report_ = -1;
   std::deque<Sample> reference_;
   std::deque<Sample> pending_;

@@ -1,4 +1,4 @@
-// replay.recording: re-publishes a recording (contract section 5) under its original
+// replay.recording: re-publishes a recording (docs/recording-format.md#replaying-a-recording) under its original
 // topic names, each message at its t_avail (images) or t (everything else), so that a
 // processing graph runs on a recording exactly as on the source that made it.
 //
@@ -23,19 +23,29 @@ namespace {
 
 namespace fs = std::filesystem;
 
+struct ReplayParams {
+  std::string dir;
+  std::vector<std::string> topics;
+  double speed = 1.0;
+
+  static void describe(FieldList<ReplayParams>& f) {
+    f.field(&ReplayParams::dir, "dir", "recording directory (relative: to the pipeline file; given by --set: to the current directory)")
+        .required()
+        .path();
+    f.field(&ReplayParams::topics, "topics", "topics to replay (empty: all)");
+    f.field(&ReplayParams::speed, "speed", "realtime pacing: simulated seconds per wall second").range(1e-3, 1e3);
+  }
+};
+
 class RecordingReplay final : public Node {
  public:
   void setup(NodeSpec& spec) override {
     spec.source();
-    spec.param(dir_, "dir", "", "recording directory (relative: to the pipeline file; given by --set: to the current directory)")
-        .required()
-        .path();
-    spec.param(topics_, "topics", std::vector<std::string>{}, "topics to replay (empty: all)");
-    spec.param(speed_, "speed", 1.0, "realtime pacing: simulated seconds per wall second").range(1e-3, 1e3);
+    spec.params(params_, "replay");
   }
 
   void configure(ConfigureContext& ctx) override {
-    fs::path dir(dir_.get());
+    fs::path dir(params_.dir);
     if (dir.is_relative()) dir = fs::path(ctx.pipeline_dir()) / dir;
     path_ = dir.lexically_normal().string();
     RecordingMeta meta;
@@ -44,14 +54,14 @@ class RecordingReplay final : public Node {
     } catch (const std::exception& e) {
       throw ConfigError(e.what(), "dir");
     }
-    for (const auto& wanted : topics_.get()) {
+    for (const auto& wanted : params_.topics) {
       bool found = false;
       for (const auto& t : meta.topics) found |= t.topic == wanted;
       if (!found) throw ConfigError("recording " + path_ + " has no topic '" + wanted + "'", "topics");
     }
     for (const auto& t : meta.topics) {
       if (t.topic.rfind("runtime/", 0) == 0) continue;
-      const auto& wanted = topics_.get();
+      const auto& wanted = params_.topics;
       if (!wanted.empty() && std::find(wanted.begin(), wanted.end(), t.topic) == wanted.end()) continue;
       Stream s;
       try {
@@ -62,7 +72,7 @@ class RecordingReplay final : public Node {
       s.port = ctx.add_output(t.topic, t.type, t.topic);
       streams_.push_back(std::move(s));
     }
-    ctx.request_realtime_speed(speed_);
+    ctx.request_realtime_speed(params_.speed);
   }
 
   void process(Context& ctx) override {
@@ -120,9 +130,7 @@ class RecordingReplay final : public Node {
     }
   }
 
-  Param<std::string> dir_;
-  Param<std::vector<std::string>> topics_;
-  Param<double> speed_;
+  ReplayParams params_;
   std::string path_;
   std::vector<Stream> streams_;
   bool started_ = false;
