@@ -26,3 +26,6 @@ function(tipcast_add_plugin_gtest name)
   target_link_libraries(${name} PRIVATE tipcast_plugin_test_harness)
   add_dependencies(${name} tipcast_testnodes)
 endfunction()
+
+# Every kind's parameter schema comes from described structs (issue 18), for all plugins.
+tipcast_add_plugin_gtest(plugin_param_schema_test param_schema_test.cpp)

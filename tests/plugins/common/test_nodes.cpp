@@ -21,51 +21,61 @@ namespace {
 
 using namespace tipcast;
 
+struct SequenceParams {
+  std::string type = "scalar";
+  std::vector<double> t, t_avail, value, t_target;
+
+  static void describe(FieldList<SequenceParams>& f) {
+    f.field(&SequenceParams::type, "type", "payload type").choices({"scalar", "estimate", "prediction", "truth", "vector3", "count"});
+    f.field(&SequenceParams::t, "t", "capture time of each row").unit("s");
+    f.field(&SequenceParams::t_avail, "t_avail", "delivery time of each row (empty: t)").unit("s");
+    f.field(&SequenceParams::value, "value", "value of each row");
+    f.field(&SequenceParams::t_target, "t_target", "prediction target of each row (empty: t)").unit("s");
+  }
+  Time delivery(std::size_t i) const { return seconds_to_time(t_avail.empty() ? t[i] : t_avail[i]); }
+  /// One entry per row in each list; rows delivered in order, none before its capture time.
+  std::optional<FieldProblem> validate() const {
+    const std::size_t n = t.size();
+    if (value.size() != n) return FieldProblem{"value", "needs one entry per t"};
+    if (!t_avail.empty() && t_avail.size() != n) return FieldProblem{"t_avail", "needs one entry per t"};
+    if (!t_target.empty() && t_target.size() != n) return FieldProblem{"t_target", "needs one entry per t"};
+    for (std::size_t i = 0; i < n; ++i) {
+      if (i > 0 && delivery(i) < delivery(i - 1)) return FieldProblem{"t_avail", "delivery times must not decrease"};
+      if (delivery(i) < seconds_to_time(t[i])) return FieldProblem{"t_avail", "must not be before t"};
+    }
+    return std::nullopt;
+  }
+};
+
 class Sequence final : public Node {
  public:
   void setup(NodeSpec& spec) override {
     spec.source();
-    spec.param(type_, "type", "scalar", "payload type")
-        .choices({"scalar", "estimate", "prediction", "truth", "vector3", "count"});
-    spec.param(t_, "t", std::vector<double>{}, "capture time of each row").unit("s");
-    spec.param(t_avail_, "t_avail", std::vector<double>{}, "delivery time of each row (empty: t)").unit("s");
-    spec.param(value_, "value", std::vector<double>{}, "value of each row");
-    spec.param(t_target_, "t_target", std::vector<double>{}, "prediction target of each row (empty: t)").unit("s");
+    spec.params(p_, "sequence");
   }
 
   void configure(ConfigureContext& ctx) override {
-    const std::size_t n = t_.get().size();
-    if (value_.get().size() != n) throw ConfigError("value needs one entry per t", "value");
-    if (!t_avail_.get().empty() && t_avail_.get().size() != n) throw ConfigError("t_avail needs one entry per t", "t_avail");
-    if (!t_target_.get().empty() && t_target_.get().size() != n) throw ConfigError("t_target needs one entry per t", "t_target");
-    for (std::size_t i = 0; i < n; ++i) {
-      if (i > 0 && delivery(i) < delivery(i - 1)) throw ConfigError("delivery times must not decrease", "t_avail");
-      if (delivery(i) < seconds_to_time(t_.get()[i])) throw ConfigError("t_avail must not be before t", "t_avail");
-    }
-    type_enum_ = *message_type_from_name(type_.get());
+    type_enum_ = *message_type_from_name(p_.type);
     out_ = ctx.add_output("out", type_enum_);
   }
 
   void process(Context& ctx) override {
-    while (next_ < t_.get().size() && delivery(next_) <= ctx.now()) {
-      ctx.publish(out_, seconds_to_time(t_.get()[next_]), payload(next_), delivery(next_));
+    while (next_ < p_.t.size() && p_.delivery(next_) <= ctx.now()) {
+      ctx.publish(out_, seconds_to_time(p_.t[next_]), payload(next_), p_.delivery(next_));
       ++next_;
     }
-    if (next_ < t_.get().size()) ctx.wake_at(delivery(next_));
+    if (next_ < p_.t.size()) ctx.wake_at(p_.delivery(next_));
   }
 
  private:
-  Time delivery(std::size_t i) const {
-    return seconds_to_time(t_avail_.get().empty() ? t_.get()[i] : t_avail_.get()[i]);
-  }
 
   Payload payload(std::size_t i) const {
-    const double v = value_.get()[i];
+    const double v = p_.value[i];
     switch (type_enum_) {
       case MessageType::estimate:
         return Estimate{v, 0.0, 0.0};
       case MessageType::prediction:
-        return Prediction{seconds_to_time(t_target_.get().empty() ? t_.get()[i] : t_target_.get()[i]), v, 0.0};
+        return Prediction{seconds_to_time(p_.t_target.empty() ? p_.t[i] : p_.t_target[i]), v, 0.0};
       case MessageType::truth:
         return Truth{v, 10 * v, 100 * v, -v, -10 * v, -100 * v};
       case MessageType::vector3:
@@ -77,8 +87,7 @@ class Sequence final : public Node {
     }
   }
 
-  Param<std::string> type_;
-  Param<std::vector<double>> t_, t_avail_, value_, t_target_;
+  SequenceParams p_;
   MessageType type_enum_ = MessageType::scalar;
   OutputPort out_;
   std::size_t next_ = 0;
