@@ -19,6 +19,7 @@
 #include <string>
 
 #include "sensor_node_params.hpp"
+#include "tipcast/models/constant_bounds.hpp"
 #include "tipcast/node.hpp"
 #include "tipcast/plugin.hpp"
 #include "tipcast/rig/accelerometer.hpp"
@@ -45,7 +46,9 @@ struct LinearTrackParams {
         .range(0.01, 100);
     f.field(&P::length, "length", "path length").unit("m").range(0.01, 10);
     f.field(&P::start, "start", "time the carriage starts moving").unit("s").range(0, 1e6);
-    f.field(&P::gravity, "gravity", "gravitational acceleration (on z)").unit("m/s^2").range(0, 100);
+    f.field(&P::gravity, "gravity", "gravitational acceleration (on z)")
+        .unit("m/s^2")
+        .range(models::bounds::kGravity.min, models::bounds::kGravity.max);
   }
 
   /// The cruise speed must be reached within the path: speed^2 / acceleration <= length.

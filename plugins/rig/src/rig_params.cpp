@@ -1,24 +1,35 @@
 #include "tipcast/rig/rig_params.hpp"
 
+#include "tipcast/models/constant_bounds.hpp"
+
 namespace tipcast::rig {
 
+// The quantities the thesis models describe too (the motor's k_e, k_i, R, L and viscous
+// friction, all at the gear output as here; gravity, the wheel radius, the beam, the
+// payload) take their bounds from models/constant_bounds.hpp, so both accept the same
+// values; the rig's own quantities keep theirs.
 void RigParams::describe(FieldList<RigParams>& f) {
-  f.field(&RigParams::inductance, "inductance", "armature inductance L (Table 4.4)").unit("H").range(1e-6, 1.0);
-  f.field(&RigParams::resistance, "resistance", "armature resistance R (Table 4.4)").unit("Ohm").range(0.01, 1000.0);
+  namespace bounds = models::bounds;
+  f.field(&RigParams::inductance, "inductance", "armature inductance L (Table 4.4)")
+      .unit("H")
+      .range(bounds::kInductance.min, bounds::kInductance.max);
+  f.field(&RigParams::resistance, "resistance", "armature resistance R (Table 4.4)")
+      .unit("Ohm")
+      .range(bounds::kResistance.min, bounds::kResistance.max);
   f.field(&RigParams::emf_constant, "emf_constant", "back EMF constant k_e at the gear output (Table 4.4)")
       .unit("V s/rad")
-      .range(1e-4, 100.0);
+      .range(bounds::kEmfConstant.min, bounds::kEmfConstant.max);
   f.field(&RigParams::torque_constant, "torque_constant",
           "torque constant k_i at the gear output, gear efficiency included (Table 4.4)")
       .unit("N m/A")
-      .range(1e-4, 100.0);
+      .range(bounds::kTorqueConstant.min, bounds::kTorqueConstant.max);
   f.field(&RigParams::gear_ratio, "gear_ratio", "gearbox ratio N (46.85:1)").range(1.0, 1000.0);
   f.field(&RigParams::rotor_inertia, "rotor_inertia", "rotor inertia at the motor shaft; reflected as J_r N^2")
       .unit("kg m^2")
       .range(1e-9, 1e-3);
   f.field(&RigParams::gear_viscous, "gear_viscous", "viscous friction of motor and gear at the output (Table 4.4)")
       .unit("N m s/rad")
-      .range(0.0, 1.0);
+      .range(bounds::kViscous.min, bounds::kViscous.max);
   f.field(&RigParams::gear_coulomb, "gear_coulomb", "Coulomb friction of motor and gear at the output (Table 4.4)")
       .unit("N m")
       .range(0.0, 1.0);
@@ -35,9 +46,13 @@ void RigParams::describe(FieldList<RigParams>& f) {
   f.field(&RigParams::initial_play, "initial_play", "where the gear starts in its play (1: teeth in contact for driving forward)")
       .range(-1.0, 1.0);
   f.field(&RigParams::platform_mass, "platform_mass", "platform without beam and tip box (D.11)").unit("kg").range(0.1, 100.0);
-  f.field(&RigParams::wheel_radius, "wheel_radius", "driving wheel radius (65 mm wheel)").unit("m").range(0.005, 0.5);
+  f.field(&RigParams::wheel_radius, "wheel_radius", "driving wheel radius (65 mm wheel)")
+      .unit("m")
+      .range(bounds::kWheelRadius.min, bounds::kWheelRadius.max);
   f.field(&RigParams::wheel_inertia, "wheel_inertia", "driving wheel's own inertia").unit("kg m^2").range(0.0, 0.1);
-  f.field(&RigParams::gravity, "gravity", "gravitational acceleration").unit("m/s^2").range(0.0, 100.0);
+  f.field(&RigParams::gravity, "gravity", "gravitational acceleration")
+      .unit("m/s^2")
+      .range(bounds::kGravity.min, bounds::kGravity.max);
   f.field(&RigParams::rolling_static, "rolling_static", "breakaway rolling resistance torque / (m g R_w)").range(0.0, 1.0);
   f.field(&RigParams::rolling_coulomb, "rolling_coulomb", "sliding rolling resistance torque / (m g R_w)").range(0.0, 1.0);
   f.field(&RigParams::rolling_viscous, "rolling_viscous", "speed-proportional rolling resistance at the wheel")
@@ -51,13 +66,21 @@ void RigParams::describe(FieldList<RigParams>& f) {
       .range(0.0, 100.0);
   f.field(&RigParams::youngs_modulus, "youngs_modulus", "beam Young's modulus E (Table 5.1; the calibration scales EI)")
       .unit("Pa")
-      .range(1e9, 1e12);
-  f.field(&RigParams::beam_width, "beam_width", "beam width b").unit("m").range(1e-4, 1.0);
-  f.field(&RigParams::beam_thickness, "beam_thickness", "beam thickness h (vibration across it)").unit("m").range(1e-5, 0.1);
-  f.field(&RigParams::beam_length, "beam_length", "beam length L").unit("m").range(0.01, 10.0);
-  f.field(&RigParams::beam_density, "beam_density", "beam density rho").unit("kg/m^3").range(1.0, 1e5);
+      .range(bounds::kYoungsModulus.min, bounds::kYoungsModulus.max);
+  f.field(&RigParams::beam_width, "beam_width", "beam width b").unit("m").range(bounds::kBeamWidth.min, bounds::kBeamWidth.max);
+  f.field(&RigParams::beam_thickness, "beam_thickness", "beam thickness h (vibration across it)")
+      .unit("m")
+      .range(bounds::kBeamThickness.min, bounds::kBeamThickness.max);
+  f.field(&RigParams::beam_length, "beam_length", "beam length L")
+      .unit("m")
+      .range(bounds::kBeamLength.min, bounds::kBeamLength.max);
+  f.field(&RigParams::beam_density, "beam_density", "beam density rho")
+      .unit("kg/m^3")
+      .range(bounds::kBeamDensity.min, bounds::kBeamDensity.max);
   f.field(&RigParams::tip_mass, "tip_mass", "LED box and accelerometer at the tip").unit("kg").range(0.0, 10.0);
-  f.field(&RigParams::payload, "payload", "payload at the tip (args.payload)").unit("kg").range(0.0, 10.0);
+  f.field(&RigParams::payload, "payload", "payload at the tip (args.payload)")
+      .unit("kg")
+      .range(bounds::kPayload.min, bounds::kPayload.max);
   f.field(&RigParams::damping_ratio, "damping_ratio", "damping ratio of the first bending mode (D.12)").range(0.0, 0.9);
   f.field(&RigParams::damping_ratio_higher, "damping_ratio_higher", "damping ratio of the second and higher modes")
       .range(0.0, 0.9);

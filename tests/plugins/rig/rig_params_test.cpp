@@ -14,6 +14,7 @@
 
 #include "sensor_node_params.hpp"
 #include "test_support.hpp"
+#include "tipcast/models/constant_bounds.hpp"
 #include "tipcast/models/voltage_schedule.hpp"
 #include "tipcast/plugin_registry.hpp"
 #include "tipcast/rig/accelerometer.hpp"
@@ -138,7 +139,7 @@ TEST(RigParams, MflmDeclaresTheLibraryStructsAndNodeStructsOnly) {
   EXPECT_EQ(d->spec.find_param("drive")->choices, (std::vector<std::string>{"step", "cycle"}));
   EXPECT_EQ(d->spec.find_param("modes")->type, ParamType::integer);
   EXPECT_EQ(d->spec.find_param("modes")->default_value, ParamValue{std::int64_t{2}});
-  EXPECT_EQ(d->spec.find_param("table_beam_mass")->default_value, ParamValue{models::kD12LightestMass});
+  EXPECT_EQ(d->spec.find_param("table_beam_mass")->default_value, ParamValue{models::kD12BeamMass});
 }
 
 TEST(RigParams, BenchRigsDeclareTheSameStructsAsTheMflm) {
@@ -162,6 +163,29 @@ TEST(RigParams, BenchRigsDeclareTheSameStructsAsTheMflm) {
     if (!library.count(n)) own.insert(n);
   }
   EXPECT_EQ(own, (std::set<std::string>{"speed", "acceleration", "length", "start", "gravity"}));
+}
+
+TEST(RigParams, QuantitiesTheModelsShareTakeTheModelsBounds) {
+  const std::map<std::string, models::Bounds> shared = {
+      {"emf_constant", models::bounds::kEmfConstant},       {"torque_constant", models::bounds::kTorqueConstant},
+      {"resistance", models::bounds::kResistance},          {"inductance", models::bounds::kInductance},
+      {"gear_viscous", models::bounds::kViscous},           {"gravity", models::bounds::kGravity},
+      {"wheel_radius", models::bounds::kWheelRadius},       {"youngs_modulus", models::bounds::kYoungsModulus},
+      {"beam_width", models::bounds::kBeamWidth},           {"beam_thickness", models::bounds::kBeamThickness},
+      {"beam_length", models::bounds::kBeamLength},         {"beam_density", models::bounds::kBeamDensity},
+      {"payload", models::bounds::kPayload}};
+  for (const std::string kind : {"rig.mflm", "rig.beam_bench"}) {
+    const auto d = declare(kind);
+    for (const auto& [name, b] : shared) {
+      const ParamSpec* p = d->spec.find_param(name);
+      ASSERT_TRUE(p) << kind << "." << name;
+      EXPECT_EQ(p->min, b.min) << kind << "." << name;
+      EXPECT_EQ(p->max, b.max) << kind << "." << name;
+    }
+  }
+  const auto track = declare("rig.linear_track");
+  EXPECT_EQ(track->spec.find_param("gravity")->min, models::bounds::kGravity.min);
+  EXPECT_EQ(track->spec.find_param("gravity")->max, models::bounds::kGravity.max);
 }
 
 TEST(RigParams, EveryLibraryDefaultPassesItsOwnChecks) {
