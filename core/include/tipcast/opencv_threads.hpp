@@ -12,8 +12,7 @@
 namespace tipcast {
 
 /// Makes OpenCV run its functions sequentially (cv::setNumThreads(0)), once per process.
-/// Called by the classes that run OpenCV's image processing (the LED tracker, the ceiling
-/// marker finder, the rig's webcam, the devices' camera) before their first frame.
+/// Whatever runs OpenCV's image processing inside a node calls it before its first frame.
 void keep_opencv_on_calling_thread();
 
 }  // namespace tipcast

@@ -39,39 +39,60 @@ namespace tipcast::faults {
 
 namespace {
 
+struct AccelFaultParams {
+  double limit = 0.0;
+  std::string limit_axes = "xyz";
+  double nan_start = 0.0;
+  std::int64_t nan_count = std::int64_t{0};
+  std::string stuck_axis = "none";
+  double stuck_start = 0.0;
+  double stuck_duration = 0.0;
+  std::int64_t decimate = std::int64_t{1};
+  double decimate_from = 0.0;
+  double backwards_at = 0.0;
+  std::int64_t backwards_count = std::int64_t{0};
+  double backwards_step = 0.001;
+  double report_interval = 5.0;
+
+  static void describe(FieldList<AccelFaultParams>& f) {
+    using P = AccelFaultParams;
+    f.field(&P::limit, "limit", "saturation: the axes of limit_axes clipped to +-limit (0: none)").range(0, 1e9);
+    f.field(&P::limit_axes, "limit_axes", "the axes that saturate").choices({"x", "y", "z", "xy", "xz", "yz", "xyz"});
+    f.field(&P::nan_start, "nan_start", "time from which the NaN burst begins").unit("s").range(0, 1e9);
+    f.field(&P::nan_count, "nan_count", "samples in the NaN burst (0: none)").range(0, 1000000000);
+    f.field(&P::stuck_axis, "stuck_axis", "axis that gets stuck").choices({"none", "x", "y", "z"});
+    f.field(&P::stuck_start, "stuck_start", "time the axis gets stuck").unit("s").range(0, 1e9);
+    f.field(&P::stuck_duration, "stuck_duration", "how long it stays stuck").unit("s").range(0, 1e9);
+    f.field(&P::decimate, "decimate", "rate change: keep every N-th sample (1: all)").range(1, 1000000);
+    f.field(&P::decimate_from, "decimate_from", "time from which the rate is divided").unit("s").range(0, 1e9);
+    f.field(&P::backwards_at, "backwards_at", "time from which timestamps go backwards").unit("s").range(0, 1e9);
+    f.field(&P::backwards_count, "backwards_count", "samples published with an earlier t (0: none)").range(0, 1000000000);
+    f.field(&P::backwards_step, "backwards_step", "how much earlier their t is").unit("s").range(1e-9, 1e6);
+    f.field(&P::report_interval, "report_interval", "how often the counts are published as an event (0: never)").unit("s").range(0, 1e9);
+  }
+};
+
 class AccelFaults final : public Node {
  public:
   void setup(NodeSpec& spec) override {
     in_ = spec.input("in", MessageType::vector3).describe("accelerometer samples (calibrated accel/accel, or rig/accel)");
     out_ = spec.output("out", MessageType::vector3, "the same samples with the faults applied");
-    spec.param(limit_, "limit", 0.0, "saturation: the axes of limit_axes clipped to +-limit (0: none)").range(0, 1e9);
-    spec.param(limit_axes_, "limit_axes", "xyz", "the axes that saturate").choices({"x", "y", "z", "xy", "xz", "yz", "xyz"});
-    spec.param(nan_start_, "nan_start", 0.0, "time from which the NaN burst begins").unit("s").range(0, 1e9);
-    spec.param(nan_count_, "nan_count", std::int64_t{0}, "samples in the NaN burst (0: none)").range(0, 1000000000);
-    spec.param(stuck_axis_, "stuck_axis", "none", "axis that gets stuck").choices({"none", "x", "y", "z"});
-    spec.param(stuck_start_, "stuck_start", 0.0, "time the axis gets stuck").unit("s").range(0, 1e9);
-    spec.param(stuck_duration_, "stuck_duration", 0.0, "how long it stays stuck").unit("s").range(0, 1e9);
-    spec.param(decimate_, "decimate", std::int64_t{1}, "rate change: keep every N-th sample (1: all)").range(1, 1000000);
-    spec.param(decimate_from_, "decimate_from", 0.0, "time from which the rate is divided").unit("s").range(0, 1e9);
-    spec.param(backwards_at_, "backwards_at", 0.0, "time from which timestamps go backwards").unit("s").range(0, 1e9);
-    spec.param(backwards_count_, "backwards_count", std::int64_t{0}, "samples published with an earlier t (0: none)").range(0, 1000000000);
-    spec.param(backwards_step_, "backwards_step", 0.001, "how much earlier their t is").unit("s").range(1e-9, 1e6);
-    spec.param(report_interval_, "report_interval", 5.0, "how often the counts are published as an event (0: never)").unit("s").range(0, 1e9);
+    spec.params(params_, "accelerometer faults");
   }
 
   void process(Context& ctx) override {
     const Message& m = ctx.input();
     const double t = time_to_seconds(m.t);
-    if (report_interval_ > 0 && t >= next_report_) {
+    if (params_.report_interval > 0 && t >= next_report_) {
       const std::string now = tally();
       if (now != last_tally_ && samples_ > 0) note(ctx, "so far: " + now);
       last_tally_ = now;
-      next_report_ = (std::floor(t / report_interval_) + 1) * report_interval_;
+      next_report_ = (std::floor(t / params_.report_interval) + 1) * params_.report_interval;
     }
     ++samples_;
-    if (decimate_ > 1 && t >= decimate_from_) {
-      if (kept_since_ == 0) note(ctx, "rate divided by " + std::to_string(decimate_.get()) + " from t=" + std::to_string(t) + " s");
-      if (kept_since_++ % decimate_.get() != 0) {
+    if (params_.decimate > 1 && t >= params_.decimate_from) {
+      if (kept_since_ == 0) note(ctx, "rate divided by " + std::to_string(params_.decimate) + " from t=" + std::to_string(t) + " s");
+      if (kept_since_++ % params_.decimate != 0) {
         ++decimated_;
         ctx.count_drop();
         return;
@@ -79,57 +100,57 @@ class AccelFaults final : public Node {
     }
     Vector3 v = m.as<Vector3>();
     Time out_t = m.t;
-    if (backwards_count_ > 0 && backwards_ == static_cast<std::uint64_t>(backwards_count_.get()) && !backwards_over_) {
+    if (params_.backwards_count > 0 && backwards_ == static_cast<std::uint64_t>(params_.backwards_count) && !backwards_over_) {
       backwards_over_ = true;
       note(ctx, "timestamps in order again at t=" + std::to_string(t) + " s after " + std::to_string(backwards_) + " early ones");
     }
-    if (backwards_count_ > 0 && t >= backwards_at_ && backwards_ < static_cast<std::uint64_t>(backwards_count_.get())) {
+    if (params_.backwards_count > 0 && t >= params_.backwards_at && backwards_ < static_cast<std::uint64_t>(params_.backwards_count)) {
       if (backwards_ == 0)
-        note(ctx, std::to_string(backwards_count_.get()) + " timestamps " + std::to_string(backwards_step_.get()) +
+        note(ctx, std::to_string(params_.backwards_count) + " timestamps " + std::to_string(params_.backwards_step) +
                       " s early from t=" + std::to_string(t) + " s");
       ++backwards_;
-      out_t -= seconds_to_time(backwards_step_);
+      out_t -= seconds_to_time(params_.backwards_step);
     }
-    double* axis = stuck_axis_.get() == "x" ? &v.x : stuck_axis_.get() == "y" ? &v.y : stuck_axis_.get() == "z" ? &v.z : nullptr;
+    double* axis = params_.stuck_axis == "x" ? &v.x : params_.stuck_axis == "y" ? &v.y : params_.stuck_axis == "z" ? &v.z : nullptr;
     if (axis) {
-      if (stuck_duration_ > 0 && t >= stuck_start_ && t < stuck_start_ + stuck_duration_) {
+      if (params_.stuck_duration > 0 && t >= params_.stuck_start && t < params_.stuck_start + params_.stuck_duration) {
         if (!stuck_value_) {
           stuck_value_ = have_last_ ? last_axis_ : *axis;
-          note(ctx, "axis " + stuck_axis_.get() + " stuck at " + std::to_string(*stuck_value_) + " from t=" + std::to_string(t) +
-                        " s for " + std::to_string(stuck_duration_.get()) + " s");
+          note(ctx, "axis " + params_.stuck_axis + " stuck at " + std::to_string(*stuck_value_) + " from t=" + std::to_string(t) +
+                        " s for " + std::to_string(params_.stuck_duration) + " s");
         }
         ++stuck_;
         *axis = *stuck_value_;
       } else {
         if (stuck_value_ && !stuck_over_) {
           stuck_over_ = true;
-          note(ctx, "axis " + stuck_axis_.get() + " free again at t=" + std::to_string(t) + " s after " + std::to_string(stuck_) +
+          note(ctx, "axis " + params_.stuck_axis + " free again at t=" + std::to_string(t) + " s after " + std::to_string(stuck_) +
                         " stuck samples");
         }
         last_axis_ = *axis;
         have_last_ = true;
       }
     }
-    if (limit_ > 0) {
-      const double l = limit_;
+    if (params_.limit > 0) {
+      const double l = params_.limit;
       bool clipped = false;
       for (const auto& [name, value] : {std::pair{'x', &v.x}, std::pair{'y', &v.y}, std::pair{'z', &v.z}}) {
-        if (limit_axes_.get().find(name) == std::string::npos || std::abs(*value) <= l) continue;
+        if (params_.limit_axes.find(name) == std::string::npos || std::abs(*value) <= l) continue;
         clipped = true;
         *value = std::clamp(*value, -l, l);
       }
       if (clipped) {
         if (clipped_ == 0)
-          note(ctx, "saturating " + limit_axes_.get() + " at +-" + std::to_string(l) + ", first at t=" + std::to_string(t) + " s");
+          note(ctx, "saturating " + params_.limit_axes + " at +-" + std::to_string(l) + ", first at t=" + std::to_string(t) + " s");
         ++clipped_;
       }
     }
-    if (nan_count_ > 0 && nan_ == static_cast<std::uint64_t>(nan_count_.get()) && !nan_over_) {
+    if (params_.nan_count > 0 && nan_ == static_cast<std::uint64_t>(params_.nan_count) && !nan_over_) {
       nan_over_ = true;
       note(ctx, "NaN burst over at t=" + std::to_string(t) + " s after " + std::to_string(nan_) + " samples");
     }
-    if (nan_count_ > 0 && t >= nan_start_ && nan_ < static_cast<std::uint64_t>(nan_count_.get())) {
-      if (nan_ == 0) note(ctx, std::to_string(nan_count_.get()) + " NaN samples from t=" + std::to_string(t) + " s");
+    if (params_.nan_count > 0 && t >= params_.nan_start && nan_ < static_cast<std::uint64_t>(params_.nan_count)) {
+      if (nan_ == 0) note(ctx, std::to_string(params_.nan_count) + " NaN samples from t=" + std::to_string(t) + " s");
       ++nan_;
       const double nan = std::numeric_limits<double>::quiet_NaN();
       v = Vector3{nan, nan, nan};
@@ -148,10 +169,7 @@ class AccelFaults final : public Node {
 
   InputPort in_;
   OutputPort out_;
-  Param<double> limit_, nan_start_, stuck_start_, stuck_duration_, decimate_from_, backwards_at_, backwards_step_,
-      report_interval_;
-  Param<std::int64_t> nan_count_, decimate_, backwards_count_;
-  Param<std::string> stuck_axis_, limit_axes_;
+  AccelFaultParams params_;
 
   std::uint64_t samples_ = 0, decimated_ = 0, backwards_ = 0, stuck_ = 0, clipped_ = 0, nan_ = 0, kept_since_ = 0;
   std::optional<double> stuck_value_;

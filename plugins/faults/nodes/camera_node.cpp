@@ -44,27 +44,48 @@ std::vector<std::string> carried_types() {
 
 constexpr double kMaxHold = 0.25;  // s a held message waits for one to overtake it
 
+struct CameraFaultParams {
+  std::string type = "image";
+  double outage_start = 0.0;
+  double outage_duration = 0.0;
+  double lag_jump_at = 0.0;
+  double lag_jump = 0.0;
+  double disorder = 0.0;
+  double duplicate = 0.0;
+  double disorder_from = 0.0;
+  double disorder_until = 1e9;
+  double report_interval = 5.0;
+
+  static void describe(FieldList<CameraFaultParams>& f) {
+    using P = CameraFaultParams;
+    f.field(&P::type, "type", "message type carried (in and out)").choices(carried_types());
+    f.field(&P::outage_start, "outage_start", "capture time at which the outage begins").unit("s").range(0, 1e9);
+    f.field(&P::outage_duration, "outage_duration", "length of the outage (0: none)").unit("s").range(0, 1e9);
+    f.field(&P::lag_jump_at, "lag_jump_at", "capture time from which messages are delivered later").unit("s").range(0, 1e9);
+    f.field(&P::lag_jump, "lag_jump", "extra delivery lag from lag_jump_at on (0: none)").unit("s").range(0, 10);
+    f.field(&P::disorder, "disorder", "probability that a message is delivered after the next one").range(0, 1);
+    f.field(&P::duplicate, "duplicate", "probability that a message is delivered twice").range(0, 1);
+    f.field(&P::disorder_from, "disorder_from", "disorder and duplicates apply from this capture time").unit("s").range(0, 1e9);
+    f.field(&P::disorder_until, "disorder_until", "... until this capture time").unit("s").range(0, 1e9);
+    f.field(&P::report_interval, "report_interval", "how often the counts are published as an event (0: never)").unit("s").range(0, 1e9);
+  }
+  std::optional<FieldProblem> validate() const {
+    if (disorder_until < disorder_from) return FieldProblem{"disorder_until", "is before disorder_from"};
+    return std::nullopt;
+  }
+};
+
 class CameraFaults final : public Node {
  public:
   void setup(NodeSpec& spec) override {
-    spec.param(type_, "type", "image", "message type carried (in and out)").choices(carried_types());
+    spec.params(params_, "camera faults");
     in_ = spec.input("in", MessageType::image).describe("the camera stream (rig/camera), t = capture time");
-    spec.param(outage_start_, "outage_start", 0.0, "capture time at which the outage begins").unit("s").range(0, 1e9);
-    spec.param(outage_duration_, "outage_duration", 0.0, "length of the outage (0: none)").unit("s").range(0, 1e9);
-    spec.param(lag_jump_at_, "lag_jump_at", 0.0, "capture time from which messages are delivered later").unit("s").range(0, 1e9);
-    spec.param(lag_jump_, "lag_jump", 0.0, "extra delivery lag from lag_jump_at on (0: none)").unit("s").range(0, 10);
-    spec.param(disorder_, "disorder", 0.0, "probability that a message is delivered after the next one").range(0, 1);
-    spec.param(duplicate_, "duplicate", 0.0, "probability that a message is delivered twice").range(0, 1);
-    spec.param(disorder_from_, "disorder_from", 0.0, "disorder and duplicates apply from this capture time").unit("s").range(0, 1e9);
-    spec.param(disorder_until_, "disorder_until", 1e9, "... until this capture time").unit("s").range(0, 1e9);
-    spec.param(report_interval_, "report_interval", 5.0, "how often the counts are published as an event (0: never)").unit("s").range(0, 1e9);
   }
 
   void configure(ConfigureContext& ctx) override {
-    const MessageType t = *message_type_from_name(type_.get());
+    const MessageType t = *message_type_from_name(params_.type);
     ctx.set_input_type(in_, t);
     out_ = ctx.add_output("out", t);
-    if (disorder_until_ < disorder_from_) throw ConfigError("disorder_until is before disorder_from", "disorder_until");
   }
 
   void process(Context& ctx) override {
@@ -75,16 +96,16 @@ class CameraFaults final : public Node {
     }
     const Message& m = ctx.input();
     const double t = time_to_seconds(m.t);
-    if (report_interval_ > 0 && t >= next_report_) {
+    if (params_.report_interval > 0 && t >= next_report_) {
       const std::string now = tally();
       if (now != last_tally_ && messages_ > 0) ctx.event("so far: " + now);
       last_tally_ = now;
-      next_report_ = (std::floor(t / report_interval_) + 1) * report_interval_;
+      next_report_ = (std::floor(t / params_.report_interval) + 1) * params_.report_interval;
     }
     ++messages_;
-    if (outage_duration_ > 0 && t >= outage_start_ && t < outage_start_ + outage_duration_) {
+    if (params_.outage_duration > 0 && t >= params_.outage_start && t < params_.outage_start + params_.outage_duration) {
       if (withheld_in_outage_ == 0)
-        ctx.event("outage from t=" + std::to_string(t) + " s for " + std::to_string(outage_duration_.get()) +
+        ctx.event("outage from t=" + std::to_string(t) + " s for " + std::to_string(params_.outage_duration) +
                   " s: withholding frames");
       ++withheld_;
       ++withheld_in_outage_;
@@ -97,18 +118,18 @@ class CameraFaults final : public Node {
                 " frames withheld");
     }
     Time deliver = ctx.now();
-    if (lag_jump_ > 0 && t >= lag_jump_at_) {
+    if (params_.lag_jump > 0 && t >= params_.lag_jump_at) {
       if (lagged_ == 0)
         ctx.event("lag jump at t=" + std::to_string(t) + " s: frames delivered " +
-                  std::to_string(lag_jump_.get()) + " s later from now on");
+                  std::to_string(params_.lag_jump) + " s later from now on");
       ++lagged_;
-      deliver += seconds_to_time(lag_jump_);
+      deliver += seconds_to_time(params_.lag_jump);
     }
     bool hold = false, twice = false;
-    const bool window_over = t >= disorder_until_ && !disorder_over_ && (disorder_ > 0 || duplicate_ > 0);
-    if (t >= disorder_from_ && t < disorder_until_) {
-      hold = uniform01(*gen_) < disorder_;
-      twice = uniform01(*gen_) < duplicate_;
+    const bool window_over = t >= params_.disorder_until && !disorder_over_ && (params_.disorder > 0 || params_.duplicate > 0);
+    if (t >= params_.disorder_from && t < params_.disorder_until) {
+      hold = uniform01(*gen_) < params_.disorder;
+      twice = uniform01(*gen_) < params_.duplicate;
     }
     if (hold && !held_) {
       held_ = Held{m, deliver, twice};
@@ -168,9 +189,7 @@ class CameraFaults final : public Node {
 
   InputPort in_;
   OutputPort out_;
-  Param<std::string> type_;
-  Param<double> outage_start_, outage_duration_, lag_jump_at_, lag_jump_, disorder_, duplicate_, disorder_from_,
-      disorder_until_, report_interval_;
+  CameraFaultParams params_;
 
   std::optional<std::mt19937_64> gen_;
   std::optional<Held> held_;

@@ -11,21 +11,28 @@
 
 namespace tipcast::vision {
 
-void validate(const CeilingMarkerParams& p) {
-  auto fail = [](const char* what) { throw std::invalid_argument(std::string("ceiling marker: ").append(what)); };
-  if (!(p.marker_side_px >= 3)) fail("marker_side_px must be >= 3");
-  if (!(p.threshold_fraction > 0 && p.threshold_fraction < 1)) fail("threshold_fraction must be in (0, 1)");
-  if (p.background_kernel < p.marker_side_px + 2) fail("background_kernel must exceed the marker's side by 2 px");
-  if (!(p.shape_fraction > 0 && p.shape_fraction <= 1)) fail("shape_fraction must be in (0, 1]");
-  if (!(p.min_area_ratio > 0 && p.max_area_ratio > p.min_area_ratio)) fail("need 0 < min_area_ratio < max_area_ratio");
-  if (!(p.max_aspect >= 1)) fail("max_aspect must be >= 1");
-  if (!(p.min_fill > 0 && p.min_fill <= 1)) fail("min_fill must be in (0, 1]");
-  if (!(p.marker_area_px >= 1)) fail("marker_area_px must be >= 1");
-  if (!(p.weight_floor >= 0 && p.weight_floor < 1)) fail("weight_floor must be in [0, 1)");
+void CeilingMarkerParams::describe(FieldList<CeilingMarkerParams>& f) {
+  using P = CeilingMarkerParams;
+  f.field(&P::marker_side_px, "marker_side_px", "marker side on the image (48 mm at 2.4 m), for the shape square").unit("px").range(3, 1000);
+  f.field(&P::marker_area_px, "marker_area_px", "the still marker's black area on the image axis, for area matching").unit("px").range(1, 1e6);
+  f.field(&P::threshold_fraction, "threshold_fraction", "black: darker than this fraction of the local ceiling level").range(0.01, 0.99);
+  f.field(&P::background_kernel, "background_kernel", "side of the closing square estimating the ceiling level").unit("px").range(5, 1001);
+  f.field(&P::shape_fraction, "shape_fraction", "opening square side as a fraction of the marker side").range(0.01, 1);
+  f.field(&P::min_area_ratio, "min_area_ratio", "smallest accepted area / marker_area_px (0.8 with max_aspect 1.25: about the thesis's strictness)").range(0.01, 100);
+  f.field(&P::max_area_ratio, "max_area_ratio", "largest accepted area / marker_area_px").range(0.01, 100);
+  f.field(&P::max_aspect, "max_aspect", "largest bounding-box aspect ratio").range(1, 100);
+  f.field(&P::min_fill, "min_fill", "smallest area / bounding-box area").range(0.01, 1);
+  f.field(&P::weight_floor, "weight_floor", "darkness below this fraction of the ceiling level is not weighted in the centroid").range(0, 0.99);
+}
+
+std::optional<FieldProblem> CeilingMarkerParams::validate() const {
+  if (background_kernel < marker_side_px + 2) return FieldProblem{"background_kernel", "must exceed marker_side_px by 2 px"};
+  if (!(max_area_ratio > min_area_ratio)) return FieldProblem{"max_area_ratio", "must be more than min_area_ratio"};
+  return std::nullopt;
 }
 
 CeilingMarkerFinder::CeilingMarkerFinder(const CeilingMarkerParams& p) : p_(p) {
-  validate(p_);
+  require_valid_fields(p_);
   keep_opencv_on_calling_thread();
   level_kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {p_.background_kernel, p_.background_kernel});
   const int k = std::max(3, (p_.background_kernel + 3) / 4);
@@ -105,19 +112,26 @@ MarkerFix CeilingMarkerFinder::find(const cv::Mat& frame) {
   return fix;
 }
 
-void MarkerPositionModel::validate() const {
-  if (!std::isfinite(pixel_gain) || pixel_gain == 0) throw std::invalid_argument("pixel_gain must be finite and non-zero");
-  if (!(table_step > 0)) throw std::invalid_argument("table_step must be > 0");
-  for (double c : table_columns) {
-    if (!std::isfinite(c)) throw std::invalid_argument("table_columns must be finite");
-  }
+void MarkerPositionModel::describe(FieldList<MarkerPositionModel>& f) {
+  using P = MarkerPositionModel;
+  f.field(&P::pixel_gain, "pixel_gain", "m per px at the image centre (eq. 3.10-3.11: ceiling height / focal length)").unit("m/px").range(-10, 10);
+  f.field(&P::centre_column, "centre_column", "column of the optical axis").unit("px").range(-1e5, 1e5);
+  f.field(&P::marker_x, "marker_x", "platform position with the marker on the optical axis").unit("m").range(-1e4, 1e4);
+  f.field(&P::table_columns, "table_columns", "taught marker columns at table_start + k * table_step (empty: pixel gain only)").unit("px");
+  f.field(&P::table_start, "table_start", "platform position of the first taught column").unit("m").range(-1e4, 1e4);
+  f.field(&P::table_step, "table_step", "platform travel between taught columns (section 3.2.5: 50 mm)").unit("m").range(1e-6, 1e3);
+}
+
+std::optional<FieldProblem> MarkerPositionModel::validate() const {
+  if (pixel_gain == 0) return FieldProblem{"pixel_gain", "must not be 0"};
   if (table_columns.size() >= 2) {
     const bool down = table_columns[1] < table_columns[0];
     for (std::size_t k = 1; k < table_columns.size(); ++k) {
       if (down ? !(table_columns[k] < table_columns[k - 1]) : !(table_columns[k] > table_columns[k - 1]))
-        throw std::invalid_argument("table_columns must be strictly monotonic (one column per position)");
+        return FieldProblem{"table_columns", "must be strictly monotonic (one column per position)"};
     }
   }
+  return std::nullopt;
 }
 
 double MarkerPositionModel::position(double column) const {

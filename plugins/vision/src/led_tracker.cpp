@@ -11,21 +11,28 @@
 
 namespace tipcast::vision {
 
-void validate(const LedTrackerParams& p) {
-  auto fail = [](const char* what) { throw std::invalid_argument(std::string("led tracker: ").append(what)); };
-  if (p.roi_width < 0 || p.roi_height < 0) fail("roi_width and roi_height must be >= 0");
-  if ((p.roi_width == 0) != (p.roi_height == 0)) fail("roi_width and roi_height must both be 0 or both positive");
-  if (p.background_kernel < 3) fail("background_kernel must be >= 3 px");
-  if (p.roi_height > 0 && p.roi_height < p.background_kernel) fail("roi_height must be >= background_kernel");
-  if (!(p.min_contrast > 0)) fail("min_contrast must be > 0");
-  if (p.min_area < 1 || p.max_area < p.min_area) fail("need 1 <= min_area <= max_area");
-  if (!(p.weight_floor >= 0)) fail("weight_floor must be >= 0");
-  if (p.centroid_margin < 0) fail("centroid_margin must be >= 0");
-  if (!(p.streak_anchor >= 0 && p.streak_anchor <= 1)) fail("streak_anchor must be in [0, 1]");
-  if (!(p.exposure > 0)) fail("exposure must be > 0");
-  if (!(p.max_prediction_gap > 0)) fail("max_prediction_gap must be > 0");
-  if (p.coarse_factor < 1 || p.coarse_factor > 16) fail("coarse_factor must be in [1, 16]");
-  if (p.join_gap < 0 || p.join_gap > 1000) fail("join_gap must be in [0, 1000] px");
+void LedTrackerParams::describe(FieldList<LedTrackerParams>& f) {
+  using P = LedTrackerParams;
+  f.field(&P::roi_width, "roi_width", "search window width (0 with roi_height 0: always the whole frame)").unit("px").range(0, 100000);
+  f.field(&P::roi_height, "roi_height", "search window height").unit("px").range(0, 100000);
+  f.field(&P::background_kernel, "background_kernel", "side of the opening square estimating the background").unit("px").range(3, 1001);
+  f.field(&P::min_contrast, "min_contrast", "lowest threshold above the background (Otsu's is used when higher)").range(1, 255);
+  f.field(&P::min_area, "min_area", "smallest accepted spot area").unit("px").range(1, 1e7);
+  f.field(&P::max_area, "max_area", "largest accepted spot area").unit("px").range(1, 1e7);
+  f.field(&P::weight_floor, "weight_floor", "least grey levels above the background left out of the centroid weights (else half the threshold)").range(0, 255);
+  f.field(&P::centroid_margin, "centroid_margin", "pixels around the spot included in the centroid").unit("px").range(0, 100);
+  f.field(&P::streak_anchor, "streak_anchor", "where the frame's time lies along a blurred streak: 0 trailing end, 0.5 middle, 1 leading end").range(0, 1);
+  f.field(&P::exposure, "exposure", "camera exposure time, for the rate from the streak length").unit("s").range(1e-6, 1);
+  f.field(&P::join_gap, "join_gap", "foreground gaps along the rows closed before the components (dotted streaks)").unit("px").range(0, 1000);
+  f.field(&P::coarse_factor, "coarse_factor", "whole-frame search on a frame reduced this much first (1: off)").range(1, 16);
+  f.field(&P::max_prediction_gap, "max_prediction_gap", "a fix older than this predicts no window and no heading").unit("s").range(1e-6, 1e3);
+}
+
+std::optional<FieldProblem> LedTrackerParams::validate() const {
+  if ((roi_width == 0) != (roi_height == 0)) return FieldProblem{"roi_height", "must be 0 with roi_width 0 and positive with it positive"};
+  if (roi_height > 0 && roi_height < background_kernel) return FieldProblem{"roi_height", "must be at least background_kernel (the opening's square must fit the window)"};
+  if (max_area < min_area) return FieldProblem{"max_area", "must be at least min_area"};
+  return std::nullopt;
 }
 
 struct LedTracker::Found {
@@ -34,7 +41,7 @@ struct LedTracker::Found {
 };
 
 LedTracker::LedTracker(const LedTrackerParams& p) : p_(p) {
-  validate(p_);
+  require_valid_fields(p_);
   keep_opencv_on_calling_thread();
   kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {p_.background_kernel, p_.background_kernel});
   const int ck = std::max(3, (p_.background_kernel + p_.coarse_factor - 1) / p_.coarse_factor);

@@ -74,7 +74,7 @@ int main(int argc, char** argv) {
     std::printf("]\n");
     return 0;
   }
-  model.validate();
+  tipcast::require_valid_fields(model);
   Webcam tester(wp, seed + 1000);
   std::printf("| sampling | samples | found | max error, pixel gain (mm) | RMS, pixel gain (mm) | max error, taught table (mm) | RMS, taught table (mm) |\n");
   std::printf("| --- | --- | --- | --- | --- | --- | --- |\n");

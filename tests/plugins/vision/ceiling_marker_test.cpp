@@ -92,7 +92,7 @@ TEST(CeilingMarker, TheTableInterpolatesBetweenAndExtrapolatesBeyondItsPoints) {
   m.table_start = -0.1;
   m.table_step = 0.05;
   m.table_columns = {340.0, 330.0, 318.0, 305.0};  // positions -0.1, -0.05, 0, 0.05
-  m.validate();
+  EXPECT_FALSE(tipcast::check_fields(m));
   EXPECT_DOUBLE_EQ(m.position(340.0), -0.1);
   EXPECT_DOUBLE_EQ(m.position(318.0), 0.0);
   EXPECT_NEAR(m.position(324.0), -0.025, 1e-12);
@@ -100,7 +100,10 @@ TEST(CeilingMarker, TheTableInterpolatesBetweenAndExtrapolatesBeyondItsPoints) {
   EXPECT_NEAR(m.position(350.0), -0.15, 1e-12);  // first segment's slope
   EXPECT_NEAR(m.position(292.0), 0.10, 1e-12);   // last segment's slope
   m.table_columns = {340.0, 330.0, 331.0};
-  EXPECT_THROW(m.validate(), std::invalid_argument);
+  const auto problem = tipcast::check_fields(m);
+  ASSERT_TRUE(problem);
+  EXPECT_EQ(problem->field, "table_columns");
+  EXPECT_THROW(tipcast::require_valid_fields(m), std::invalid_argument);
   m.table_columns = {};
   EXPECT_DOUBLE_EQ(m.position(319.5), 0.0);
   EXPECT_NEAR(m.position(319.5 - 100), 100 * 2.4 / 554.3, 1e-12);

@@ -37,6 +37,8 @@
 #include <optional>
 #include <vector>
 
+#include "tipcast/sdk/params.hpp"
+
 namespace tipcast::vision {
 
 struct CeilingMarkerParams {
@@ -49,10 +51,11 @@ struct CeilingMarkerParams {
   double max_aspect = 2.0;            ///< bounding box, long side / short side
   double min_fill = 0.5;              ///< component area / bounding box area
   double weight_floor = 0.5;          ///< darkness below this fraction of the level is not weighted
-};
 
-/// Throws std::invalid_argument naming the first parameter that cannot work.
-void validate(const CeilingMarkerParams& p);
+  static void describe(FieldList<CeilingMarkerParams>& f);
+  /// The closing square wider than the marker, min_area_ratio < max_area_ratio.
+  std::optional<FieldProblem> validate() const;
+};
 
 enum class MarkerStatus : std::uint8_t { found, no_marker, bad_image };
 
@@ -84,8 +87,9 @@ struct MarkerPositionModel {
   std::vector<double> table_columns;
   double table_start = 0.0, table_step = 0.05;  ///< m (section 3.2.5: 50 mm teaching)
 
-  /// Throws std::invalid_argument when the table is not strictly monotonic in column.
-  void validate() const;
+  static void describe(FieldList<MarkerPositionModel>& f);
+  /// A non-zero pixel gain, and a table strictly monotonic in column.
+  std::optional<FieldProblem> validate() const;
   /// Platform position for a marker column (extrapolated beyond the table with the gain).
   double position(double column) const;
   /// Eq. 3.11 alone.

@@ -46,7 +46,7 @@
 // that fails (nothing found, or a spot cut by the window's edge: a long streak) is the
 // full-resolution frame searched. The measurement always comes from full-resolution pixels.
 //
-// Deflection (D.4, contract section 6): w = (x_rest - column) / px_per_m.
+// Deflection (D.4, docs/conventions.md#signs): w = (x_rest - column) / px_per_m.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -54,6 +54,8 @@
 #include <cstdint>
 #include <deque>
 #include <optional>
+
+#include "tipcast/sdk/params.hpp"
 
 namespace tipcast::vision {
 
@@ -69,10 +71,13 @@ struct LedTrackerParams {
   double max_prediction_gap = 0.1;       ///< s; an older fix is not used to predict the window
   int coarse_factor = 4;                 ///< whole-frame search on a frame reduced this much first (1: off)
   int join_gap = 9;                      ///< px: foreground gaps along the rows up to this are closed
-};
 
-/// Throws std::invalid_argument naming the first parameter that cannot work.
-void validate(const LedTrackerParams& p);
+  /// Ranges per field; what needs two fields is in validate().
+  static void describe(FieldList<LedTrackerParams>& f);
+  /// The window's sides both 0 or both positive, the window at least the opening's height,
+  /// min_area <= max_area.
+  std::optional<FieldProblem> validate() const;
+};
 
 enum class LedStatus : std::uint8_t {
   found,      ///< a spot was measured
