@@ -7,6 +7,7 @@
 
 #include "harness.hpp"
 #include "test_support.hpp"
+#include "tipcast/sweep.hpp"
 
 namespace {
 
