@@ -1,4 +1,5 @@
 #include "tipcast/describe_json.hpp"
+#include "tipcast/param_json.hpp"
 
 #include <string>
 

@@ -27,14 +27,6 @@ ParamSpec& NodeSpec::add_param(std::string name, ParamType type, ParamValue defa
   return params_.back();
 }
 
-ParamBuilder NodeSpec::param(Param<YamlText>& member, std::string name, std::string default_yaml,
-                             std::string description) {
-  member.set(YamlText{default_yaml});
-  ParamSpec& spec = add_param(std::move(name), ParamType::yaml, ParamValue{default_yaml}, std::move(description));
-  spec.assign = [&member](const ParamValue& v) { member.set(YamlText{std::get<std::string>(v)}); };
-  return ParamBuilder(spec);
-}
-
 std::optional<FieldProblem> NodeSpec::check_groups(const std::map<std::string, ParamValue>& values) const {
   for (const ParamGroup& g : groups_) {
     if (auto problem = g.check(values)) return problem;

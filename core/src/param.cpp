@@ -1,10 +1,11 @@
-#include "tipcast/param.hpp"
+#include "tipcast/sdk/params.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 
 #include "tipcast/message_codec.hpp"
+#include "tipcast/param_json.hpp"
 
 namespace tipcast {
 

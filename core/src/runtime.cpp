@@ -1,4 +1,5 @@
 #include "tipcast/runtime.hpp"
+#include "tipcast/param_json.hpp"
 
 #include <algorithm>
 #include <array>
@@ -563,7 +564,11 @@ struct RuntimeImpl {
       }
     }
     for (const auto& g : graph.nodes) {
-      if (auto m = g.node->metrics(); !m.is_null()) result.metrics[g.name] = std::move(m);
+      if (const Metrics m = g.node->metrics(); !m.empty()) {
+        nlohmann::json report = nlohmann::json::object();
+        for (const Metric& figure : m) report[figure.name] = param_value_to_json(figure.value);
+        result.metrics[g.name] = std::move(report);
+      }
     }
     running.store(false);
     return result;

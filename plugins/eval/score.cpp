@@ -20,7 +20,7 @@
 #include <cmath>
 #include <deque>
 
-#include "tipcast/plugin.hpp"
+#include "tipcast/sdk/plugin.hpp"
 
 namespace tipcast::eval {
 
@@ -100,13 +100,13 @@ class Score final : public Node {
     resolve(ctx);
   }
 
-  nlohmann::json metrics() const override {
+  Metrics metrics() const override {
     // The summary's names end in _m for every unit (they were named for deflections);
     // `unit` says what the values are in.
     const double n = static_cast<double>(n_);
     return {{"rmse_m", n_ > 0 ? std::sqrt(sum_sq_error_ / n) : 0.0},
             {"max_abs_m", max_abs_},
-            {"n", n_},
+            {"n", static_cast<std::int64_t>(n_)},
             {"rms_truth_m", n_ > 0 ? std::sqrt(sum_sq_truth_ / n) : 0.0},
             {"unit", scored_unit_}};
   }

@@ -33,6 +33,7 @@
 #include "tipcast/diagnostics.hpp"
 #include "tipcast/message_codec.hpp"
 #include "tipcast/server/monitor.hpp"
+#include "tipcast/param_json.hpp"
 #include "web_assets.hpp"
 
 namespace tipcast::server {

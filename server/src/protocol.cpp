@@ -5,6 +5,7 @@
 #include "image_channel.hpp"
 #include "tipcast/describe_json.hpp"
 #include "tipcast/message_codec.hpp"
+#include "tipcast/param_json.hpp"
 
 namespace tipcast::server::protocol {
 

@@ -11,6 +11,7 @@
 #include "core_helpers.hpp"
 #include "tipcast/sdk/node.hpp"
 #include "tipcast/sdk/params.hpp"
+#include "tipcast/param_json.hpp"
 
 using namespace tipcast;
 using tipcast_core_test::build_errors;

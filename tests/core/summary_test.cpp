@@ -6,6 +6,7 @@
 #include "core_helpers.hpp"
 #include "tipcast/describe_json.hpp"
 #include "tipcast/summary.hpp"
+#include "tipcast/param_json.hpp"
 
 using namespace tipcast;
 using namespace tipcast_core_test;

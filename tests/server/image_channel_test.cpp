@@ -57,7 +57,7 @@ Message image_message(cv::Mat mat, tipcast::Time t, tipcast::Time t_avail, std::
   m.t = t;
   m.t_avail = t_avail;
   m.seq = seq;
-  m.payload = make_image(std::move(mat));
+  m.payload = tipcast::make_image(std::move(mat));
   return m;
 }
 

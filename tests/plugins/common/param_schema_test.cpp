@@ -7,8 +7,6 @@
 //     parameter groups name every parameter exactly once;
 //   - the structs' validate() accepts the defaults (a node must build with no parameters
 //     given, unless one is required).
-// Families not converted yet are listed in kNotConverted: for them only the group checks
-// are skipped. The list is to be emptied as the families land.
 #include <gtest/gtest.h>
 
 #include <map>
@@ -23,9 +21,6 @@ namespace {
 
 using namespace tipcast;
 
-/// Plugins (KindInfo::plugin) whose nodes still declare Param<T> members.
-const std::set<std::string> kNotConverted = {"devices", "faults", "fusion", "models", "predict", "rig", "vision"};
-
 std::map<std::string, ParamValue> defaults_of(const NodeSpec& spec) {
   std::map<std::string, ParamValue> values;
   for (const ParamSpec& p : spec.params()) values[p.name] = p.default_value;
@@ -35,7 +30,7 @@ std::map<std::string, ParamValue> defaults_of(const NodeSpec& spec) {
 TEST(ParamSchema, EveryKindsParametersComeFromDescribedStructs) {
   const auto kinds = tipcast_test::test_registry().kinds();
   ASSERT_FALSE(kinds.empty());
-  std::set<std::string> converted_plugins;
+  std::set<std::string> checked_plugins;
   for (const KindInfo* kind : kinds) {
     const std::string name = kind->descriptor->kind;
     SCOPED_TRACE(name + " (plugin " + kind->plugin + ")");
@@ -50,8 +45,7 @@ TEST(ParamSchema, EveryKindsParametersComeFromDescribedStructs) {
           << "the default of '" << p.name << "' (" << param_value_text(p.default_value) << ") fails its own check";
     }
 
-    if (kNotConverted.count(kind->plugin)) continue;
-    converted_plugins.insert(kind->plugin);
+    checked_plugins.insert(kind->plugin);
     std::map<std::string, int> in_groups;
     for (const ParamGroup& g : spec.param_groups()) {
       for (const std::string& f : g.fields) ++in_groups[f];
@@ -64,9 +58,10 @@ TEST(ParamSchema, EveryKindsParametersComeFromDescribedStructs) {
     const auto problem = spec.check_groups(defaults_of(spec));
     EXPECT_FALSE(problem) << "the defaults fail validate(): " << problem->field << " " << problem->message;
   }
-  // The families converted by issue 18 so far are loaded and checked (not skipped).
-  for (const char* plugin : {"basic", "eval", "odometry", "replay", "signal", "testnodes"}) {
-    EXPECT_TRUE(converted_plugins.count(plugin)) << "plugin '" << plugin << "' was not checked";
+  // Every family of the tree is loaded and checked.
+  for (const char* plugin : {"basic", "devices", "eval", "faults", "fusion", "models", "odometry", "predict", "replay",
+                             "rig", "signal", "vision", "testnodes"}) {
+    EXPECT_TRUE(checked_plugins.count(plugin)) << "plugin '" << plugin << "' was not checked";
   }
 }
 

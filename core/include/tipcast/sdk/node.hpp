@@ -7,15 +7,17 @@
 //     void setup(tipcast::NodeSpec& spec) override {
 //       in_ = spec.input("in", MessageType::scalar);
 //       out_ = spec.output("out", MessageType::scalar);
-//       spec.param(gain_, "gain", 1.0, "multiplies the input").runtime();
+//       spec.params(params_);  // struct GainParams { double gain = 1.0; describe(...) }
 //     }
 //     void process(tipcast::Context& ctx) override {
 //       const auto& m = ctx.input();
-//       ctx.publish(out_, m.t, Scalar{gain_ * m.as<Scalar>().value});
+//       ctx.publish(out_, m.t, Scalar{params_.gain * m.as<Scalar>().value});
 //     }
 //    private:
-//     InputPort in_; OutputPort out_; Param<double> gain_;
+//     InputPort in_; OutputPort out_; GainParams params_;
 //   };
+//
+// (tipcast/sdk/params.hpp says how a parameter struct describes its fields.)
 //
 // Life of a node: setup() declares ports and parameters; the runtime validates and
 // assigns parameter values; configure() derives state from them (and may add outputs
@@ -113,11 +115,6 @@ class NodeSpec {
   InputBuilder input(std::string name, MessageType type);
   OutputPort output(std::string name, MessageType type, std::string description = {});
 
-  template <class T>
-  ParamBuilder param(Param<T>& member, std::string name, std::type_identity_t<T> default_value,
-                     std::string description);
-  ParamBuilder param(Param<YamlText>& member, std::string name, std::string default_yaml,
-                     std::string description);
   /// Declares every field of a described struct (FieldList) as a parameter: the node's
   /// `member` starts at the struct's defaults and receives every validated value. `group`
   /// names the struct in documentation ("voltage schedule"); empty: none.
@@ -192,6 +189,13 @@ class ConfigureContext {
   virtual void set_param(std::string_view param, const ParamValue& value) = 0;
 };
 
+/// One named figure of a node's report: a score, a count, a unit.
+struct Metric {
+  std::string name;
+  ParamValue value;
+};
+using Metrics = std::vector<Metric>;
+
 /// The node's window onto the runtime during process() and finish().
 class Context {
  public:
@@ -264,24 +268,14 @@ class Node {
   virtual void on_parameter_changed(std::string_view /*name*/) {}
   /// End of the run: flush what is pending.
   virtual void finish(Context& /*ctx*/) {}
-  /// What the node reports in the run summary's "metrics" (an evaluation node's scores,
-  /// a JSON object its plugin defines, docs/recording-format.md); null for none.
-  virtual nlohmann::json metrics() const { return nullptr; }
+  /// What the node reports in the run summary's "metrics" (an evaluation node's scores;
+  /// the names and values are its plugin's, docs/recording-format.md); empty for none.
+  virtual Metrics metrics() const { return {}; }
 };
 
 // ---------------------------------------------------------------------------------
 // Template implementation.
 
-
-template <class T>
-ParamBuilder NodeSpec::param(Param<T>& member, std::string name, std::type_identity_t<T> default_value,
-                             std::string description) {
-  member.set(default_value);
-  ParamSpec& spec = add_param(std::move(name), detail::ParamTypeOf<T>::value, ParamValue{default_value},
-                              std::move(description));
-  spec.assign = [&member](const ParamValue& v) { member.set(std::get<T>(v)); };
-  return ParamBuilder(spec);
-}
 
 template <DescribedParams S>
 void NodeSpec::params(S& member, std::string group) {

@@ -36,8 +36,6 @@
 #include <variant>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 namespace tipcast {
 
 enum class ParamType : std::uint8_t {
@@ -63,20 +61,6 @@ struct YamlText {
   std::string text;
 };
 
-/// A parameter's member in a node: holds the current value. Superseded by parameter
-/// structs (FieldList); kept until every node is converted.
-template <class T>
-class Param {
- public:
-  const T& get() const { return value_; }
-  operator const T&() const { return value_; }  // NOLINT: reads like the value
-  const T* operator->() const { return &value_; }
-  void set(T value) { value_ = std::move(value); }
-
- private:
-  T value_{};
-};
-
 /// One parameter's schema.
 struct ParamSpec {
   std::string name;
@@ -95,7 +79,8 @@ struct ParamSpec {
   /// the value starts with) is relative to the current directory, made absolute when the
   /// graph is built.
   bool path = false;
-  /// The described struct this parameter is a field of ("" for a Param<T> member).
+  /// The described struct this parameter is a field of (its group name; "params" when
+  /// NodeSpec::params was given none).
   std::string group;
   std::function<void(const ParamValue&)> assign;  ///< writes the validated value into the node
 };
@@ -152,12 +137,6 @@ ParamValue normalize_param_value(const ParamSpec& spec, const ParamValue& value)
 
 /// Human-readable text of a value ("1.5", "true", "[a, b]").
 std::string param_value_text(const ParamValue& value);
-
-nlohmann::json param_value_to_json(const ParamValue& value);
-
-/// Reads a JSON value as a parameter of the given schema; returns nothing if the JSON
-/// type cannot be such a parameter (the range check is separate).
-std::optional<ParamValue> param_value_from_json(const ParamSpec& spec, const nlohmann::json& value);
 
 /// What a struct's validate() found wrong: the field (its parameter name) and why.
 struct FieldProblem {

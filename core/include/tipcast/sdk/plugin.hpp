@@ -18,7 +18,10 @@
 
 // Major 2: EvalMetrics gained its `unit` (a std::string, returned by value from
 // Node::metrics()), and Context warn(), warn_again(), device_opened(), NodeSpec::device().
-#define TIPCAST_ABI_MAJOR 2
+// Major 3: plugin SDK headers in tipcast/sdk/ (docs/plugin-sdk.md); parameters come from
+// described structs (NodeSpec::params; Param<T> and NodeSpec::param are gone); Image holds
+// a shared cv::Mat; ConfigureContext is an interface; Node::metrics() returns Metrics.
+#define TIPCAST_ABI_MAJOR 3
 #define TIPCAST_ABI_MINOR 0
 
 #if defined(__GNUC__)
