@@ -66,7 +66,7 @@
 #include "tipcast/fusion/model_recalculation.hpp"
 #include "tipcast/models/beam.hpp"
 #include "tipcast/fusion/tip_ekf.hpp"
-#include "tipcast/plugin.hpp"
+#include "tipcast/sdk/plugin.hpp"
 
 #include <sstream>
 
@@ -139,7 +139,7 @@ class EkfNode final : public Node {
  private:
   bool modelled_input() const { return params_.type == 1 || params_.type == 2 || params_.type == 4; }
   /// D.12's beam with the payload, kg (the recalculation's vibration cycle).
-  double beam_and_payload() const { return models::kD12LightestMass + params_.payload; }
+  double beam_and_payload() const { return models::kD12BeamMass + params_.payload; }
 
   void accel(Context& ctx, const Message& m) {
     if (params_.type != announced_type_) {

@@ -98,8 +98,8 @@ void BeamDynamics::advance(double base_accel, double h) {
 }
 
 double d12_natural_frequency(double mass) {
-  static const double m[] = {kD12BeamMass, 0.117, 0.127, 0.137, 0.147, 0.157, 0.167};
-  static const double w[] = {16.0719862410149994, 14.16, 12.8715, 11.789484150148837, 10.98, 10.26975310155627, 9.6843890106713};
+  const auto& m = kD12TableMass;
+  const auto& w = kD12TableOmega;
   std::size_t k = 0;
   while (k + 2 < 7 && mass > m[k + 1]) ++k;
   const double y0 = 1.0 / (w[k] * w[k]), y1 = 1.0 / (w[k + 1] * w[k + 1]);

@@ -27,7 +27,7 @@ struct PredictorParams {
   }
 
   /// D.12's beam with the payload, kg.
-  double beam_and_payload() const { return models::kD12LightestMass + payload; }
+  double beam_and_payload() const { return models::kD12BeamMass + payload; }
 };
 
 /// predict.model_based's own: how much displacement it keeps.
@@ -52,7 +52,7 @@ struct EkfModelBasedParams {
 /// computed from, how long a start or stop widens the platform's uncertainty.
 struct ModalNodeParams {
   double horizon = kDefaultHorizon;          ///< s
-  double beam_mass = models::kD12LightestMass;  ///< kg, D.12's 107 g
+  double beam_mass = models::kD12BeamMass;  ///< kg, D.12's 107 g
   double tip_mass = 0.0075;                  ///< kg besides the payload (LED box, accelerometer)
   double transient = 0.3;                    ///< s
 

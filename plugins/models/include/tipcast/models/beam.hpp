@@ -113,12 +113,18 @@ class BeamDynamics {
   double ad_[2][2] = {{1, 0}, {0, 1}}, bd_[2] = {0, 0};
 };
 
+/// D.12's table: beam + payload masses (kg) and the first mode's natural frequency at
+/// each (rad/s). The rig's frequency calibration starts from the same table.
+inline constexpr double kD12TableMass[] = {kD12BeamMass, 0.117, 0.127, 0.137, 0.147, 0.157, 0.167};
+inline constexpr double kD12TableOmega[] = {16.0719862410149994, 14.16, 12.8715, 11.789484150148837,
+                                            10.98, 10.26975310155627, 9.6843890106713};
+
 /// D.12's first-mode natural frequency for beam + payload mass, rad/s (1/w^2 linear in
 /// mass between its points, extrapolated from the end segments).
 double d12_natural_frequency(double total_mass);
 /// The masses D.12's table covers (beam 0.107 kg with payloads 0 to 60 g), kg; outside,
 /// d12_natural_frequency extrapolates.
-inline constexpr double kD12LightestMass = kD12BeamMass, kD12HeaviestMass = 0.167;
+inline constexpr double kD12LightestMass = kD12TableMass[0], kD12HeaviestMass = kD12TableMass[6];
 
 /// The first n roots b_i L of the cantilever's characteristic equation; with a tip mass
 /// ratio r = m_p / m_b, of 1 + cos cosh + r bL (cos sinh - sin cosh) = 0.

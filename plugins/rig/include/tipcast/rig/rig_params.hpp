@@ -62,6 +62,7 @@
 #pragma once
 
 #include <cstdint>
+#include <iterator>
 #include <optional>
 #include <string>
 #include <vector>
@@ -115,9 +116,8 @@ struct RigParams {
   double softening_amplitude = 0.05;  ///< m, tip amplitude where half of it is lost
   double calibration_amplitude = 0.06;  ///< m, tip amplitude at which the table frequency holds
   double table_beam_mass = models::kD12BeamMass;  ///< kg, the beam mass D.12 adds the payload to (0.107)
-  std::vector<double> table_mass = {0.107, 0.117, 0.127, 0.137, 0.147, 0.157, 0.167};  ///< kg
-  std::vector<double> table_omega = {16.0719862410150, 14.16, 12.8715, 11.789484150148837,
-                                     10.98, 10.26975310155627, 9.6843890106713};  ///< rad/s
+  std::vector<double> table_mass{std::begin(models::kD12TableMass), std::end(models::kD12TableMass)};    ///< kg
+  std::vector<double> table_omega{std::begin(models::kD12TableOmega), std::end(models::kD12TableOmega)};  ///< rad/s
   // Integration.
   double step = 100e-6;               ///< s, fixed RK4 step (tau_e / 4.4; a test checks it against 10 us)
 
