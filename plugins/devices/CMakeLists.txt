@@ -8,6 +8,8 @@ set(devices_protocol_sources ${CMAKE_CURRENT_SOURCE_DIR}/src/adc_frame.cpp ${CMA
 add_library(tipcast_devices_protocol STATIC ${devices_protocol_sources})
 target_include_directories(tipcast_devices_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 set_target_properties(tipcast_devices_protocol PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The line parsers trim with core's text helpers (tipcast/sdk/text.hpp).
+target_link_libraries(tipcast_devices_protocol PUBLIC tipcast_core)
 
 file(GLOB devices_library_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 list(REMOVE_ITEM devices_library_sources ${devices_protocol_sources})

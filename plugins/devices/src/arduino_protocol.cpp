@@ -3,14 +3,11 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "tipcast/sdk/text.hpp"
+
 namespace tipcast::devices {
 
 namespace {
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
-  return s;
-}
 std::optional<bool> level(std::string_view s) {
   s = trim(s);
   if (s == "0") return false;
