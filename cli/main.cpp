@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
   auto* realtime = run_cmd->add_flag("--realtime", run.realtime, "pace the run to the wall clock");
   fast->excludes(realtime);
   run_cmd->add_option("--record", run.record_dir,
-                      "record every topic into DIR (contract section 5); DIR must be new or empty");
+                      "record every topic into DIR (docs/recording-format.md); DIR must be new or empty");
   run_cmd->add_flag("--overwrite", run.overwrite, "--record into an existing recording: delete it first");
   run_cmd->add_flag("--allow-missing-devices", run.allow_missing_devices,
                     "a device node that never opened its device does not fail the run (exit 0, not 1)");

@@ -2,6 +2,7 @@
 // line of the README's tour and of its command-line synopsis uses only subcommands and
 // options that `tipcast ... --help` lists, every file the tour names exists, and every
 // relative link of the README and docs/ points at an existing file.
+#include <cctype>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -287,6 +288,56 @@ TEST(CliReadme, ReadmeStaysShort) {
   // Issue 16: the README is for users; development history belongs in docs/development.md.
   const auto lines = lines_of(read_file(source_dir() / "README.md"));
   EXPECT_LE(lines.size(), 200u) << "README.md has " << lines.size() << " lines: move reference material into docs/";
+}
+
+/// GitHub's anchor of a Markdown heading: lower case; letters, digits, '_' and '-' kept,
+/// spaces turned into '-', everything else (backticks, dots, apostrophes, brackets) dropped.
+std::string heading_anchor(const std::string& heading) {
+  std::string out;
+  for (const unsigned char c : heading) {
+    if (std::isalnum(c) || c == '_' || c == '-') out += static_cast<char>(std::tolower(c));
+    else if (c == ' ') out += '-';
+  }
+  return out;
+}
+
+std::set<std::string> anchors_of(const fs::path& markdown) {
+  std::set<std::string> out;
+  for (const auto& line : lines_of(read_file(markdown))) {
+    const auto text = line.find_first_not_of('#');
+    if (line.rfind('#', 0) == 0 && text != std::string::npos && line[text] == ' ') {
+      out.insert(heading_anchor(line.substr(text + 1)));
+    }
+  }
+  return out;
+}
+
+TEST(CliReadme, SourcesCiteTheDocsByExistingHeadings) {
+  // Issue 18: code comments cite a page of docs/ and one of its headings, not an outside document.
+  const std::regex cite(R"(docs/([A-Za-z0-9_.-]+\.md)#([A-Za-z0-9_-]+))");
+  const std::string outside = std::string("contract") + " section";  // not itself a hit
+  int citations = 0;
+  for (const char* dir : {"core", "cli", "plugins", "server/src", "server/include", "server/web/src", "tests",
+                          "pipelines", "cmake"}) {
+    if (!fs::exists(source_dir() / dir)) continue;
+    for (const auto& e : fs::recursive_directory_iterator(source_dir() / dir)) {
+      const auto ext = e.path().extension().string();
+      if (!e.is_regular_file() || (ext != ".cpp" && ext != ".hpp" && ext != ".yaml" && ext != ".txt" &&
+                                   ext != ".js" && ext != ".mjs" && ext != ".cmake")) {
+        continue;
+      }
+      const auto text = read_file(e.path());
+      EXPECT_EQ(text.find(outside), std::string::npos) << relative_name(e.path()) << " cites the outside contract";
+      for (std::sregex_iterator it(text.begin(), text.end(), cite), end; it != end; ++it) {
+        ++citations;
+        const fs::path page = source_dir() / "docs" / (*it)[1].str();
+        ASSERT_TRUE(fs::exists(page)) << relative_name(e.path()) << ": " << it->str() << " names no page";
+        EXPECT_TRUE(anchors_of(page).count((*it)[2].str()))
+            << relative_name(e.path()) << ": " << it->str() << " names no heading of " << relative_name(page);
+      }
+    }
+  }
+  EXPECT_GE(citations, 20);
 }
 
 }  // namespace
