@@ -30,7 +30,7 @@
 #include <string>
 
 #include "kinds.hpp"
-#include "tipcast/node.hpp"
+#include "tipcast/sdk/node.hpp"
 #include "tipcast/sdk/image.hpp"
 #include "tipcast/vision/ceiling_marker.hpp"
 
@@ -121,7 +121,6 @@ class CeilingMarkerNode final : public Node {
  private:
   InputPort image_in_;
   OutputPort position_out_, lateral_out_, column_out_, row_out_, found_out_;
-  Param<double> marker_side_, marker_area_, fraction_, shape_fraction_, min_area_ratio_, max_area_ratio_, max_aspect_, min_fill_, weight_floor_;
   CeilingMarkerParams finder_params_;
   MarkerPositionModel model_;
   CeilingMarkerNodeParams node_;
