@@ -1,7 +1,7 @@
 // The node kinds of the basic plugin, one per file.
 #pragma once
 
-#include "tipcast/plugin.hpp"
+#include "tipcast/sdk/plugin.hpp"
 
 namespace tipcast::basic {
 

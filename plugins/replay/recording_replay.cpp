@@ -14,7 +14,7 @@
 
 #include <spdlog/spdlog.h>
 
-#include "tipcast/plugin.hpp"
+#include "tipcast/sdk/plugin.hpp"
 #include "tipcast/recording.hpp"
 
 namespace tipcast::replay {

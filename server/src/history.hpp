@@ -42,7 +42,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tipcast/graph.hpp"
-#include "tipcast/message.hpp"
+#include "tipcast/sdk/message.hpp"
 #include "tipcast/payload_fields.hpp"
 
 namespace tipcast::server {

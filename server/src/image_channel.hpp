@@ -17,7 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "tipcast/message.hpp"
+#include "tipcast/sdk/message.hpp"
 
 namespace tipcast::server {
 

@@ -9,7 +9,7 @@
 #include <csignal>
 #include <thread>
 
-#include "tipcast/plugin.hpp"
+#include "tipcast/sdk/plugin.hpp"
 
 namespace {
 

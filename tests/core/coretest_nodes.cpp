@@ -21,7 +21,7 @@
 #include <memory>
 #include <vector>
 
-#include "tipcast/plugin.hpp"
+#include "tipcast/sdk/plugin.hpp"
 
 namespace {
 

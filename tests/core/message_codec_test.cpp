@@ -12,7 +12,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "tipcast/message.hpp"
+#include "tipcast/sdk/message.hpp"
 #include "tipcast/sdk/image.hpp"
 #include "tipcast/message_codec.hpp"
 

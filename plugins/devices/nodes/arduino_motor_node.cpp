@@ -40,8 +40,8 @@
 #include "tipcast/devices/arduino_protocol.hpp"
 #include "tipcast/devices/device_thread.hpp"
 #include "tipcast/devices/serial_link.hpp"
-#include "tipcast/node.hpp"
-#include "tipcast/plugin.hpp"
+#include "tipcast/sdk/node.hpp"
+#include "tipcast/sdk/plugin.hpp"
 
 #include "arduino_motor_params.hpp"
 #include "device_node.hpp"

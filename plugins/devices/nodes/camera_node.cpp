@@ -44,9 +44,9 @@
 #include "tipcast/devices/device_thread.hpp"
 #include "tipcast/sdk/image.hpp"
 #include "tipcast/devices/video_source.hpp"
-#include "tipcast/node.hpp"
+#include "tipcast/sdk/node.hpp"
 #include "tipcast/opencv_threads.hpp"
-#include "tipcast/plugin.hpp"
+#include "tipcast/sdk/plugin.hpp"
 
 #include "camera_params.hpp"
 #include "device_node.hpp"

@@ -1,6 +1,6 @@
 // The devices plugin: the real rig's hardware through the same ports as the simulated rig
 // (issue 8), so a pipeline moves from simulation to hardware by changing its sources.
-#include "tipcast/plugin.hpp"
+#include "tipcast/sdk/plugin.hpp"
 
 namespace tipcast::devices {
 KindDescriptor arduino_motor_kind();  // arduino_motor_node.cpp

@@ -36,8 +36,8 @@
 #include "tipcast/devices/clock_mapper.hpp"
 #include "tipcast/devices/device_thread.hpp"
 #include "tipcast/devices/serial_link.hpp"
-#include "tipcast/node.hpp"
-#include "tipcast/plugin.hpp"
+#include "tipcast/sdk/node.hpp"
+#include "tipcast/sdk/plugin.hpp"
 
 #include "device_node.hpp"
 #include "serial_adc_params.hpp"

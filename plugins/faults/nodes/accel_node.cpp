@@ -33,7 +33,7 @@
 #include <string>
 
 #include "kinds.hpp"
-#include "tipcast/node.hpp"
+#include "tipcast/sdk/node.hpp"
 
 namespace tipcast::faults {
 

@@ -3,7 +3,7 @@
 
 #include <cstdint>
 
-#include "tipcast/plugin.hpp"
+#include "tipcast/sdk/plugin.hpp"
 
 namespace tipcast::faults {
 

@@ -17,7 +17,7 @@
 
 #include "fusion_node_params.hpp"
 #include "tipcast/fusion/multisensor_kf.hpp"
-#include "tipcast/plugin.hpp"
+#include "tipcast/sdk/plugin.hpp"
 
 namespace tipcast::fusion {
 

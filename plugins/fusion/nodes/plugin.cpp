@@ -1,5 +1,5 @@
 // The fusion plugin: the thesis's Kalman filters (chapter 5).
-#include "tipcast/plugin.hpp"
+#include "tipcast/sdk/plugin.hpp"
 
 namespace tipcast::fusion {
 KindDescriptor ekf_kind();

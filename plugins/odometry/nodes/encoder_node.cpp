@@ -14,7 +14,7 @@
 #include <string>
 
 #include "kinds.hpp"
-#include "tipcast/node.hpp"
+#include "tipcast/sdk/node.hpp"
 #include "tipcast/odometry/encoder.hpp"
 
 namespace tipcast::odometry {

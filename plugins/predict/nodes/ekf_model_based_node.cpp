@@ -22,7 +22,7 @@
 #include <optional>
 
 #include "predictor_support.hpp"
-#include "tipcast/plugin.hpp"
+#include "tipcast/sdk/plugin.hpp"
 
 namespace tipcast::predict {
 

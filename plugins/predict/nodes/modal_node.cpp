@@ -36,7 +36,7 @@
 #include <vector>
 
 #include "predictor_support.hpp"
-#include "tipcast/plugin.hpp"
+#include "tipcast/sdk/plugin.hpp"
 #include "tipcast/models/voltage_schedule.hpp"
 #include "tipcast/predict/modal_filter.hpp"
 

@@ -24,7 +24,7 @@
 
 #include "predictor_support.hpp"
 #include "tipcast/fusion/fill_sources.hpp"
-#include "tipcast/plugin.hpp"
+#include "tipcast/sdk/plugin.hpp"
 
 namespace tipcast::predict {
 

@@ -1,5 +1,5 @@
 // The predict plugin: the thesis's predictors (section 5.3, Appendix D.13-D.15).
-#include "tipcast/plugin.hpp"
+#include "tipcast/sdk/plugin.hpp"
 
 namespace tipcast::predict {
 KindDescriptor model_based_kind();

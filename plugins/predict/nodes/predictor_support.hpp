@@ -14,7 +14,7 @@
 #include "predictor_params.hpp"
 #include "tipcast/models/beam.hpp"
 #include "tipcast/models/voltage_schedule.hpp"
-#include "tipcast/node.hpp"
+#include "tipcast/sdk/node.hpp"
 #include "tipcast/predict/horizon.hpp"
 
 namespace tipcast::predict {

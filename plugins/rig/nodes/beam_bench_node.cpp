@@ -18,8 +18,8 @@
 #include <vector>
 
 #include "sensor_node_params.hpp"
-#include "tipcast/node.hpp"
-#include "tipcast/plugin.hpp"
+#include "tipcast/sdk/node.hpp"
+#include "tipcast/sdk/plugin.hpp"
 #include "tipcast/rig/mflm_rig.hpp"
 
 namespace tipcast::rig {

@@ -20,8 +20,8 @@
 
 #include "sensor_node_params.hpp"
 #include "tipcast/models/constant_bounds.hpp"
-#include "tipcast/node.hpp"
-#include "tipcast/plugin.hpp"
+#include "tipcast/sdk/node.hpp"
+#include "tipcast/sdk/plugin.hpp"
 #include "tipcast/rig/accelerometer.hpp"
 #include "tipcast/rig/mflm_rig.hpp"
 

@@ -70,8 +70,8 @@
 
 #include "tipcast/models/voltage_schedule.hpp"
 #include "tipcast/sdk/image.hpp"
-#include "tipcast/node.hpp"
-#include "tipcast/plugin.hpp"
+#include "tipcast/sdk/node.hpp"
+#include "tipcast/sdk/plugin.hpp"
 #include "tipcast/rig/accelerometer.hpp"
 #include "tipcast/rig/led_camera.hpp"
 #include "sensor_node_params.hpp"

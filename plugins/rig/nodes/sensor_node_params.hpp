@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "tipcast/node.hpp"
+#include "tipcast/sdk/node.hpp"
 #include "tipcast/sdk/image.hpp"
 #include "tipcast/rig/accelerometer.hpp"
 #include "tipcast/rig/ir_range.hpp"

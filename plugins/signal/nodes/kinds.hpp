@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "tipcast/plugin.hpp"
+#include "tipcast/sdk/plugin.hpp"
 
 namespace tipcast::signal {
 

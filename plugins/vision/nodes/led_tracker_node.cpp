@@ -39,7 +39,7 @@
 #include <string>
 
 #include "kinds.hpp"
-#include "tipcast/node.hpp"
+#include "tipcast/sdk/node.hpp"
 #include "tipcast/sdk/image.hpp"
 #include "tipcast/vision/led_tracker.hpp"
 

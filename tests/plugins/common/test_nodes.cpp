@@ -15,7 +15,7 @@
 #include <cmath>
 #include <iterator>
 
-#include "tipcast/plugin.hpp"
+#include "tipcast/sdk/plugin.hpp"
 
 namespace {
 

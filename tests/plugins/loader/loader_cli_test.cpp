@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "test_support.hpp"
-#include "tipcast/plugin.hpp"
+#include "tipcast/sdk/plugin.hpp"
 
 namespace {
 

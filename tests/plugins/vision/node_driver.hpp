@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "configure_context.hpp"
-#include "tipcast/node.hpp"
-#include "tipcast/plugin.hpp"
+#include "tipcast/sdk/node.hpp"
+#include "tipcast/sdk/plugin.hpp"
 
 namespace tipcast_test {
 

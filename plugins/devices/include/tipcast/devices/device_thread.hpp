@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "tipcast/node.hpp"
+#include "tipcast/sdk/node.hpp"
 
 namespace tipcast::devices {
 
