@@ -185,25 +185,29 @@ Graph build_graph(PipelineConfig config, const PluginRegistry& registry) {
     bool complete = false;
     const std::set<std::string> given = assign_params(g, nc, diags, complete);
     bool is_configured = false;
-    // A parameter struct's validate() sees the pipeline's values before configure() and
-    // again after it (a preset configure() applied may break what the file did not).
-    const auto struct_check = [&]() {
-      if (auto problem = g.spec.check_groups(g.param_values)) {
-        diags.error(param_pos(nc, problem->field),
-                    "parameter '" + g.name + "." + problem->field + "' " + problem->message);
-        return false;
-      }
-      return true;
+    // The parameter structs' validate() decides on the values the node ends up with: those
+    // of the file plus what configure() filled in (a preset may complete a combination the
+    // file gave only in part). What the file alone breaks is the better report when
+    // configure() fails on it.
+    const auto report = [&](const FieldProblem& problem) {
+      diags.error(param_pos(nc, problem.field), "parameter '" + g.name + "." + problem.field + "' " + problem.message);
     };
-    if (complete && struct_check()) {
+    if (complete) {
+      const std::optional<FieldProblem> given_problem = g.spec.check_groups(g.param_values);
       SpecConfigureContext ctx(g.spec, g.name, config.dir, &graph.realtime_speed, &given, &g.param_values);
       try {
         g.node->configure(ctx);
-        is_configured = struct_check();
+        if (auto problem = g.spec.check_groups(g.param_values)) {
+          report(*problem);
+        } else {
+          is_configured = true;
+        }
       } catch (const ConfigError& e) {
-        diags.error(param_pos(nc, e.param()), "node '" + nc.name + "': " + e.what());
+        if (given_problem) report(*given_problem);
+        else diags.error(param_pos(nc, e.param()), "node '" + nc.name + "': " + e.what());
       } catch (const std::exception& e) {
-        diags.error(nc.pos, "node '" + nc.name + "': " + e.what());
+        if (given_problem) report(*given_problem);
+        else diags.error(nc.pos, "node '" + nc.name + "': " + e.what());
       }
     }
     if (!is_configured) note_unbuilt(nc, &g.spec, unbuilt);

@@ -24,7 +24,10 @@ constexpr PayloadField whole(std::string_view name, FieldKind kind, std::int64_t
 #define TIPCAST_WHOLE(P, member, name, kind) whole<P>(name, kind, &P::member, offsetof(P, member))
 
 static_assert(std::is_same_v<Time, std::int64_t>, "time fields are read as their integer nanoseconds");
-static_assert(std::is_standard_layout_v<Truth> && std::is_standard_layout_v<Prediction>, "offsetof needs standard layout");
+static_assert(std::is_standard_layout_v<Scalar> && std::is_standard_layout_v<Vector3> && std::is_standard_layout_v<Count> &&
+                  std::is_standard_layout_v<Truth> && std::is_standard_layout_v<Estimate> &&
+                  std::is_standard_layout_v<Prediction>,
+              "offsetof needs standard layout");
 
 // The one place that names the payloads' fields. A field added to a payload struct needs its
 // row here: the size checks below fail until it has one.

@@ -147,6 +147,37 @@ nodes:
             "");
 }
 
+// The struct rule judges the values the node ends up with: a pipeline may give part of a
+// combination and a preset the rest (x_front here), and it builds; the same overrides
+// without the preset break the rule and are refused at the field.
+TEST(ModelSchema, APresetCompletesACombinationThePipelineGivesInPart) {
+  tipcast_test::TempDir dir;
+  tipcast_test::write_file(dir / "long.yaml", "vehicle: {x_front: 0.15}\n");
+  const std::string file = (dir / "p.yaml").string();
+  const auto graph = tipcast_test::build_pipeline(R"(
+name: preset_completes
+nodes:
+  v: {kind: basic.signal, params: {shape: constant}}
+  m: {kind: model.platform, params: {preset: long.yaml, x_rear: 0.11, wheelbase: 0.26}, inputs: {voltage: v/out}}
+)",
+                                                  file);
+  bool checked = false;
+  for (const auto& n : graph.nodes) {
+    if (n.name != "m") continue;
+    EXPECT_EQ(std::get<double>(n.param_values.at("x_front")), 0.15);
+    EXPECT_EQ(std::get<double>(n.param_values.at("wheelbase")), 0.26);
+    checked = true;
+  }
+  EXPECT_TRUE(checked);
+  const std::string errors = tipcast_test::build_errors(R"(
+name: no_preset
+nodes:
+  v: {kind: basic.signal, params: {shape: constant}}
+  m: {kind: model.platform, params: {x_rear: 0.11, wheelbase: 0.26}, inputs: {voltage: v/out}}
+)");
+  EXPECT_NE(errors.find("parameter 'm.wheelbase'"), std::string::npos) << errors;
+}
+
 TEST(ModelSchema, APresetFillsTheBeamOfTheVibrationFitAndThePipelineWins) {
   tipcast_test::TempDir dir;
   tipcast_test::write_file(dir / "stiff.yaml", "beam: {youngs_modulus: 2.0e11, beam_length: 0.4}\npayload: {payload: 0.05}\n");

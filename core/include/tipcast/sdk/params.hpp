@@ -27,6 +27,7 @@
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <limits>
 #include <map>
 #include <optional>
 #include <stdexcept>
@@ -250,6 +251,10 @@ class FieldList {
     f.spec.type = detail::ParamTypeOf<T>::value;
     f.spec.default_value = detail::to_param_value<T>(get(defaults));
     f.spec.description = std::move(description);
+    if constexpr (std::is_same_v<T, int>) {  // an int field holds no more than an int (a range given later narrows it)
+      f.spec.min = static_cast<double>(std::numeric_limits<int>::min());
+      f.spec.max = static_cast<double>(std::numeric_limits<int>::max());
+    }
     f.get = [get](const S& s) { return detail::to_param_value<T>(get(s)); };
     f.set = [ref](S& s, const ParamValue& v) { ref(s) = detail::from_param_value<T>(v); };
     fields_.push_back(std::move(f));
