@@ -1,0 +1,163 @@
+// The prediction guard (issue 19 part 2): a predictor is never worse than predicting zero,
+// and its variance says how wrong it is.
+//
+//   model's prediction (t_target, value, variance) --> [PredictionGuard] --> GuardedPrediction
+//   delayed truth (camera deflection at capture time) --> observe()            (value, variance,
+//                                                                               fallback, event)
+//
+// The guard keeps every prediction it is given until the delayed truth at its target time
+// has arrived (camera frames arrive a camera lag late; the truth at t_target is the linear
+// interpolation between the frames around it). It then scores, with the same truth:
+//   - the model: the predictor's value, clamped to the bound below;
+//   - zero;
+//   - a damped oscillation: an AR(2) model with a constant,
+//       w_k = a1 w_(k-1) + a2 w_(k-2) + c,
+//     fitted by least squares to the last `guard_fit` s of truths resampled on their mean
+//     spacing, its roots pulled inside |z| <= 0.999 (it cannot grow), run from the newest
+//     truth to the target and clamped to the largest |w| of the recent truths (it cannot
+//     extrapolate beyond what was seen).
+// Each candidate's squared errors are summed discounted with time constant `guard_window`
+// s (by target time); their ratio is the candidates' relative mean squared error.
+//
+// Choice (hysteresis and a minimum dwell, `guard_dwell` s between changes): the model
+// predicts until its discounted MSE exceeds `guard_margin` times the best fallback's; the
+// best fallback (lower MSE of zero and the oscillation) then predicts until the model's MSE
+// is below `guard_return` times the best fallback's. Each change gives one `event` text.
+//
+// Bound (every extrapolation): the model's |value| is clamped to
+//   guard_bound * max |w| over the last guard_window s of truths + guard_floor
+// (a parabola, D.14's type 3, cannot run away); without any truth yet, nothing is clamped.
+//
+// Variance (95 % interval +-1.96 sqrt(variance) honest): the chosen candidate's discounted
+// mean squared error, or the model's own variance if that is larger (model chosen);
+// before anything is scored, at least the recent truths' mean square (what zero would
+// make).
+//
+// Bad input: a non-finite truth is refused (counted, rejected()); a non-finite model value
+// is replaced by the best fallback's for that prediction (counted), a non-finite or
+// negative variance is replaced by the chosen candidate's MSE. Nothing non-finite leaves
+// the guard while it is enabled.
+//
+// `guard: false` (enabled == false): guard() returns value and variance unchanged, never an
+// event, keeps nothing: the predictor's own algorithm, exactly.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <deque>
+#include <optional>
+#include <string>
+
+#include "tipcast/sdk/params.hpp"
+
+namespace tipcast::predict {
+
+/// The guard's parameters, declared by every guarded predictor (their names start with
+/// `guard` so they cannot collide with a predictor's own).
+struct GuardParams {
+  bool enabled = true;        ///< "guard": false = the predictor's own algorithm, untouched
+  double window = 3.0;        ///< s, time constant of the discounted squared errors
+  double margin = 1.1;        ///< model MSE / best fallback's above which the fallback predicts
+  double return_ratio = 0.8;  ///< model MSE / best fallback's below which the model predicts again
+  double dwell = 1.0;         ///< s, least time between two changes
+  double fit = 1.5;           ///< s of truths the damped oscillation is fitted to
+  double bound = 3.0;         ///< model's |value| at most bound * recent max |w| + floor
+  double floor = 0.005;       ///< m, added to the bound
+
+  static void describe(FieldList<GuardParams>& f) {
+    f.field(&GuardParams::enabled, "guard",
+            "guard the prediction: fall back to zero or the recent damped oscillation when the model explains the camera "
+            "worse, bound it, make its variance honest (false: the thesis's algorithm exactly)")
+        .runtime();
+    f.field(&GuardParams::window, "guard_window", "time constant of the guard's discounted squared errors")
+        .unit("s")
+        .range(0.1, 60)
+        .runtime();
+    f.field(&GuardParams::margin, "guard_margin",
+            "the fallback predicts when the model's recent mean squared error exceeds this times the best fallback's")
+        .range(1, 100)
+        .runtime();
+    f.field(&GuardParams::return_ratio, "guard_return",
+            "the model predicts again when its recent mean squared error is below this times the best fallback's")
+        .range(0.01, 1)
+        .runtime();
+    f.field(&GuardParams::dwell, "guard_dwell", "least time between two changes of the guard's choice").unit("s").range(0, 60).runtime();
+    f.field(&GuardParams::fit, "guard_fit", "span of recent camera truths the damped-oscillation fallback is fitted to")
+        .unit("s")
+        .range(0.2, 10)
+        .runtime();
+    f.field(&GuardParams::bound, "guard_bound", "the model's |prediction| is clamped to this times the recent largest |truth| plus guard_floor")
+        .range(1, 1000)
+        .runtime();
+    f.field(&GuardParams::floor, "guard_floor", "added to the guard's bound on |prediction|").unit("m").range(0, 10).runtime();
+  }
+};
+
+/// One guarded prediction.
+struct GuardedPrediction {
+  double value = 0.0;
+  double variance = 0.0;
+  bool fallback = false;             ///< given by a fallback, not the model
+  std::optional<std::string> event;  ///< set once when the guard's choice changes
+};
+
+class PredictionGuard {
+ public:
+  explicit PredictionGuard(const GuardParams& p);
+
+  /// New parameters (runtime changes); the scores so far are kept.
+  void set_params(const GuardParams& p);
+  const GuardParams& params() const { return p_; }
+
+  /// A delayed truth: the deflection w (m) captured at t_capture (s). Non-finite: refused.
+  void observe(double t_capture, double w);
+
+  /// Guards the model's prediction of w at t_target (s), made at t_now (s).
+  GuardedPrediction guard(double t_now, double t_target, double value, double variance);
+
+  /// Share of the guarded predictions given by a fallback (0 when disabled or none yet).
+  double fallback_share() const;
+  /// Predictions scored against a truth so far.
+  std::size_t scored() const { return scored_; }
+  /// Non-finite inputs refused (truths) or replaced (model values, variances).
+  std::size_t rejected() const { return rejected_; }
+  /// The model's value was clamped to the bound (count).
+  std::size_t clamped() const { return clamped_; }
+  bool using_fallback() const { return chosen_ != kModel; }
+  /// Discounted mean squared error of a candidate (0 model, 1 zero, 2 oscillation), m^2.
+  double mse(std::size_t candidate) const;
+
+  static constexpr std::size_t kModel = 0, kZero = 1, kOscillation = 2, kCandidates = 3;
+
+ private:
+  struct Pending {
+    double t_target;
+    std::array<double, kCandidates> value;
+  };
+  struct Oscillation {  // w_k = a1 w_(k-1) + a2 w_(k-2) + c on step dt from (t0, w0), (t0 - dt, w1)
+    double a1 = 0, a2 = 0, c = 0, dt = 0, t0 = 0, w0 = 0, w1 = 0, amplitude = 0;
+  };
+
+  void fit_oscillation();
+  double oscillation_at(double t_target) const;
+  std::optional<double> truth_at(double t) const;
+  void score_ready();
+  double recent_max_abs() const;
+  double recent_mean_square() const;
+  std::size_t best_fallback() const;
+  std::optional<std::string> decide(double t_now);
+
+  GuardParams p_;
+  std::deque<std::pair<double, double>> truths_;  // (t, w), by t
+  std::deque<Pending> pending_;                   // by arrival
+  std::optional<Oscillation> osc_;
+  std::array<double, kCandidates> sum_sq_{};  // discounted
+  double weight_ = 0.0;                       // discounted count
+  std::optional<double> last_scored_t_;
+  std::optional<double> last_switch_t_;
+  std::size_t chosen_ = kModel;
+  std::size_t scored_ = 0, rejected_ = 0, clamped_ = 0, guarded_ = 0, fallen_back_ = 0;
+};
+
+}  // namespace tipcast::predict
