@@ -326,6 +326,79 @@ TEST(RigAccelNode, AccelAndIrAreRecordedAtTheirRatesDeterministically) {
   std::printf("%s", accel.substr(0, accel.find('\n', accel.find('\n') + 1) + 1).c_str());
 }
 
+// ---- rig.linear_track's motion (the KUKA robot of section 3.1.7) ----
+
+/// rig.linear_track alone for 3 s, its truth recorded in `dir`; returns the rows
+/// (t, tip_w, tip_w_dot, tip_w_ddot, base_d, base_v, base_a).
+std::vector<std::vector<double>> track_truth(const std::filesystem::path& dir, const std::string& params,
+                                             tipcast_test::CommandResult* result = nullptr) {
+  tipcast_test::write_file(dir / "lt.yaml", "name: lt\nclock: fast\nduration: 3\nnodes:\n  track:\n"
+                                            "    kind: rig.linear_track\n    params: {" + params + "}\n"
+                                            "record: {topics: [track/truth]}\n");
+  const auto r = run_tipcast({"run", (dir / "lt.yaml").string(), "--quiet", "--no-server", "--record", (dir / "rec").string()});
+  if (result) *result = r;
+  if (r.exit_code != 0) return {};
+  return tipcast_test::read_numeric_csv(dir / "rec" / "track.truth.csv");
+}
+
+/// Samples whose acceleration is at its largest value (a constant-acceleration plateau).
+int at_peak_acceleration(const std::vector<std::vector<double>>& rows) {
+  double peak = 0;
+  for (const auto& r : rows) peak = std::max(peak, r[6]);
+  return static_cast<int>(std::count_if(rows.begin(), rows.end(), [&](const auto& r) { return std::abs(r[6] - peak) < 1e-9; }));
+}
+
+TEST(RigLinearTrack, SCurveHasNoConstantAccelerationPhaseAtOneMetrePerSecond) {
+  // Section 4.1.5: the KUKA at 1 m/s has no constant-acceleration phase, at 2 m/s a short one.
+  // s_curve with 10 m/s^2 and 66.7 m/s^3: a plateau only above 10^2 / 66.7 = 1.5 m/s.
+  TempDir a, b, c;
+  const auto one = track_truth(a.path(), "speed: 1.0, acceleration: 10, profile: s_curve, jerk: 66.7");
+  const auto two = track_truth(b.path(), "speed: 2.0, acceleration: 10, profile: s_curve, jerk: 66.7");
+  const auto trapezoid = track_truth(c.path(), "speed: 1.0, acceleration: 10");
+  ASSERT_FALSE(one.empty());
+  ASSERT_FALSE(two.empty());
+  ASSERT_FALSE(trapezoid.empty());
+  double peak = 0, vmax = 0;
+  for (const auto& r : one) peak = std::max(peak, r[6]), vmax = std::max(vmax, r[5]);
+  EXPECT_NEAR(peak, std::sqrt(1.0 * 66.7), 0.05);  // the triangle's top, below the 10 m/s^2 limit
+  EXPECT_NEAR(vmax, 1.0, 1e-9);
+  EXPECT_LE(at_peak_acceleration(one), 1);
+  EXPECT_GT(at_peak_acceleration(two), 50);         // 2 / 10 - 10 / 66.7 = 0.05 s at 2 kHz: about 100 samples
+  EXPECT_GT(at_peak_acceleration(trapezoid), 150);  // the trapezoid: 0.1 s at 10 m/s^2
+  for (const auto* rows : {&one, &two}) {
+    EXPECT_NEAR(rows->back()[4], 0.8, 1e-9);  // at rest at the end of the path
+    // Position, velocity and acceleration agree (trapezoidal integration at 2 kHz, no jumps).
+    for (std::size_t k = 1; k < rows->size(); ++k) {
+      const auto &p = (*rows)[k - 1], &q = (*rows)[k];
+      const double h = q[0] - p[0];
+      ASSERT_NEAR(q[5] - p[5], 0.5 * h * (p[6] + q[6]), 1e-5) << "t " << q[0];
+      ASSERT_NEAR(q[4] - p[4], 0.5 * h * (p[5] + q[5]), 1e-8) << "t " << q[0];
+    }
+  }
+}
+
+TEST(RigLinearTrack, TruthCanStopWithTheCarriage) {
+  // truth_after_stop: false ends the truth when the carriage stops (start 1 s + 0.8 / 0.5
+  // + 0.5 / 2 = 2.85 s) so that a score covers the travel; by default it runs to the end.
+  TempDir a, b;
+  const auto travel = track_truth(a.path(), "speed: 0.5, truth_after_stop: false");
+  const auto run = track_truth(b.path(), "speed: 0.5");
+  ASSERT_FALSE(travel.empty());
+  ASSERT_FALSE(run.empty());
+  EXPECT_NEAR(travel.back()[0], 2.85, 1e-9);
+  EXPECT_NEAR(run.back()[0], 3.0, 1e-9);
+  EXPECT_EQ(run.size(), 6001u);
+  EXPECT_EQ(travel.size(), 5701u);
+}
+
+TEST(RigLinearTrack, AnUnreachableSCurveIsAConfigurationError) {
+  TempDir a;
+  tipcast_test::CommandResult r;
+  EXPECT_TRUE(track_truth(a.path(), "speed: 2.0, acceleration: 5, profile: s_curve, jerk: 50", &r).empty());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("jerk"), std::string::npos) << r.err;
+}
+
 TEST(RigAccelNode, WrongVectorLengthsAreConfigurationErrors) {
   TempDir tmp;
   const auto r = run_rig(tmp.path(), {"--set", "rig.accel_offset=[1, 2]"});
