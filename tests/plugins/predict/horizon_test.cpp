@@ -75,6 +75,51 @@ TEST(ModelLookahead, RunningAheadEqualsRunningStepByStep) {
   EXPECT_THROW(ahead.acceleration(10), std::out_of_range);
 }
 
+// Signed voltages (issue 19): the model run ahead of a negative schedule is the mirror of the
+// positive one, a measured negative voltage held over the horizon mirrors a positive one, and
+// a reversal with no stop between stays bounded by the steady speed's torques.
+TEST(ModelLookahead, NegativeScheduleIsTheMirrorOfThePositiveOne) {
+  const tipcast::models::MflmParams mp;
+  const auto step = [](double v) { return [v](double t) { return t >= 1.0 && t < 11.0 ? v : 0.0; }; };
+  ModelLookahead fwd(mp, step(2.68), 1e-3), back(mp, step(-2.68), 1e-3);
+  double peak = 0;
+  for (std::size_t k = 0; k <= 15000; k += 7) {
+    peak = std::max(peak, std::abs(fwd.deflection(k)));
+    ASSERT_NEAR(back.acceleration(k), -fwd.acceleration(k), 1e-10) << k;
+    ASSERT_NEAR(back.deflection(k), -fwd.deflection(k), 1e-12) << k;
+  }
+  EXPECT_GT(peak, 1e-4);
+  // A held measured voltage: -v from 2 s on mirrors +v.
+  ModelLookahead hold_fwd(mp, step(0.0), 1e-3), hold_back(mp, step(0.0), 1e-3);
+  hold_fwd.hold_voltage(2000, 3.35);
+  hold_back.hold_voltage(2000, -3.35);
+  for (std::size_t k = 2000; k <= 6000; k += 50) ASSERT_NEAR(hold_back.deflection(k), -hold_fwd.deflection(k), 1e-12) << k;
+  EXPECT_LT(hold_back.acceleration(2100), 0.0);
+}
+
+TEST(ModelLookahead, ReversalWithoutStopDoesNotRunAway) {
+  const tipcast::models::MflmParams mp;
+  const tipcast::models::MflmModel model(mp);
+  // Forward at 3.35 V, then a reversal to -3.35 V held over the horizon (a predictor fed
+  // the measured voltage), then the schedule's reversal again: bounded, and back at the
+  // steady reverse speed's acceleration (0) once settled.
+  auto schedule = [](double t) { return t < 5.0 ? 3.35 : -3.35; };
+  ModelLookahead ahead(mp, schedule, 1e-3);
+  double worst_a = 0, worst_w = 0;
+  for (std::size_t k = 0; k <= 60000; k += 3) {
+    worst_a = std::max(worst_a, std::abs(ahead.acceleration(k)));
+    worst_w = std::max(worst_w, std::abs(ahead.deflection(k)));
+    ahead.forget_before(k);
+  }
+  const double w_top = model.steady_velocity(3.35) / mp.vehicle.wheel_radius;
+  const double a_max = (mp.motor.ki * 2 * 3.35 / mp.motor.resistance + mp.motor.viscous * w_top + model.load_torque()) /
+                       model.total_inertia() * mp.vehicle.wheel_radius;
+  EXPECT_LE(worst_a, a_max);
+  // The static deflection of that acceleration, twice for the overshoot of a step.
+  EXPECT_LE(worst_w, 2.0 * a_max * model.beam_forcing_mass() / model.beam_stiffness());
+  EXPECT_NEAR(ahead.acceleration(60000), 0.0, 1e-4);
+}
+
 TEST(D12Frequency, InterpolatesTheTable) {
   EXPECT_NEAR(tipcast::models::d12_natural_frequency(0.107), 16.0719862410149994, 1e-12);
   EXPECT_NEAR(tipcast::models::d12_natural_frequency(0.147), 10.98, 1e-12);
