@@ -46,6 +46,11 @@ const std::vector<PresetSection>& preset_sections() {
   return sections;
 }
 
+const std::vector<std::string>& other_preset_sections() {
+  static const std::vector<std::string> names = {"identified", "modal", "fusion", "rig"};
+  return names;
+}
+
 bool ModelPreset::gives(std::string_view name) const { return std::find(given.begin(), given.end(), name) != given.end(); }
 
 ModelPreset load_preset_file(const std::string& path) {
@@ -66,6 +71,8 @@ ModelPreset load_preset_file(const std::string& path) {
     const auto& sections = preset_sections();
     const auto section = std::find_if(sections.begin(), sections.end(), [&](const PresetSection& s) { return s.name == name; });
     if (section == sections.end()) {
+      const auto& others = other_preset_sections();
+      if (std::find(others.begin(), others.end(), name) != others.end()) continue;  // another kind's
       throw std::runtime_error(yaml_location(path, entry.first.Mark()) + "unknown section '" + name +
                                "' (expected motor, vehicle, beam or payload)");
     }

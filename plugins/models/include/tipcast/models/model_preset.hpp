@@ -4,6 +4,7 @@
 //   vehicle: {mass: 1.414333, ...}  VehicleParams
 //   beam:    {youngs_modulus: ...}  BeamParams
 //   payload: {payload: 0.0}         TipPayload
+//   identified:, modal:, fusion:, rig:  other kinds' sections (`tipcast identify rig`), skipped
 //
 // A key is a constant's parameter name (as in pipelines and `tipcast plugins`), read
 // through the part's description (tipcast/models/param_preset.hpp), so the names, types
@@ -27,6 +28,9 @@ struct PresetSection {
 };
 /// motor, vehicle, beam, payload.
 const std::vector<PresetSection>& preset_sections();
+/// The sections a preset file may hold for other kinds (`tipcast identify rig` writes them:
+/// identified, modal, fusion, rig); load_preset_file skips them, and refuses any other name.
+const std::vector<std::string>& other_preset_sections();
 
 /// A preset file read.
 struct ModelPreset {
