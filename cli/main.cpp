@@ -11,6 +11,7 @@
 #include <spdlog/spdlog.h>
 
 #include "commands.hpp"
+#include "identify_rig.hpp"
 #include "tipcast/diagnostics.hpp"
 #include "stop_signals.hpp"
 
@@ -148,6 +149,27 @@ int main(int argc, char** argv) {
   identify_accel_cmd->add_option("FILE", identify_file, "captures (CSV, columns below)")->required();
   identify_accel_cmd->add_flag("--json", identify_json, "machine-readable output");
   identify_accel_cmd->footer(identify_accel_help());
+  IdentifyRigArgs identify_rig;
+  auto* identify_rig_cmd = identify_cmd->add_subcommand(
+      "rig", "beam mode, platform response both ways, camera delay and accelerometer bias from a recording");
+  identify_rig_cmd->add_option("REC", identify_rig.dir, "recording directory (docs/recording-format.md)")->required();
+  identify_rig_cmd->add_option("--out", identify_rig.out, "write the identified preset (YAML) to FILE");
+  identify_rig_cmd->add_option("--camera", identify_rig.camera, "image topic of the tip-LED camera")->capture_default_str();
+  identify_rig_cmd->add_option("--deflection", identify_rig.deflection,
+                               "scalar topic of tip deflections (m) to fit instead of tracking the frames");
+  identify_rig_cmd->add_option("--encoder", identify_rig.encoder, "count topic of the wheel encoder")->capture_default_str();
+  identify_rig_cmd->add_option("--voltage", identify_rig.voltage, "scalar topic of the motor voltage")->capture_default_str();
+  identify_rig_cmd->add_option("--accel", identify_rig.accel, "vector3 topic of the raw accelerometer (V)")->capture_default_str();
+  identify_rig_cmd->add_option("--counts-per-rev", identify_rig.counts_per_rev, "encoder counts per wheel revolution")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  identify_rig_cmd->add_option("--wheel-radius", identify_rig.wheel_radius, "driving wheel radius, m")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  identify_rig_cmd->add_option("--px-per-m", identify_rig.px_per_m, "camera image scale at the tip, px/m")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  identify_rig_cmd->add_option("--x-rest", identify_rig.x_rest, "LED column at zero deflection, px")->capture_default_str();
+  identify_rig_cmd->add_flag("--json", identify_rig.json, "machine-readable output");
+  identify_rig_cmd->add_flag("--quiet", identify_rig.quiet, "no progress lines");
+  identify_rig_cmd->footer(identify_rig_help());
 
   // Without this CLI11 answers a mistyped command with "A subcommand is required".
   if (argc > 1 && argv[1][0] != '-') {
@@ -194,6 +216,7 @@ int main(int argc, char** argv) {
     if (*sweep_cmd) return sweep_command(sweep);
     if (*identify_motor_cmd) return identify_motor_command(identify_file, identify_json);
     if (*identify_accel_cmd) return identify_accel_command(identify_file, identify_json);
+    if (*identify_rig_cmd) return identify_rig_command(identify_rig);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return kExitRunFailed;

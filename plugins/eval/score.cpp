@@ -17,6 +17,9 @@
 // The scores are in the unit of the quantity scored (`unit`, by default the unit of the
 // truth `field`: m, m/s or m/s^2), which the summary and the printout carry; the `_m`
 // names of the metrics are kept for every unit (docs/recording-format.md#metrics).
+// For Prediction values the metrics add `coverage_95`: the share of the scored predictions
+// with |value - reference| <= 1.96 sqrt(variance), which is 0.95 when the variance is honest
+// (a NaN or negative variance counts as outside); absent for scalars and estimates.
 #include <cmath>
 #include <deque>
 
@@ -29,6 +32,7 @@ namespace {
 struct Sample {
   Time t;
   double v;
+  double variance = 0;  ///< a prediction's; unused for other values
 };
 
 struct ScoreParams {
@@ -83,10 +87,12 @@ class Score final : public Node {
       reference_.push_back({m.t, *v});
     } else {
       Time target = m.t;
-      double value = 0;
+      double value = 0, variance = 0;
       if (const auto* p = std::get_if<Prediction>(&m.payload)) {
         target = p->t_target;
         value = p->value;
+        variance = p->variance;
+        predictions_ = true;
       } else if (const auto* s = std::get_if<Scalar>(&m.payload)) {
         value = s->value;
       } else if (const auto* e = std::get_if<Estimate>(&m.payload)) {
@@ -95,7 +101,7 @@ class Score final : public Node {
         throw std::runtime_error("value input takes scalar, estimate or prediction, got " +
                                  std::string(message_type_name(m.type())));
       }
-      if (target >= seconds_to_time(params_.warmup)) pending_.push_back({target, value});
+      if (target >= seconds_to_time(params_.warmup)) pending_.push_back({target, value, variance});
     }
     resolve(ctx);
   }
@@ -104,11 +110,13 @@ class Score final : public Node {
     // The summary's names end in _m for every unit (they were named for deflections);
     // `unit` says what the values are in.
     const double n = static_cast<double>(n_);
-    return {{"rmse_m", n_ > 0 ? std::sqrt(sum_sq_error_ / n) : 0.0},
-            {"max_abs_m", max_abs_},
-            {"n", static_cast<std::int64_t>(n_)},
-            {"rms_truth_m", n_ > 0 ? std::sqrt(sum_sq_truth_ / n) : 0.0},
-            {"unit", scored_unit_}};
+    Metrics out = {{"rmse_m", n_ > 0 ? std::sqrt(sum_sq_error_ / n) : 0.0},
+                   {"max_abs_m", max_abs_},
+                   {"n", static_cast<std::int64_t>(n_)},
+                   {"rms_truth_m", n_ > 0 ? std::sqrt(sum_sq_truth_ / n) : 0.0},
+                   {"unit", scored_unit_}};
+    if (predictions_ && n_ > 0) out.push_back({"coverage_95", static_cast<double>(inside_95_) / n});
+    return out;
   }
 
  private:
@@ -146,6 +154,7 @@ class Score final : public Node {
       sum_sq_error_ += err * err;
       sum_sq_truth_ += ref * ref;
       max_abs_ = std::max(max_abs_, std::fabs(err));
+      if (std::fabs(err) <= 1.96 * std::sqrt(value.variance)) ++inside_95_;  // NaN (negative variance): outside
       ++n_;
       ctx.publish(error_out_, value.t, Scalar{err}, std::max(ctx.now(), value.t));
       if (next_report_ < 0 || value.t >= next_report_) {
@@ -164,6 +173,8 @@ class Score final : public Node {
   std::deque<Sample> pending_;
   double sum_sq_error_ = 0, sum_sq_truth_ = 0, max_abs_ = 0;
   std::int64_t n_ = 0;
+  bool predictions_ = false;     ///< the value input carried Predictions: report coverage_95
+  std::int64_t inside_95_ = 0;   ///< scored predictions inside their 95 % interval
 };
 
 const KindDescriptor kKinds[] = {

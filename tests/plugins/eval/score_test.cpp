@@ -7,6 +7,10 @@
 
 #include "harness.hpp"
 #include "test_support.hpp"
+#include "tipcast/graph.hpp"
+#include "tipcast/message_codec.hpp"
+#include "tipcast/pipeline.hpp"
+#include "tipcast/plugin_registry.hpp"
 #include "tipcast/sweep.hpp"
 
 namespace {
@@ -201,3 +205,74 @@ nodes:
 }
 
 }  // namespace
+
+namespace {
+
+using namespace tipcast;
+
+/// eval.prediction_error fed by evaltest.predictions (predictions with chosen variances).
+Observed run_with_rows(const std::string& yaml) {
+  static const PluginRegistry* registry = [] {
+    auto* r = new PluginRegistry();  // leaked: nodes may live until static destruction
+    for (const auto& file : {tipcast_test::plugin_dir() / "libtipcast_eval.so",
+                             std::filesystem::path(TIPCAST_TESTNODES_PLUGIN_FOR_EVAL),
+                             std::filesystem::path(TIPCAST_EVALTEST_PLUGIN)}) {
+      if (auto why = r->load(file)) throw std::runtime_error(*why);
+    }
+    return r;
+  }();
+  Diagnostics diags;
+  PipelineConfig config = parse_pipeline(yaml, "coverage.yaml", {}, diags);
+  if (!diags.empty()) throw ConfigurationFailed(diags);
+  Graph graph = build_graph(std::move(config), *registry);
+  RunOptions options;
+  options.clock = ClockMode::fast;
+  options.duration = seconds_to_time(graph.config.duration_s);
+  return tipcast_test::run_graph(std::move(graph), std::move(options));
+}
+
+}  // namespace
+
+// Reference 10 t; predictions for 0.15 .. 0.45 s. Errors 0.1, -0.1, 0.3 (less a rounding), -0.5 against
+// 95 % half-widths 1.96 sqrt(var): 0.196 (in), 0.0196 (out), 0.3 (in, at the edge), 0.196 (out).
+TEST(EvalScore, Coverage95IsTheShareOfPredictionsInsideTheir95PercentInterval) {
+  const double edge = (0.3 / 1.96) * (0.3 / 1.96);
+  const std::string yaml =
+      "duration: 1\nnodes:\n"
+      "  val: {kind: evaltest.predictions, params: {t: [0.05, 0.1, 0.2, 0.3], t_target: [0.15, 0.25, 0.35, 0.45], "
+      "value: [1.6, 2.4, 3.8, 4.0], variance: [0.01, 0.0001, " + format_double(edge) + ", 0.01]}}\n"
+      "  ref: {kind: test.sequence, params: {t: [0, 0.1, 0.2, 0.3, 0.4, 0.5], value: [0, 1, 2, 3, 4, 5]}}\n"
+      "  eval: {kind: eval.prediction_error, params: {max_gap: 1}, inputs: {value: val/out, reference: ref/out}}\n";
+  const Observed o = run_with_rows(yaml);
+  ASSERT_TRUE(o.result.ok) << o.result.error;
+  const EvalMetrics m = metrics_of(o);
+  ASSERT_EQ(m.n, 4);
+  ASSERT_TRUE(m.coverage_95.has_value());
+  EXPECT_DOUBLE_EQ(*m.coverage_95, 0.5);
+  EXPECT_DOUBLE_EQ(m.skill(), m.rmse_m / m.rms_truth_m);
+  EXPECT_NEAR(m.rmse_m, std::sqrt((0.01 + 0.01 + 0.09 + 0.25) / 4), 1e-12);
+
+  // Warmup drops the first two: of the last two, one is inside.
+  const Observed late = run_with_rows(
+      std::string(yaml).replace(yaml.find("max_gap: 1"), 10, "max_gap: 1, warmup: 0.3"));
+  EXPECT_EQ(metrics_of(late).n, 2);
+  EXPECT_DOUBLE_EQ(*metrics_of(late).coverage_95, 0.5);
+}
+
+TEST(EvalScore, Coverage95OnlyForPredictions) {
+  // Scalars and estimates have no interval: no coverage_95 in the metrics (nor in the JSON).
+  const Observed s = run_pipeline(score_pipeline(kValue, kReference, "max_gap: 1"));
+  ASSERT_TRUE(s.result.ok) << s.result.error;
+  EXPECT_FALSE(metrics_of(s).coverage_95.has_value());
+  EXPECT_FALSE(s.result.metrics.at("eval").contains("coverage_95")) << s.result.metrics.at("eval").dump();
+  const Observed e = run_pipeline(score_pipeline("type: estimate, " + kValue, "type: estimate, " + kReference, "max_gap: 1"));
+  EXPECT_FALSE(metrics_of(e).coverage_95.has_value());
+  // test.sequence predictions have variance 0: only an exact prediction is inside.
+  const Observed p = run_pipeline(score_pipeline("type: prediction, t: [0.1, 0.2], t_target: [0.2, 0.3], value: [2, 4]",
+                                                 "t: [0, 0.1, 0.2, 0.3, 0.4], value: [0, 1, 2, 3, 4]", "max_gap: 0.1"));
+  ASSERT_TRUE(metrics_of(p).coverage_95.has_value());
+  EXPECT_DOUBLE_EQ(*metrics_of(p).coverage_95, 0.5);
+  // Nothing scored: no coverage either.
+  const Observed none = run_pipeline(score_pipeline("type: prediction, t: [0.1], value: [1]", "t: [], value: []"));
+  EXPECT_FALSE(metrics_of(none).coverage_95.has_value());
+}
