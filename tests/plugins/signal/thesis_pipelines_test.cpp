@@ -3,6 +3,8 @@
 // (section 4.1.4) while the filter comparison scores every filter below the raw noise.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <nlohmann/json.hpp>
 
 #include "test_support.hpp"
@@ -47,8 +49,28 @@ TEST(SignalThesisPipelines, FilterComparisonScoresEveryFilter) {
 
 TEST(SignalThesisPipelines, AccelSpeedTestRuns) {
   const auto s = run_summary({"--set", "args.speed=1"}, pipeline("accel_speed_tests.yaml"));
-  EXPECT_GT(s["metrics"]["eval"]["n"].get<int>(), 10000);
+  // Scored at 1 kHz over the rest before the start and the travel: the s_curve at 1 m/s
+  // (10 m/s^2, 66.7 m/s^3) stops at 1 + 2 * 0.2449 + 0.5551 = 2.0449 s.
+  EXPECT_EQ(s["metrics"]["eval"]["n"].get<int>(), 2045);
   EXPECT_LT(s["metrics"]["eval"]["max_abs_m"].get<double>(), 5.0);  // without the remover: about 8.9 m
+}
+
+TEST(SignalThesisPipelines, AccelSpeedErrorFallsWithSpeedOverTheTravel) {
+  // Section 4.1.5 / Fig. 4.16: scored over the travel, the error falls with speed (the
+  // thesis: 1.014-2.6 m at 0.15 m/s, 0.15-0.22 m at 1 m/s). Scored over a fixed 20 s it rose
+  // (the velocity error left at the stop integrates on, longer the faster the run).
+  auto mean_max = [](const char* speed) {
+    double sum = 0;
+    for (int seed = 1; seed <= 4; ++seed) {
+      const auto s = run_summary({"--set", std::string("args.speed=") + speed, "--set", "args.seed=" + std::to_string(seed)},
+                                 pipeline("accel_speed_tests.yaml"));
+      sum += s["metrics"]["eval"]["max_abs_m"].get<double>() / 4;
+    }
+    return sum;
+  };
+  const double slow = mean_max("0.15"), fast = mean_max("1");
+  std::printf("mean max error over the travel: %.3f m at 0.15 m/s, %.3f m at 1 m/s\n", slow, fast);
+  EXPECT_GT(slow, 2.0 * fast);
 }
 
 }  // namespace
