@@ -12,6 +12,12 @@
 # drift itself is the result); `eval_*` score it against the truth (no motion: tip_w = 0),
 # so max_abs_m is the largest displacement error over the 14 s and rmse_m its RMS:
 #   tipcast run pipelines/thesis/walking_bias.yaml --summary-json out.json
+# At 1 g, D.9's constant branch replaces a quiet window by its mean, which holds the walking
+# bias: a mean keeps the slow part of the signal, the part that integrates to drift, so
+# eval_const_removed is no better than eval_const_raw whatever the bias's correlation time.
+# The thesis's 90 % (Fig. 4.9) is what the remover does when the 1 g is taken off before it
+# (`g_off`: z - 9.81, then its zero branch applies, as at zero acceleration): eval_const_g_off.
+# (docs/results/walking_bias.md: the figures and the runs behind this reading.)
 # (docs/results/walking_bias.md has the table and the command regenerating it.)
 name: walking_bias
 clock: fast
@@ -62,4 +68,21 @@ nodes:
   eval_const_removed:
     kind: eval.score
     inputs: {value: disp_const_removed/displacement, reference: track/truth}
-record: {topics: [disp_zero_raw/displacement, disp_zero_removed/displacement, disp_const_raw/displacement, disp_const_removed/displacement]}
+  g_off:
+    kind: signal.axis
+    params: {axis: z, offset: -9.81}
+    inputs: {in: lp/out}
+  wb_g_off:
+    kind: signal.walking_bias
+    params: {window: 500, step: 25, std_threshold: 0.045, mean_threshold: 1.0}
+    inputs: {in: g_off/out}
+  vel_const_g_off:
+    kind: signal.integrator
+    inputs: {in: wb_g_off/out}
+  disp_const_g_off:
+    kind: signal.integrator
+    inputs: {in: vel_const_g_off/out}
+  eval_const_g_off:
+    kind: eval.score
+    inputs: {value: disp_const_g_off/out, reference: track/truth}
+record: {topics: [disp_zero_raw/displacement, disp_zero_removed/displacement, disp_const_raw/displacement, disp_const_removed/displacement, disp_const_g_off/out]}

@@ -37,6 +37,22 @@ TEST(SignalThesisPipelines, WalkingBiasRemoverClearsTheRestDrift) {
   EXPECT_EQ(s["nodes"]["wb"]["errors"], 0);
 }
 
+TEST(SignalThesisPipelines, WalkingBiasAtOneGIsRemovedWithTheGravityTakenOffFirst) {
+  // Figs. 4.7 and 4.9: at 1 g the thesis's remover took 90 % of the drift away. D.9's
+  // constant branch (a quiet window replaced by its mean) keeps the bias, a mean keeps the
+  // slow part that integrates to drift; with 9.81 taken off before the remover its zero
+  // branch applies and the drift goes, as at zero acceleration.
+  const auto s = run_summary({}, pipeline("walking_bias.yaml"));
+  const double raw = s["metrics"]["eval_const_raw"]["max_abs_m"];
+  const double held = s["metrics"]["eval_const_removed"]["max_abs_m"];
+  const double g_off = s["metrics"]["eval_const_g_off"]["max_abs_m"];
+  std::printf("1 g: raw %.3f m, constant branch %.3f m, gravity taken off first %.3f m\n", raw, held, g_off);
+  EXPECT_GT(raw, 0.3);
+  EXPECT_GT(held, 0.9 * raw);    // no real improvement (the former -1 %)
+  EXPECT_LT(g_off, 0.2 * raw);   // at least 80 % better (thesis: 90 %)
+  EXPECT_EQ(s["nodes"]["wb_g_off"]["errors"], 0);
+}
+
 TEST(SignalThesisPipelines, FilterComparisonScoresEveryFilter) {
   const auto s = run_summary({"--duration", "3"}, pipeline("filter_comparison.yaml"));
   const double raw = s["metrics"]["eval_static_raw"]["rmse_m"];
