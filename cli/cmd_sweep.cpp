@@ -1,5 +1,7 @@
-// tipcast sweep: every combination of the grids, each in its own `tipcast run` process,
-// up to --jobs at a time; then summary.csv and summary.md.
+// tipcast sweep: every case of --cases crossed with every combination of the grids, each in
+// its own `tipcast run` process, up to --jobs at a time; then summary.csv, summary.md and
+// distribution.csv. A run's overrides are its case's, then --set, then its grid values
+// (the later wins). Every run's configuration is checked before any starts.
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -54,6 +56,49 @@ SweepRun read_run(const std::string& summary_path, int status) {
   return r;
 }
 
+/// Loads the pipeline with `sets` without printing: the problems, empty when it builds;
+/// with `bare`, without the pipeline file's FILE:LINE:COL (for a message placed elsewhere).
+std::vector<std::string> configuration_problems(const std::string& file, const std::vector<std::string>& sets,
+                                                bool bare = false) {
+  std::vector<Override> overrides;
+  for (const auto& s : sets) {
+    auto o = parse_override(s);
+    if (!o) return {"'" + s + "': expected KEY=VALUE"};
+    overrides.push_back(*o);
+  }
+  try {
+    load_pipeline_graph(file, overrides);
+  } catch (const ConfigurationFailed& e) {
+    std::vector<std::string> out;
+    for (const auto& d : e.diagnostics().items()) out.push_back(bare ? d.message : d.str());
+    return out;
+  } catch (const PluginLoadFailed& e) {
+    return e.reasons();
+  }
+  return {};
+}
+
+/// A case the pipeline refuses: each of its KEY=VALUE that alone is refused, at its line in
+/// the cases file; when none is (a combination is), the case's line and every problem.
+void report_bad_case(const std::string& cases_file, const std::string& file, const SweepCase& c,
+                     const std::vector<std::string>& base_sets, const std::vector<std::string>& problems) {
+  bool blamed = false;
+  for (std::size_t k = 0; k < c.sets.size(); ++k) {
+    auto sets = base_sets;
+    sets.push_back(c.sets[k]);
+    const auto alone = configuration_problems(file, sets, true);
+    for (const auto& p : alone) {
+      std::fprintf(stderr, "%s:%d:%d: error: case '%s': %s: %s\n", cases_file.c_str(), c.set_pos[k].line,
+                   c.set_pos[k].column, c.name.c_str(), c.sets[k].c_str(), p.c_str());
+    }
+    blamed = blamed || !alone.empty();
+  }
+  if (blamed) return;
+  std::fprintf(stderr, "%s:%d:%d: error: case '%s': %s refuses its overrides together:\n", cases_file.c_str(),
+               c.pos.line, c.pos.column, c.name.c_str(), file.c_str());
+  for (const auto& p : problems) std::fprintf(stderr, "%s\n", p.c_str());
+}
+
 }  // namespace
 
 int sweep_command(const SweepArgs& args) {
@@ -66,13 +111,56 @@ int sweep_command(const SweepArgs& args) {
     }
     axes.push_back(std::move(axis));
   }
-  const auto combos = grid_combinations(axes);
-
-  // Validate every combination before starting any run.
-  for (const auto& combo : combos) {
+  std::vector<SweepCase> cases;
+  if (!args.cases_file.empty()) {
+    Diagnostics diags;
+    cases = load_sweep_cases(args.cases_file, diags);
+    if (!diags.empty()) {
+      print_diagnostics(diags);
+      return kExitBadConfig;
+    }
+  }
+  if (axes.empty() && cases.empty()) {
+    std::fprintf(stderr, "tipcast: error: sweep needs --grid or --cases\n");
+    return kExitBadConfig;
+  }
+  const auto grid = grid_combinations(axes);
+  auto grid_sets = [&](const std::vector<std::string>& combo) {
     auto sets = args.sets;
     for (std::size_t i = 0; i < axes.size(); ++i) sets.push_back(axes[i].key + "=" + combo[i]);
-    if (!load_or_report(args.file, sets)) return kExitBadConfig;
+    return sets;
+  };
+
+  // Validate every combination, and every case with each, before starting any run.
+  for (const auto& combo : grid) {
+    if (!load_or_report(args.file, grid_sets(combo))) return kExitBadConfig;
+  }
+  bool bad_case = false;
+  for (const auto& c : cases) {
+    for (const auto& combo : grid) {
+      auto sets = c.sets;
+      for (const auto& s : grid_sets(combo)) sets.push_back(s);
+      if (const auto problems = configuration_problems(args.file, sets); !problems.empty()) {
+        report_bad_case(args.cases_file, args.file, c, grid_sets(combo), problems);
+        bad_case = true;
+        break;
+      }
+    }
+  }
+  if (bad_case) return kExitBadConfig;
+
+  // The runs: each case (or none) crossed with each grid combination, cases slowest.
+  struct Planned {
+    const SweepCase* c;
+    std::vector<std::string> combo;
+  };
+  std::vector<Planned> combos;
+  if (cases.empty()) {
+    for (const auto& combo : grid) combos.push_back({nullptr, combo});
+  } else {
+    for (const auto& c : cases) {
+      for (const auto& combo : grid) combos.push_back({&c, combo});
+    }
   }
 
   std::error_code ec;
@@ -95,11 +183,12 @@ int sweep_command(const SweepArgs& args) {
     const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     const std::string base = (fs::path(args.out_dir) / "runs" / run_name(i)).string();
     runs[i] = read_run(base + ".json", code);
-    runs[i].values = combos[i];
+    runs[i].values = combos[i].combo;
+    if (combos[i].c) runs[i].case_name = combos[i].c->name;
     ++finished;
     if (!args.quiet) {
-      std::string desc;
-      for (std::size_t a = 0; a < axes.size(); ++a) desc += " " + axes[a].key + "=" + combos[i][a];
+      std::string desc = combos[i].c ? " " + combos[i].c->name : "";
+      for (std::size_t a = 0; a < axes.size(); ++a) desc += " " + axes[a].key + "=" + combos[i].combo[a];
       std::fprintf(stderr, "[tipcast] sweep %zu/%zu%s: %s\n", finished, combos.size(), desc.c_str(),
                    runs[i].ok ? "ok" : ("failed (" + runs[i].error + ", see " + base + ".log)").c_str());
     }
@@ -113,8 +202,10 @@ int sweep_command(const SweepArgs& args) {
       // Sweeps run on simulated time unless --realtime asks for the wall clock.
       argv_s.push_back(args.realtime ? "--realtime" : "--fast");
       if (args.duration_s) argv_s.insert(argv_s.end(), {"--duration", std::to_string(*args.duration_s)});
-      for (const auto& s : args.sets) argv_s.insert(argv_s.end(), {"--set", s});
-      for (std::size_t a = 0; a < axes.size(); ++a) argv_s.insert(argv_s.end(), {"--set", axes[a].key + "=" + combos[i][a]});
+      if (combos[i].c) {
+        for (const auto& s : combos[i].c->sets) argv_s.insert(argv_s.end(), {"--set", s});
+      }
+      for (const auto& s : grid_sets(combos[i].combo)) argv_s.insert(argv_s.end(), {"--set", s});
       std::vector<char*> argv;
       for (auto& s : argv_s) argv.push_back(s.data());
       argv.push_back(nullptr);
@@ -128,7 +219,8 @@ int sweep_command(const SweepArgs& args) {
       const int rc = posix_spawn(&pid, self.c_str(), &actions, nullptr, argv.data(), environ);
       posix_spawn_file_actions_destroy(&actions);
       if (rc != 0) {
-        runs[i].values = combos[i];
+        runs[i].values = combos[i].combo;
+        if (combos[i].c) runs[i].case_name = combos[i].c->name;
         runs[i].ok = false;
         runs[i].error = "cannot start: " + std::string(std::strerror(rc));
         ++finished;
@@ -143,10 +235,11 @@ int sweep_command(const SweepArgs& args) {
   const std::string title = "tipcast sweep of " + args.file;
   std::ofstream(fs::path(args.out_dir) / "summary.csv") << sweep_summary_csv(axes, runs);
   std::ofstream(fs::path(args.out_dir) / "summary.md") << sweep_summary_markdown(title, axes, runs);
+  std::ofstream(fs::path(args.out_dir) / "distribution.csv") << sweep_distribution_csv(sweep_distribution(axes, runs));
   std::size_t failed = 0;
   for (const auto& r : runs) failed += r.ok ? 0 : 1;
-  std::fprintf(stderr, "[tipcast] sweep: %zu runs, %zu failed; wrote %s/summary.csv and summary.md\n", runs.size(),
-               failed, args.out_dir.c_str());
+  std::fprintf(stderr, "[tipcast] sweep: %zu runs, %zu failed; wrote %s/summary.csv, summary.md and distribution.csv\n",
+               runs.size(), failed, args.out_dir.c_str());
   return failed ? kExitRunFailed : kExitOk;
 }
 

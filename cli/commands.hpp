@@ -36,6 +36,7 @@ struct SweepArgs {
   std::string file;
   std::vector<std::string> sets;
   std::vector<std::string> grids;
+  std::string cases_file;  ///< --cases: a YAML list of {name, set: {KEY: VALUE}}, one run each (x the grids)
   int jobs = 1;
   std::string out_dir;
   bool fast = false;      ///< the default; accepted for symmetry with `run`

@@ -124,9 +124,11 @@ int main(int argc, char** argv) {
   graph_cmd->add_flag("--dot", graph_dot, "Graphviz output");
 
   SweepArgs sweep;
-  auto* sweep_cmd = app.add_subcommand("sweep", "run every combination of parameter grids");
+  auto* sweep_cmd = app.add_subcommand("sweep", "run every case of a cases file and every combination of parameter grids");
   sweep_cmd->add_option("FILE", sweep.file, "pipeline file (YAML)")->required();
-  sweep_cmd->add_option("--grid", sweep.grids, "KEY=V1,V2,... (repeatable)")->required();
+  sweep_cmd->add_option("--grid", sweep.grids, "KEY=V1,V2,... (repeatable)");
+  sweep_cmd->add_option("--cases", sweep.cases_file,
+                        "YAML list of {name: NAME, set: {KEY: VALUE, ...}}: one run per case (crossed with the grids)");
   sweep_cmd->add_option("--set", sweep.sets, "fixed override for every run");
   sweep_cmd->add_option("--jobs", sweep.jobs, "runs in parallel")->check(CLI::Range(1, 256));
   sweep_cmd->add_option("--out", sweep.out_dir, "output directory")->required();

@@ -89,6 +89,7 @@ TEST(CliSweep, EveryCombinationRunsAndIsSummarised) {
   const auto md = lines_of(read_file(s.out / "summary.md"));
   std::vector<std::string> table;
   for (const auto& l : md) {
+    if (l.rfind("## Distribution", 0) == 0) break;  // the second table: the distribution over the runs
     if (!l.empty() && l[0] == '|') table.push_back(l);
   }
   ASSERT_EQ(table.size(), 2u + 4 + 1) << read_file(s.out / "summary.md");
@@ -197,6 +198,102 @@ TEST(CliSweep, RunsOnSimulatedTimeUnlessAskedForTheWallClock) {
   const auto both = run_tipcast({"sweep", (tmp / "sweep.yaml").string(), "--grid", "fusion.gain=1", "--out",
                                  (tmp / "both").string(), "--fast", "--realtime"});
   EXPECT_EQ(both.exit_code, 2) << describe(both);
+}
+
+}  // namespace
+}  // namespace cli_test
+
+namespace cli_test {
+namespace {
+
+// --cases: each named case is one run (crossed with the grids); its name leads the summaries;
+// the distribution of each eval node's skill goes to summary.md and distribution.csv.
+TEST(CliSweep, CasesRunOnceEachCrossedWithTheGrids) {
+  Sweep s;
+  write_file(s.tmp / "cases.yaml", "- name: small\n  set: {args.amp: 0.01}\n- name: large\n  set: {args.amp: 0.02}\n");
+  const auto r = s.run({"fusion.gain=1,3"}, {"--cases", (s.tmp / "cases.yaml").string()});
+  ASSERT_EQ(r.exit_code, 0) << describe(r);
+  EXPECT_NE(r.err.find("sweep 3/4 large fusion.gain=1: ok"), std::string::npos) << describe(r);
+  const auto rows = read_csv(s.out / "summary.csv");
+  ASSERT_EQ(rows.size(), 1u + 4 * 2) << read_file(s.out / "summary.csv");
+  EXPECT_EQ(rows[0], (std::vector<std::string>{"case", "fusion.gain", "eval", "rmse_m", "max_abs_m", "n", "rms_truth_m",
+                                               "status"}));
+  const std::vector<std::pair<std::string, std::string>> order = {{"small", "1"}, {"small", "3"}, {"large", "1"}, {"large", "3"}};
+  for (std::size_t c = 0; c < order.size(); ++c) {
+    const auto& row = rows[1 + 2 * c];
+    EXPECT_EQ(row[0], order[c].first);
+    EXPECT_EQ(row[1], order[c].second);
+    EXPECT_EQ(row[2], "eval");
+    // The case's amplitude reached the run: RMS of a sine of that amplitude.
+    EXPECT_NEAR(std::stod(row[6]), (c < 2 ? 0.01 : 0.02) / std::sqrt(2.0), 2e-4) << row[6];
+  }
+  // Skill of `eval` is gain - 1 (0, 2, 0, 2): median 1, p90 2, worst 2 in the first case with gain 3.
+  const auto dist = read_csv(s.out / "distribution.csv");
+  ASSERT_EQ(dist.size(), 3u) << read_file(s.out / "distribution.csv");
+  EXPECT_EQ(dist[0], (std::vector<std::string>{"eval", "runs", "dropped", "skill_median", "skill_p90", "skill_worst",
+                                               "worst_run", "coverage_95_median", "coverage_95_min"}));
+  EXPECT_EQ(dist[1][0], "eval");
+  EXPECT_EQ(dist[1][1], "4");
+  EXPECT_NEAR(std::stod(dist[1][3]), 1.0, 1e-9);
+  EXPECT_NEAR(std::stod(dist[1][4]), 2.0, 1e-9);
+  EXPECT_NEAR(std::stod(dist[1][5]), 2.0, 1e-9);
+  EXPECT_EQ(dist[1][6], "small fusion.gain=3");
+  EXPECT_EQ(dist[1][7], "");  // eval.score of scalars: no coverage
+  EXPECT_EQ(dist[2][0], "eval_zero");
+  EXPECT_NEAR(std::stod(dist[2][5]), 1.0, 1e-9);  // predicting zero scores 1
+  const std::string md = read_file(s.out / "summary.md");
+  EXPECT_NE(md.find("| small | 1 | 0.000 | 0.000 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| eval | 4 | 1.000 | 2.000 | 2.000 | small fusion.gain=3 | - | - |"), std::string::npos) << md;
+
+  // Cases alone, without a grid.
+  fs::remove_all(s.out);
+  const auto alone = run_tipcast({"sweep", s.file.string(), "--cases", (s.tmp / "cases.yaml").string(), "--out",
+                                  s.out.string(), "--quiet"});
+  ASSERT_EQ(alone.exit_code, 0) << describe(alone);
+  EXPECT_EQ(read_csv(s.out / "summary.csv").size(), 1u + 2 * 2);
+}
+
+TEST(CliSweep, ABadCasesFileStopsBeforeAnyRunWithItsLine) {
+  Sweep s;
+  const auto cases = (s.tmp / "cases.yaml").string();
+  auto sweep_with = [&](const std::string& text) {
+    write_file(cases, text);
+    return s.run({}, {"--cases", cases});
+  };
+  const auto not_list = sweep_with("name: a\n");
+  EXPECT_EQ(not_list.exit_code, 2) << describe(not_list);
+  EXPECT_EQ(not_list.err, cases + ":1:1: error: a cases file is a list of {name: NAME, set: {KEY: VALUE, ...}}\n");
+  const auto duplicate = sweep_with("- {name: a}\n- {name: a, set: {args.amp: 2}}\n");
+  EXPECT_EQ(duplicate.exit_code, 2);
+  EXPECT_EQ(duplicate.err, cases + ":2:10: error: duplicate case name 'a' (first at line 1)\n");
+  const auto nameless = sweep_with("- set: {args.amp: 2}\n");
+  EXPECT_EQ(nameless.exit_code, 2);
+  EXPECT_EQ(nameless.err, cases + ":1:3: error: a case needs a name\n");
+  // Keys and values the pipeline refuses, at their line in the cases file; every case is
+  // checked before any run starts.
+  const auto refused = sweep_with(
+      "- name: fine\n  set: {args.amp: 0.02}\n- name: typo\n  set:\n    fusion.gain: 2\n    predictor.horizon: 0.1\n"
+      "- name: square\n  set: {rig.shape: square}\n");
+  EXPECT_EQ(refused.exit_code, 2) << describe(refused);
+  EXPECT_EQ(refused.err,
+            cases + ":6:5: error: case 'typo': predictor.horizon=0.1: --set predictor.horizon: the pipeline has no node "
+                    "'predictor'\n" +
+                cases + ":8:9: error: case 'square': rig.shape=square: parameter 'rig.shape' must be one of constant, "
+                        "step, sine, chirp, noise, got 'square' (from --set)\n");
+  const auto no_arg = sweep_with("- {name: a, set: {args.speed: 1}}\n");
+  EXPECT_EQ(no_arg.exit_code, 2);
+  EXPECT_NE(no_arg.err.find(cases + ":1:19: error: case 'a': args.speed=1: --set args.speed: the pipeline has no argument 'speed'"),
+            std::string::npos)
+      << describe(no_arg);
+  EXPECT_FALSE(fs::exists(s.out)) << "the sweep started";
+
+  const auto missing = run_tipcast({"sweep", s.file.string(), "--cases", (s.tmp / "none.yaml").string(), "--out", s.out.string()});
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("none.yaml:0:0: error: cannot read the cases file"), std::string::npos) << describe(missing);
+  const auto neither = run_tipcast({"sweep", s.file.string(), "--out", s.out.string()});
+  EXPECT_EQ(neither.exit_code, 2);
+  EXPECT_NE(neither.err.find("sweep needs --grid or --cases"), std::string::npos) << describe(neither);
+  EXPECT_FALSE(fs::exists(s.out));
 }
 
 }  // namespace
