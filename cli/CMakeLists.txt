@@ -15,6 +15,8 @@ target_link_libraries(tipcast PRIVATE tipcast_core tipcast_server tipcast_model_
 target_include_directories(tipcast PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 # tipcast_signal_library (plugins/signal): `tipcast identify accel`.
 target_link_libraries(tipcast PRIVATE tipcast_signal_library)
+# tipcast_vision_library (plugins/vision): `tipcast identify rig` tracks the tip LED in a recording's frames.
+target_link_libraries(tipcast PRIVATE tipcast_vision_library)
 # The binary finds libtipcast.so and its plugins relative to itself (../lib, ../lib/tipcast).
 set_target_properties(tipcast PROPERTIES BUILD_RPATH "$ORIGIN/../lib" INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 install(TARGETS tipcast RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "identify_rig.hpp"
 #include "tipcast/models/motor_identification.hpp"
 #include "tipcast/signal/accel_calibration.hpp"
 
@@ -228,6 +229,334 @@ int identify_accel_command(const std::string& file, bool json) {
     std::fprintf(stderr, "tipcast: error: not every axis could be calibrated:");
     for (int i = 0; i < 3; ++i) {
       if (!r.axes[i].ok) std::fprintf(stderr, " %s", axes[i]);
+    }
+    std::fprintf(stderr, "\n");
+    return kExitRunFailed;
+  }
+  return kExitOk;
+}
+
+}  // namespace tipcast::cli
+
+// tipcast identify rig REC [--out PRESET.yaml]: the beam's first mode, the platform's
+// response to voltage both ways, the camera delay and the accelerometer bias from a
+// recording (models/rig_identification.hpp fits; this reads the recording).
+#include <yaml-cpp/yaml.h>
+
+#include <charconv>
+#include <filesystem>
+#include <fstream>
+
+#include "tipcast/models/rig_identification.hpp"
+#include "tipcast/recording.hpp"
+#include "tipcast/vision/led_tracker.hpp"
+
+namespace tipcast::cli {
+
+namespace {
+
+/// A recording that cannot be used: exit 2 with the message.
+struct RecordingProblem : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+const RecordedTopic& find_topic(const RecordingMeta& meta, const std::string& dir, const std::string& name,
+                                MessageType type, const char* what) {
+  for (const auto& t : meta.topics) {
+    if (t.topic != name) continue;
+    if (t.type != type) {
+      throw RecordingProblem((std::filesystem::path(dir) / "meta.yaml").string() + ": topic '" + name + "' (" + what +
+                             ") is " + std::string(message_type_name(t.type)) + ", expected " +
+                             std::string(message_type_name(type)));
+    }
+    return t;
+  }
+  std::string recorded;
+  for (const auto& t : meta.topics) recorded.append(recorded.empty() ? "" : ", ").append(t.topic);
+  throw RecordingProblem((std::filesystem::path(dir) / "meta.yaml").string() + ": no topic '" + name + "' (" + what +
+                         ") in the recording (recorded: " + (recorded.empty() ? "none" : recorded) + ")");
+}
+
+/// Every message of a topic, in file order (a malformed row throws FILE:LINE).
+template <class F>
+std::size_t read_topic(const std::string& dir, const RecordedTopic& topic, F&& each) {
+  RecordingTopicReader reader(dir, topic);
+  std::size_t n = 0;
+  while (auto msg = reader.next()) {
+    each(*msg);
+    ++n;
+  }
+  if (!reader.truncation_warning().empty()) std::fprintf(stderr, "tipcast identify rig: warning: %s\n", reader.truncation_warning().c_str());
+  return n;
+}
+
+struct Row {
+  std::string name;
+  models::Estimate value;
+  std::string unit;
+  std::string what;
+};
+
+std::string shortest(double v) {
+  char text[32];
+  const auto end = std::to_chars(text, text + sizeof text, v).ptr;
+  return std::string(text, end);
+}
+
+}  // namespace
+
+std::string identify_rig_help() {
+  return R"(REC is a recording directory (docs/recording-format.md) with the rig's camera (image topic:
+the tip LED is tracked in its frames, t_avail - t is the camera delay), encoder (count),
+voltage (scalar) and accelerometer (vector3, raw volts) topics. The recording must drive the
+platform forward and backward (e.g. --set rig.drive=cycle, or a voltage_profile) and start at
+rest; 20 s are enough.
+
+Fitted (models/rig_identification.hpp; standard errors s^2 (J^T J)^-1, a lower bound when the
+residuals are correlated):
+  platform  v' = (K u - v) / tau - c sgn v (K, tau, dead band db = c tau / K) per direction, by
+            Levenberg-Marquardt of the simulated speed to the encoder's (+-10 ms difference)
+  beam      w'' + 2 zeta omega w' + omega^2 w = g a (eq. 3.128), a the platform's acceleration,
+            by a grid over omega and zeta and Levenberg-Marquardt of the simulated response to
+            the camera's deflections; the payload D.12's table gives for omega
+  camera    delay = mean of t_avail - t
+  accel     x bias while the encoder shows the platform at rest (the beam's leftover vibration
+            regressed out)
+--out writes a preset (sections identified, payload, modal, fusion) that model.mflm, fusion.ekf
+and predict.modal read with `preset: FILE`.
+Exit status: 0 every constant determined, 1 some could not be (the others are printed and
+written), 2 a missing or malformed recording, or a topic it lacks.)";
+}
+
+int identify_rig_command(const IdentifyRigArgs& args) {
+  namespace fs = std::filesystem;
+  const auto progress = [&](const char* text) {
+    if (!args.quiet) std::fprintf(stderr, "tipcast identify rig: %s\n", text);
+  };
+  std::vector<double> tu, u, te, pos, frame_t, frame_avail, tc, wc, ta, ax;
+  try {
+    if (!fs::is_directory(args.dir)) throw RecordingProblem(args.dir + ": no such recording directory");
+    if (!fs::exists(fs::path(args.dir) / "meta.yaml")) {
+      throw RecordingProblem(args.dir + ": not a recording (no meta.yaml)");
+    }
+    const RecordingMeta meta = read_recording_meta(args.dir);
+    const auto& voltage = find_topic(meta, args.dir, args.voltage, MessageType::scalar, "voltage");
+    const auto& encoder = find_topic(meta, args.dir, args.encoder, MessageType::count, "encoder");
+    const auto& camera = find_topic(meta, args.dir, args.camera, MessageType::image, "camera");
+    const auto& accel = find_topic(meta, args.dir, args.accel, MessageType::vector3, "accelerometer");
+    const RecordedTopic* deflection =
+        args.deflection.empty() ? nullptr : &find_topic(meta, args.dir, args.deflection, MessageType::scalar, "deflection");
+    progress("reading the voltage, encoder and accelerometer");
+    read_topic(args.dir, voltage, [&](const Message& m) {
+      tu.push_back(time_to_seconds(m.t));
+      u.push_back(m.as<Scalar>().value);
+    });
+    const double metres_per_count = 2.0 * std::numbers::pi * args.wheel_radius / args.counts_per_rev;
+    read_topic(args.dir, encoder, [&](const Message& m) {
+      te.push_back(time_to_seconds(m.t));
+      pos.push_back(static_cast<double>(m.as<Count>().count) * metres_per_count);
+    });
+    const signal::AccelCalibration calibration;
+    read_topic(args.dir, accel, [&](const Message& m) {
+      ta.push_back(time_to_seconds(m.t));
+      ax.push_back(calibration.to_accel(0, m.as<Vector3>().x));
+    });
+    progress(deflection ? "reading the camera frames' times and the deflections"
+                        : "tracking the tip LED in the camera frames");
+    vision::LedTracker tracker;
+    std::size_t missed = 0;
+    read_topic(args.dir, camera, [&](const Message& m) {
+      frame_t.push_back(time_to_seconds(m.t));
+      frame_avail.push_back(time_to_seconds(m.t_avail));
+      if (deflection) return;
+      const vision::LedFix fix = tracker.track(m.as<Image>().mat(), frame_t.back());
+      if (fix.status != vision::LedStatus::found) {
+        ++missed;
+        return;
+      }
+      tc.push_back(frame_t.back());
+      wc.push_back((args.x_rest - fix.column) / args.px_per_m);
+    });
+    if (missed) std::fprintf(stderr, "tipcast identify rig: warning: %zu of %zu frames without the LED\n", missed, frame_t.size());
+    if (deflection) {
+      read_topic(args.dir, *deflection, [&](const Message& m) {
+        tc.push_back(time_to_seconds(m.t));
+        wc.push_back(m.as<Scalar>().value);
+      });
+    }
+    if (tu.size() < 2) throw RecordingProblem(args.dir + ": topic '" + args.voltage + "' holds fewer than 2 samples");
+    if (te.size() < 2) throw RecordingProblem(args.dir + ": topic '" + args.encoder + "' holds fewer than 2 samples");
+    if (frame_t.size() < 2) throw RecordingProblem(args.dir + ": topic '" + args.camera + "' holds fewer than 2 frames");
+    if (ta.size() < 2) throw RecordingProblem(args.dir + ": topic '" + args.accel + "' holds fewer than 2 samples");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "tipcast identify rig: error: %s\n", e.what());
+    return kExitBadConfig;
+  }
+  // The platform on the encoder's times: the voltage held, the speed by a +-10 ms difference.
+  std::vector<double> ue(te.size());
+  for (std::size_t i = 0, k = 0; i < te.size(); ++i) {
+    while (k + 1 < tu.size() && tu[k + 1] <= te[i]) ++k;
+    ue[i] = te[i] < tu[0] ? 0.0 : u[k];
+  }
+  const double dt = (te.back() - te.front()) / static_cast<double>(te.size() - 1);
+  const auto samples_in = [&](double seconds) { return static_cast<std::size_t>(std::max(1.0, std::round(seconds / dt))); };
+  const std::vector<double> v = models::central_difference(te, pos, samples_in(0.01));
+  progress("fitting the platform's response to voltage");
+  const models::PlatformFit platform = models::fit_platform(te, ue, v);
+  progress("fitting the beam's first mode to the camera");
+  const models::BeamFit beam = models::fit_beam(te, v, tc, wc);
+  const models::DelayEstimate delay = models::camera_delay(frame_t, frame_avail);
+
+  // The accelerometer at rest: the encoder still over +-50 ms; the beam model's w, w' there.
+  models::Estimate bias;
+  if (beam.ok) {
+    std::vector<double> w, wr;
+    models::simulate_beam(te, v, beam.omega.value, beam.zeta.value, beam.forcing_gain.value, w, &wr);
+    const std::vector<double> still = models::central_difference(te, pos, samples_in(0.05));
+    std::vector<double> wa(ta.size()), wra(ta.size());
+    std::vector<bool> rest(ta.size());
+    for (std::size_t i = 0, k = 0; i < ta.size(); ++i) {
+      while (k + 2 < te.size() && te[k + 1] < ta[i]) ++k;
+      const double a = std::clamp((ta[i] - te[k]) / (te[k + 1] - te[k]), 0.0, 1.0);
+      wa[i] = w[k] + (w[k + 1] - w[k]) * a;
+      wra[i] = wr[k] + (wr[k + 1] - wr[k]) * a;
+      rest[i] = ta[i] >= te.front() && ta[i] <= te.back() && still[k] == 0.0 && still[k + 1] == 0.0;
+    }
+    bias = models::accel_bias_at_rest(ta, ax, wa, wra, rest);
+  } else {
+    bias.error = "needs the beam fit";
+  }
+  const models::Estimate payload = models::payload_from_d12(beam.omega);
+
+  models::Estimate frequency_hz = beam.omega;
+  frequency_hz.value /= 2.0 * std::numbers::pi;
+  frequency_hz.std_error /= 2.0 * std::numbers::pi;
+  if (!beam.ok) {
+    for (models::Estimate* e : {&frequency_hz}) e->error = beam.error;
+  }
+  const auto beam_value = [&](const models::Estimate& e) {
+    models::Estimate out = e;
+    if (!beam.ok) out.error = "beam fit: " + beam.error;
+    return out;
+  };
+  const auto platform_value = [&](const models::Estimate& e) {
+    models::Estimate out = e;
+    if (!platform.ok) out.error = "platform fit: " + platform.error;
+    return out;
+  };
+  const std::vector<Row> rows = {
+      {"frequency", beam_value(beam.omega), "rad/s", "beam's first mode, undamped"},
+      {"frequency_hz", beam_value(frequency_hz), "Hz", "the same in Hz"},
+      {"damping", beam_value(beam.zeta), "-", "damping ratio zeta"},
+      {"forcing_gain", beam_value(beam.forcing_gain), "-", "g of w'' + 2 zeta omega w' + omega^2 w = g a"},
+      {"payload", beam_value(payload), "kg", "D.12's payload for the frequency"},
+      {"camera_offset", beam_value(beam.offset), "m", "camera deflection at rest"},
+      {"motor_gain", platform_value(platform.forward.gain), "m/s/V", "forward speed per volt above the dead band"},
+      {"time_constant", platform_value(platform.forward.time_constant), "s", "forward time constant"},
+      {"dead_band", platform_value(platform.forward.dead_band), "V", "forward dead band"},
+      {"coulomb_friction", platform_value(platform.forward.coulomb), "m/s^2", "forward Coulomb deceleration K db / tau"},
+      {"motor_gain_reverse", platform_value(platform.backward.gain), "m/s/V", "backward speed per volt above the dead band"},
+      {"time_constant_reverse", platform_value(platform.backward.time_constant), "s", "backward time constant"},
+      {"dead_band_reverse", platform_value(platform.backward.dead_band), "V", "backward dead band"},
+      {"coulomb_friction_reverse", platform_value(platform.backward.coulomb), "m/s^2", "backward Coulomb deceleration"},
+      {"camera_delay", delay.delay, "s", "mean t_avail - t of the frames"},
+      {"accel_bias", bias, "m/s^2", "accelerometer x at rest (Table 4.2 calibration)"},
+  };
+  std::size_t failed = 0;
+  for (const auto& r : rows) failed += r.value.ok ? 0 : 1;
+
+  if (args.json) {
+    nlohmann::json constants = nlohmann::json::array();
+    for (const auto& r : rows) {
+      constants.push_back({{"name", r.name},
+                           {"value", r.value.ok ? number_or_null(r.value.value) : nlohmann::json()},
+                           {"std_error", r.value.ok ? number_or_null(r.value.std_error) : nlohmann::json()},
+                           {"unit", r.unit},
+                           {"error", r.value.ok ? nlohmann::json() : nlohmann::json(r.value.error)}});
+    }
+    const nlohmann::json out = {{"recording", args.dir},
+                                {"constants", constants},
+                                {"beam", {{"residual_rms_m", beam.residual_rms}, {"r_squared", beam.r_squared}, {"samples", beam.samples}}},
+                                {"platform", {{"residual_rms_m_per_s", platform.residual_rms}, {"samples", platform.samples}}},
+                                {"camera", {{"frames", delay.frames}, {"delay_spread_s", delay.spread}}}};
+    std::printf("%s\n", out.dump(2).c_str());
+  } else {
+    std::printf("Rig constants from %s\n\n", args.dir.c_str());
+    std::printf("%-26s %-14s %-12s %-7s %s\n", "name", "value", "std error", "unit", "what");
+    for (const auto& r : rows) {
+      std::printf("%-26s %-14s %-12s %-7s %s\n", r.name.c_str(),
+                  r.value.ok ? fixed(r.value.value, "%.5g").c_str() : "not determined", r.value.ok ? fixed(r.value.std_error, "%.2g").c_str() : "-",
+                  r.unit.c_str(), r.what.c_str());
+    }
+    std::printf("\nbeam fit: %zu camera deflections, residual rms %s mm, R^2 %s\n", beam.samples,
+                fixed(beam.residual_rms * 1e3, "%.3g").c_str(), fixed(beam.r_squared, "%.4f").c_str());
+    std::printf("platform fit: %zu speed samples, residual rms %s mm/s; camera: %zu frames, delay spread %s ms\n",
+                platform.samples, fixed(platform.residual_rms * 1e3, "%.3g").c_str(), delay.frames,
+                fixed(delay.spread * 1e3, "%.3g").c_str());
+    if (failed) {
+      std::printf("\nnot determined:\n");
+      for (const auto& r : rows) {
+        if (!r.value.ok) std::printf("  %s: %s\n", r.name.c_str(), r.value.error.c_str());
+      }
+    }
+  }
+
+  if (!args.out.empty()) {
+    YAML::Emitter y;
+    y << YAML::BeginMap;
+    y << YAML::Key << "identified" << YAML::Value << YAML::BeginMap;
+    for (const auto& r : rows) {
+      y << YAML::Key << r.name << YAML::Value << YAML::Flow << YAML::BeginMap;
+      if (r.value.ok) {
+        y << YAML::Key << "value" << YAML::Value << shortest(r.value.value);
+        y << YAML::Key << "std_error" << YAML::Value << shortest(r.value.std_error);
+      } else {
+        y << YAML::Key << "value" << YAML::Value << YAML::Null;
+        y << YAML::Key << "error" << YAML::Value << r.value.error;
+      }
+      y << YAML::Key << "unit" << YAML::Value << r.unit << YAML::EndMap;
+    }
+    y << YAML::EndMap;
+    const auto value_of = [&](const char* name) -> const models::Estimate& {
+      return std::find_if(rows.begin(), rows.end(), [&](const Row& r) { return r.name == name; })->value;
+    };
+    const auto section = [&](const char* name, std::initializer_list<std::pair<const char*, const char*>> keys) {
+      bool any = false;
+      for (const auto& [key, row] : keys) any |= value_of(row).ok;
+      if (!any) return;
+      y << YAML::Key << name << YAML::Value << YAML::BeginMap;
+      for (const auto& [key, row] : keys) {
+        const models::Estimate& e = value_of(row);
+        // A preset holds values its readers accept: the payload is never below 0.
+        if (e.ok) y << YAML::Key << key << YAML::Value << shortest(std::string_view(row) == "payload" ? std::max(0.0, e.value) : e.value);
+      }
+      y << YAML::EndMap;
+    };
+    section("payload", {{"payload", "payload"}});
+    section("modal", {{"frequency", "frequency"},
+                      {"damping", "damping"},
+                      {"forcing_gain", "forcing_gain"},
+                      {"motor_gain", "motor_gain"},
+                      {"dead_band", "dead_band"},
+                      {"time_constant", "time_constant"},
+                      {"motor_gain_reverse", "motor_gain_reverse"},
+                      {"dead_band_reverse", "dead_band_reverse"}});
+    section("fusion", {{"payload", "payload"}});
+    y << YAML::EndMap;
+    std::ofstream file(args.out);
+    file << "# tipcast identify rig " << args.dir << " (docs/cli.md#identify): model.mflm, fusion.ekf and\n"
+         << "# predict.modal read their sections with `preset: " << fs::path(args.out).filename().string() << "`.\n"
+         << y.c_str() << "\n";
+    if (!file) {
+      std::fprintf(stderr, "tipcast identify rig: error: %s: cannot write the preset\n", args.out.c_str());
+      return kExitRunFailed;
+    }
+    progress(("preset written to " + args.out).c_str());
+  }
+  if (failed) {
+    std::fprintf(stderr, "tipcast identify rig: error: %zu of %zu constants could not be determined:", failed, rows.size());
+    for (const auto& r : rows) {
+      if (!r.value.ok) std::fprintf(stderr, " %s", r.name.c_str());
     }
     std::fprintf(stderr, "\n");
     return kExitRunFailed;

@@ -29,3 +29,7 @@ add_dependencies(tipcast_cli_tests tipcast_signal_thread_plugin)
 # The README and docs/ against the binary (readme_test.cpp): a target of its own, so that
 # changing the documentation's test does not rebuild the other CLI tests.
 tipcast_add_gtest(tipcast_cli_readme_tests readme_test.cpp)
+# `tipcast identify rig` on recordings of rig variants (identify_rig_test.cpp): the truth is
+# computed from the rig's own parameters and beam model, so it links the rig library.
+tipcast_add_gtest(tipcast_cli_identify_rig_tests identify_rig_test.cpp)
+target_link_libraries(tipcast_cli_identify_rig_tests PRIVATE tipcast_rig_library tipcast_model_library yaml-cpp)

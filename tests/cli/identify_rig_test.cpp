@@ -1,0 +1,249 @@
+// `tipcast identify rig REC` on recordings of rig variants (tests/cli/identify_rig.yaml with
+// --set overrides, 20 s simulated each): the rig's true constants, computed from its
+// parameters, are recovered within the tolerances below; the preset it writes has the
+// sections of docs/cli.md#identify and loads as a model preset; a missing or malformed
+// recording, or one without a needed topic, is exit 2 naming the file.
+//
+// Tolerances, and why (docs/cli.md#identify gives the same):
+//   frequency 3 %      the rig's beam softens with amplitude (7 % of the stiffness at large
+//                      amplitude) and has a second mode; the truth is mode 1 at the run's amplitude
+//   damping 30 %       the decay is seen over a few cycles after each stop, with the platform's
+//                      backlash and stiction rocking the base
+//   forcing gain 5 %   the second mode's quasi-static share (about 1.5 %) goes into it
+//   motor gain 10 %, time constant 20 %, dead band 0.15 V: the first-order model leaves out the
+//                      gear's backlash and compliance, the stiction at breakaway and the current
+//   camera delay 5 ms  frames lag by the set mean +- 3 ms
+//   accel bias 0.05 m/s^2: the walking bias (sd 0.05 m/s^2, 0.4 s) averaged over ~8 s at rest
+//   payload 10 g       D.12's table read at the small-amplitude frequency (about 4 g light)
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <numbers>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "test_support.hpp"
+#include "tipcast/models/model_preset.hpp"
+#include "tipcast/rig/beam_modes.hpp"
+#include "tipcast/rig/rig_params.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using tipcast_test::run_tipcast;
+
+struct Variant {
+  std::string name;
+  std::vector<std::string> sets;  ///< --set KEY=VALUE on node rig
+  double platform_mass = 1.3072, torque_constant = 0.1297, emf_constant = 0.482, damping_ratio = 0.0135;
+  double payload = 0.0, omega_scale = 1.0, camera_lag = 0.097, accel_offset_shift = 0.0;
+};
+
+std::ostream& operator<<(std::ostream& os, const Variant& v) { return os << v.name; }
+
+std::string scaled_table(double s) {
+  std::string text = "rig.table_omega=[";
+  for (std::size_t i = 0; i < std::size(tipcast::models::kD12TableOmega); ++i) {
+    text += (i ? "," : "") + std::to_string(tipcast::models::kD12TableOmega[i] * s);
+  }
+  return text + "]";
+}
+
+std::vector<Variant> variants() {
+  std::vector<Variant> out;
+  out.push_back({"thesis", {}});
+  Variant heavy{"heavy_loaded",
+                {"rig.platform_mass=1.7", "rig.payload=0.04", "rig.damping_ratio=0.03", "rig.camera_lag_mean=0.13",
+                 "rig.accel_offset=[0.97885,1.0187,1.2715]"}};
+  heavy.platform_mass = 1.7, heavy.payload = 0.04, heavy.damping_ratio = 0.03, heavy.camera_lag = 0.13;
+  heavy.accel_offset_shift = 0.01;
+  out.push_back(heavy);
+  Variant stiff{"strong_motor_stiff_beam",
+                {"rig.torque_constant=0.149", "rig.emf_constant=0.41", "rig.damping_ratio=0.008", "rig.payload=0.02",
+                 scaled_table(1.5)}};
+  stiff.torque_constant = 0.149, stiff.emf_constant = 0.41, stiff.damping_ratio = 0.008, stiff.payload = 0.02;
+  stiff.omega_scale = 1.5;
+  out.push_back(stiff);
+  Variant light{"light_soft_beam",
+                {"rig.platform_mass=0.95", "rig.damping_ratio=0.045", "rig.camera_lag_mean=0.065", scaled_table(0.7)}};
+  light.platform_mass = 0.95, light.damping_ratio = 0.045, light.camera_lag = 0.065, light.omega_scale = 0.7;
+  out.push_back(light);
+  return out;
+}
+
+/// The constants the identification should find, from the rig's parameters.
+struct Truth {
+  double omega, zeta, gain, motor_gain, time_constant, dead_band, delay, bias;
+};
+
+Truth truth_of(const Variant& v, double amplitude) {
+  tipcast::rig::RigParams p;
+  p.platform_mass = v.platform_mass;
+  p.torque_constant = v.torque_constant;
+  p.emf_constant = v.emf_constant;
+  p.damping_ratio = v.damping_ratio;
+  p.payload = v.payload;
+  for (double& w : p.table_omega) w *= v.omega_scale;
+  Truth t{};
+  // Beam: mode 1 of the rig's own modal model at the run's amplitude; its forcing gain is the
+  // tip participation (tip . phi1)(phi1 . P) of the mass-normalised mode (M q'' + K q = -P a).
+  const tipcast::rig::BeamModel beam = tipcast::rig::build_beam(p);
+  t.omega = beam.omega[0] * std::sqrt(tipcast::rig::softening_frequency_ratio2(p.softening, p.softening_amplitude, amplitude));
+  const Eigen::MatrixXd m = beam.mass, k = beam.stiffness;
+  const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> modes(k, m);
+  const Eigen::VectorXd phi1 = modes.eigenvectors().col(0);  // mass-normalised
+  t.gain = std::abs(beam.tip.dot(phi1) * phi1.dot(beam.coupling));
+  t.zeta = p.damping_ratio;
+  // Platform, steady and first order: K = r k_i / (k_i k_e + R c), tau = J R / (k_i k_e + R c),
+  // dead band = the sliding friction torque's voltage at stall (rolling + gear Coulomb) R / k_i.
+  const double r = p.wheel_radius, c = p.gear_viscous + p.rolling_viscous;
+  const double denominator = p.torque_constant * p.emf_constant + p.resistance * c;
+  const double inertia = p.rotor_inertia * p.gear_ratio * p.gear_ratio + p.wheel_inertia + p.total_mass() * r * r;
+  t.motor_gain = r * p.torque_constant / denominator;
+  t.time_constant = inertia * p.resistance / denominator;
+  t.dead_band = (p.rolling_coulomb * p.total_mass() * p.gravity * r + p.gear_coulomb) * p.resistance / p.torque_constant;
+  t.delay = v.camera_lag;
+  // x at rest: the offset the Table 4.2 calibration does not know, and z's gravity through c_xz.
+  const double gain_x = 0.43215, c_xz = 0.0045;
+  t.bias = v.accel_offset_shift / gain_x * 9.81 + c_xz * 9.81;
+  return t;
+}
+
+class CliIdentifyRig : public ::testing::TestWithParam<Variant> {
+ protected:
+  tipcast_test::TempDir dir_;
+};
+
+double value_of(const nlohmann::json& j, const std::string& name) {
+  for (const auto& c : j["constants"]) {
+    if (c["name"] == name) {
+      EXPECT_TRUE(c["value"].is_number()) << name << ": " << c.dump();
+      return c["value"].is_number() ? c["value"].get<double>() : std::nan("");
+    }
+  }
+  ADD_FAILURE() << "no constant " << name;
+  return std::nan("");
+}
+
+TEST_P(CliIdentifyRig, RecoversTheVariantsConstants) {
+  const Variant& v = GetParam();
+  const fs::path rec = dir_ / "rec", preset = dir_ / "preset.yaml";
+  std::vector<std::string> run = {"run", (tipcast_test::source_dir() / "tests/cli/identify_rig.yaml").string(), "--no-server",
+                                  "--fast", "--quiet", "--record", rec.string()};
+  for (const auto& s : v.sets) run.insert(run.end(), {"--set", s});
+  const auto recorded = run_tipcast(run);
+  ASSERT_EQ(recorded.exit_code, 0) << recorded.err;
+
+  const auto r = run_tipcast({"identify", "rig", rec.string(), "--json", "--quiet", "--out", preset.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  // The run's amplitude: sqrt(2) x the RMS of the true deflection.
+  double ss = 0;
+  const auto rows = tipcast_test::read_numeric_csv(rec / "rig.truth.csv");
+  for (const auto& row : rows) ss += row[1] * row[1];
+  const Truth t = truth_of(v, std::sqrt(2.0 * ss / static_cast<double>(rows.size())));
+
+  // name, true, tolerance (absolute); printed as the recovered-vs-true table of the variant.
+  std::vector<std::tuple<std::string, double, double>> checks = {
+      {"frequency", t.omega, 0.03 * t.omega},
+      {"damping", t.zeta, 0.30 * t.zeta},
+      {"forcing_gain", t.gain, 0.05 * t.gain},
+      {"motor_gain", t.motor_gain, 0.10 * t.motor_gain},
+      {"motor_gain_reverse", t.motor_gain, 0.10 * t.motor_gain},
+      {"time_constant", t.time_constant, 0.20 * t.time_constant},
+      {"time_constant_reverse", t.time_constant, 0.20 * t.time_constant},
+      {"dead_band", t.dead_band, 0.15},
+      {"dead_band_reverse", t.dead_band, 0.15},
+      {"camera_delay", t.delay, 0.005},
+      {"accel_bias", t.bias, 0.05}};
+  if (v.omega_scale == 1.0) checks.emplace_back("payload", v.payload, 0.010);
+  std::printf("variant %s\n%-22s %-12s %-12s %s\n", v.name.c_str(), "constant", "true", "identified", "tolerance");
+  for (const auto& [name, truth, tolerance] : checks) {
+    const double got = value_of(j, name);
+    std::printf("%-22s %-12.5g %-12.5g %.3g\n", name.c_str(), truth, got, tolerance);
+    EXPECT_NEAR(got, truth, tolerance) << name;
+  }
+  for (const auto& c : j["constants"]) {
+    EXPECT_TRUE(c["std_error"].is_number() && c["std_error"].get<double>() >= 0) << c.dump();
+  }
+
+  // The preset: the fitted table, model.mflm's payload, predict.modal's and fusion.ekf's parameters.
+  const YAML::Node y = YAML::LoadFile(preset.string());
+  EXPECT_DOUBLE_EQ(y["identified"]["frequency"]["value"].as<double>(), value_of(j, "frequency"));
+  EXPECT_TRUE(y["identified"]["frequency"]["std_error"].IsScalar());
+  for (const char* key : {"frequency", "damping", "forcing_gain", "motor_gain", "dead_band", "time_constant",
+                          "motor_gain_reverse", "dead_band_reverse"}) {
+    EXPECT_DOUBLE_EQ(y["modal"][key].as<double>(), value_of(j, key)) << key;
+  }
+  EXPECT_DOUBLE_EQ(y["payload"]["payload"].as<double>(), std::max(0.0, value_of(j, "payload")));
+  EXPECT_DOUBLE_EQ(y["fusion"]["payload"].as<double>(), std::max(0.0, value_of(j, "payload")));
+  const auto loaded = tipcast::models::load_preset_file(preset.string());
+  EXPECT_DOUBLE_EQ(loaded.values.beam.payload, std::max(0.0, value_of(j, "payload")));
+  RecordProperty("identified", r.out);
+}
+
+INSTANTIATE_TEST_SUITE_P(Variants, CliIdentifyRig, ::testing::ValuesIn(variants()),
+                         [](const auto& info) { return info.param.name; });
+
+class CliIdentifyRigErrors : public ::testing::Test {
+ protected:
+  tipcast_test::TempDir dir_;
+};
+
+TEST_F(CliIdentifyRigErrors, AMissingRecordingIsExitTwoNamingIt) {
+  const std::string missing = (dir_ / "nothing").string();
+  const auto r = run_tipcast({"identify", "rig", missing});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find(missing + ": no such recording directory"), std::string::npos) << r.err;
+  fs::create_directories(dir_ / "empty");
+  const auto e = run_tipcast({"identify", "rig", (dir_ / "empty").string()});
+  EXPECT_EQ(e.exit_code, 2);
+  EXPECT_NE(e.err.find("not a recording (no meta.yaml)"), std::string::npos) << e.err;
+}
+
+TEST_F(CliIdentifyRigErrors, AMissingTopicOrAMalformedRowIsExitTwoNamingTheFile) {
+  const fs::path rec = dir_ / "rec";
+  tipcast_test::write_file(rec / "meta.yaml",
+                           "format: tipcast-recording/1\npipeline: x\nseed: 1\ntopics:\n"
+                           "  - {topic: rig/voltage, type: scalar, file: rig.voltage.csv}\n"
+                           "  - {topic: rig/encoder, type: count, file: rig.encoder.csv}\n");
+  tipcast_test::write_file(rec / "rig.voltage.csv", "t,value\n0.000000000,0\n0.001000000,oops\n");
+  tipcast_test::write_file(rec / "rig.encoder.csv", "t,count\n0.000000000,0\n");
+  const auto r = run_tipcast({"identify", "rig", rec.string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find((rec / "meta.yaml").string() + ": no topic 'rig/camera' (camera)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("recorded: rig/voltage, rig/encoder"), std::string::npos) << r.err;
+  // With the topics named, the malformed voltage row is the error, at its line.
+  tipcast_test::write_file(rec / "meta.yaml",
+                           "format: tipcast-recording/1\npipeline: x\nseed: 1\ntopics:\n"
+                           "  - {topic: rig/voltage, type: scalar, file: rig.voltage.csv}\n"
+                           "  - {topic: rig/encoder, type: count, file: rig.encoder.csv}\n"
+                           "  - {topic: rig/camera, type: image, file: rig.camera.csv}\n"
+                           "  - {topic: rig/accel, type: vector3, file: rig.accel.csv}\n");
+  tipcast_test::write_file(rec / "rig.camera.csv", "t,t_avail,file\n");
+  tipcast_test::write_file(rec / "rig.accel.csv", "t,x,y,z\n");
+  const auto m = run_tipcast({"identify", "rig", rec.string()});
+  EXPECT_EQ(m.exit_code, 2);
+  EXPECT_NE(m.err.find("rig.voltage.csv:3"), std::string::npos) << m.err;
+  // A topic of the wrong type.
+  const auto w = run_tipcast({"identify", "rig", rec.string(), "--encoder", "rig/voltage"});
+  EXPECT_EQ(w.exit_code, 2);
+  EXPECT_NE(w.err.find("topic 'rig/voltage' (encoder) is scalar, expected count"), std::string::npos) << w.err;
+}
+
+TEST_F(CliIdentifyRigErrors, HelpNamesWhatIsFitted) {
+  const auto r = run_tipcast({"identify", "rig", "--help"});
+  EXPECT_EQ(r.exit_code, 0);
+  for (const char* text : {"REC", "--out", "dead band", "eq. 3.128", "camera delay", "Exit status"}) {
+    EXPECT_NE(r.out.find(text), std::string::npos) << text << "\n" << r.out;
+  }
+}
+
+}  // namespace
