@@ -2,6 +2,8 @@
 # replay publishes the recorded rig/accel, rig/camera, rig/encoder, rig/voltage and
 # rig/truth under their names, so the same processing graph runs on them. The predictors
 # take the recorded voltage (held over the horizon) instead of a known schedule.
+# Each predictor's guard (`guard`, default true: issue 19) scores its predictions against the
+# camera frames and falls back to zero or the recent damped oscillation where its model does not fit.
 #
 #   tipcast run pipelines/rig_only.yaml --record REC
 #   tipcast run pipelines/replay_compare.yaml --set replay.dir=REC --summary-json S.json
@@ -62,14 +64,14 @@ nodes:
       type: 3
       horizon: "${horizon}"
       payload: "${payload}"
-    inputs: {estimate: fusion3/estimate, voltage: rig/voltage}
+    inputs: {estimate: fusion3/estimate, voltage: rig/voltage, camera: camera/deflection}  # camera: the guard's delayed truth
   ekf4_mbp:
     kind: predict.ekf_model_based
     params:
       type: 4
       horizon: "${horizon}"
       payload: "${payload}"
-    inputs: {estimate: fusion4/estimate, voltage: rig/voltage}
+    inputs: {estimate: fusion4/estimate, voltage: rig/voltage, camera: camera/deflection}  # camera: the guard's delayed truth
   modal:
     kind: predict.modal
     params:

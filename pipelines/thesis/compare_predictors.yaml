@@ -52,6 +52,7 @@ nodes:
   mbp:
     kind: predict.model_based
     params:
+      guard: false  # the thesis's algorithm exactly (issue 19: the guard is on by default elsewhere)
       horizon: "${horizon}"
       voltage: "${voltage}"
       payload: "${payload}"
@@ -61,6 +62,7 @@ nodes:
   ekf3_mbp:
     kind: predict.ekf_model_based
     params:
+      guard: false  # the thesis's algorithm exactly (issue 19: the guard is on by default elsewhere)
       type: 3
       horizon: "${horizon}"
       voltage: "${voltage}"
@@ -71,6 +73,7 @@ nodes:
   ekf4_mbp:
     kind: predict.ekf_model_based
     params:
+      guard: false  # the thesis's algorithm exactly (issue 19: the guard is on by default elsewhere)
       type: 4
       horizon: "${horizon}"
       voltage: "${voltage}"

@@ -4,6 +4,7 @@
 //
 //   estimate (estimate)      --> [predict.ekf_model_based] --> prediction (prediction: w at t + horizon)
 //   voltage  (scalar, V)     -->   optional: the measured input, held over the horizon
+//   camera   (scalar, m)     -->   optional: camera deflection, t = capture time (the guard's truth)
 //
 // For an estimate x = [w, w'] at t (from fusion.ekf of the same type):
 //   x(t + h) = Phi(h) x + S(t)                                                   (eq. 5.28)
@@ -15,6 +16,11 @@
 // 5.2.1), so its horizon is the beam's free response alone. (D.14's listing adds the
 // modelled increments in type 3 as well; the text's definition is followed.)
 // The variance is Phi00^2 var(w): the estimate carries no covariance of w'.
+// The prediction guard (prediction_guard.hpp, `guard`, default true) scores the predictions
+// against the delayed truth (the `camera` frames; without them the estimates' values) and
+// falls back to zero or the recent damped oscillation when the model explains it worse,
+// bounds |w| (D.14's free response cannot run away) and widens the variance to the recent
+// squared error; `guard: false` is D.14 / D.15 exactly.
 //
 // An estimate older than the previous one is dropped, counted and warned about once;
 // voltage arriving for `warn_after` s without an estimate, or a whole run without a
@@ -33,21 +39,29 @@ class EkfModelBased final : public Node {
   void setup(NodeSpec& spec) override {
     estimate_in_ = spec.input("estimate", MessageType::estimate).describe("fused tip estimate (fusion.ekf)");
     voltage_in_ = spec.input("voltage", MessageType::scalar).optional().describe("measured motor voltage, V: held over the horizon instead of the schedule");
+    camera_in_ = spec.input("camera", MessageType::scalar)
+                     .optional()
+                     .describe("camera deflection, m, t = capture time: the guard's delayed truth (without it, the estimates' values)");
     prediction_out_ = spec.output("prediction", MessageType::prediction, "tip deflection at t + horizon, m");
     spec.params(params_, "EKF model-based predictor");
     schedule_.declare(spec);
+    guard_.declare(spec);
   }
 
   void configure(ConfigureContext&) override {
     forcing_.configure(schedule_);
     phi_ = forcing_.horizon().transition(forcing_.horizon().horizon());
+    guard_.configure();
   }
+
+  Metrics metrics() const override { return guard_.metrics(); }
 
   void on_parameter_changed(std::string_view name) override {
     if (name == "horizon") {
       forcing_.rebuild(schedule_);
       phi_ = forcing_.horizon().transition(forcing_.horizon().horizon());
     }
+    guard_.parameter_changed(name);
   }
 
   void process(Context& ctx) override {
@@ -67,6 +81,11 @@ class EkfModelBased final : public Node {
       forcing_.hold_voltage(m.t, m.as<Scalar>().value);
       return;
     }
+    if (ctx.is(camera_in_)) {
+      has_camera_ = true;
+      guard_.observe(m.t, m.as<Scalar>().value);
+      return;
+    }
     const Estimate& e = m.as<Estimate>();
     if (last_t_ && m.t < *last_t_) {  // the horizon slides forward only
       ctx.count_drop();
@@ -77,16 +96,17 @@ class EkfModelBased final : public Node {
       return;
     }
     last_t_ = m.t;
+    if (!has_camera_) guard_.observe(m.t, e.value);
     Vec2 x = phi_ * Vec2(e.value, e.rate);
     if (params_.type == 4) x += forcing_.forcing_at(m.t);
     else forcing_.forget_before(m.t);
     const double h = forcing_.horizon().horizon();
     const Time target = m.t + seconds_to_time(h);
-    ctx.publish(prediction_out_, m.t, Prediction{target, x(0), phi_(0, 0) * phi_(0, 0) * e.variance}, m.t_avail);
+    ctx.publish(prediction_out_, m.t, guard_.guard(ctx, m.t, target, x(0), phi_(0, 0) * phi_(0, 0) * e.variance), m.t_avail);
     silence_.published();
   }
 
-  InputPort estimate_in_, voltage_in_;
+  InputPort estimate_in_, voltage_in_, camera_in_;
   OutputPort prediction_out_;
   EkfModelBasedParams params_;
   ModelAheadParams schedule_;
@@ -94,7 +114,8 @@ class EkfModelBased final : public Node {
   Mat2 phi_ = Mat2::Identity();
   std::optional<Time> last_t_;
   SilenceWatch silence_;
-  bool mass_checked_ = false, disorder_warned_ = false;
+  NodeGuard guard_;
+  bool mass_checked_ = false, disorder_warned_ = false, has_camera_ = false;
 };
 
 }  // namespace

@@ -14,6 +14,11 @@
 // with w_model the thesis's model (eq. 3.48 and 3.128) run ahead with the known input
 // (`drive`: the voltage step or the drive cycle). Predictions are made at each displacement sample (or each camera frame without it).
 //
+// The prediction guard (prediction_guard.hpp, `guard`, default true) scores these
+// predictions against the camera frames that arrive later and falls back to zero or the
+// recent damped oscillation when the model explains them worse, bounds |w| and makes the
+// variance its recent squared error; `guard: false` is D.13 exactly (variance 0).
+//
 // Nothing is predicted before the first camera deflection: inputs arriving for `warn_after`
 // s without one give a warning (Context::warn) saying so, as does a whole run without a
 // prediction. A displacement sample not later than the previous one is dropped, counted and
@@ -40,12 +45,18 @@ class ModelBased final : public Node {
     prediction_out_ = spec.output("prediction", MessageType::prediction, "tip deflection at t + horizon, m");
     schedule_.declare(spec);
     spec.params(params_, "model-based predictor");
+    guard_.declare(spec);
   }
 
-  void configure(ConfigureContext&) override { forcing_.configure(schedule_); }
+  void configure(ConfigureContext&) override {
+    forcing_.configure(schedule_);
+    guard_.configure();
+  }
   void on_parameter_changed(std::string_view name) override {
     if (name == "horizon") forcing_.rebuild(schedule_);
+    guard_.parameter_changed(name);
   }
+  Metrics metrics() const override { return guard_.metrics(); }
 
   void process(Context& ctx) override {
     check_d12_mass(ctx, mass_checked_, schedule_.run.beam_and_payload(), "check `payload`");
@@ -69,6 +80,7 @@ class ModelBased final : public Node {
     const double v = m.as<Scalar>().value;
     if (ctx.is(camera_in_)) {
       frames_.add(m.t, v);
+      guard_.observe(m.t, v);
       if (!latest_ || m.t > latest_->first) latest_ = {m.t, v};
       if (displacement_.empty()) predict(ctx, ctx.now(), frames_.at(ctx.now()).value_or(v));
       return;
@@ -100,7 +112,7 @@ class ModelBased final : public Node {
     const Time target = t + seconds_to_time(forcing_.horizon().horizon());
     const double change = forcing_.model_deflection(target) - forcing_.model_deflection(t);
     forcing_.forget_before(t);
-    ctx.publish(prediction_out_, t, Prediction{target, dlate + change, 0.0});
+    ctx.publish(prediction_out_, t, guard_.guard(ctx, t, target, dlate + change, 0.0));
     silence_.published();
   }
 
@@ -113,6 +125,7 @@ class ModelBased final : public Node {
   std::optional<std::pair<Time, double>> latest_;
   std::deque<std::pair<Time, double>> displacement_;
   SilenceWatch silence_;
+  NodeGuard guard_;
   bool mass_checked_ = false, disorder_warned_ = false;
 };
 

@@ -16,6 +16,7 @@
 #include "tipcast/models/voltage_schedule.hpp"
 #include "tipcast/sdk/node.hpp"
 #include "tipcast/predict/horizon.hpp"
+#include "tipcast/predict/prediction_guard.hpp"
 
 namespace tipcast::predict {
 
@@ -51,6 +52,37 @@ struct ModelAheadParams {
     h.kappa = eq.forcing_mass / eq.modal_mass;
     return h;
   }
+};
+
+/// A predictor's guard (tipcast/predict/prediction_guard.hpp) as a node uses it: its
+/// parameters declared with the node's, its events published once per change, its figures
+/// in the node's metrics (none with `guard: false`, so the thesis's runs report as before).
+class NodeGuard {
+ public:
+  void declare(NodeSpec& spec) { spec.params(params_, "prediction guard"); }
+  void configure() { guard_.set_params(params_); }
+  /// After any parameter change (the guard's are runtime-settable).
+  void parameter_changed(std::string_view name) {
+    if (name.starts_with("guard")) guard_.set_params(params_);
+  }
+  void observe(Time t_capture, double w) { guard_.observe(time_to_seconds(t_capture), w); }
+  /// The prediction to publish for the model's (value, variance) at `target`, made at t.
+  Prediction guard(Context& ctx, Time t, Time target, double value, double variance) {
+    const GuardedPrediction g = guard_.guard(time_to_seconds(t), time_to_seconds(target), value, variance);
+    if (g.event) ctx.event(*g.event);
+    return Prediction{target, g.value, g.variance};
+  }
+  Metrics metrics() const {
+    if (!params_.enabled) return {};
+    return {{"guard_fallback_share", guard_.fallback_share()},
+            {"guard_scored", static_cast<std::int64_t>(guard_.scored())},
+            {"guard_clamped", static_cast<std::int64_t>(guard_.clamped())},
+            {"guard_rejected", static_cast<std::int64_t>(guard_.rejected())}};
+  }
+
+ private:
+  GuardParams params_;
+  PredictionGuard guard_{GuardParams{}};
 };
 
 /// A parameter's value as a user wrote it ("1", "0.5").

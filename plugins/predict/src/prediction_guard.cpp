@@ -16,6 +16,8 @@ constexpr std::size_t kMinScored = 10;     // predictions scored before the guar
 constexpr std::size_t kMinFitSamples = 8;  // truths in the fit span before an oscillation is fitted
 constexpr std::size_t kMaxPending = 20000;
 constexpr double kMaxSteps = 2000;  // oscillation steps to a target at most
+constexpr std::size_t kMaxFitPoints = 64;  // the fit's resampled points at most (truths at 1 kHz cost as much as at 30 fps)
+constexpr double kRefresh = 0.02;          // s: the oscillation and the recent amplitude are refreshed at most this often
 
 const char* candidate_name(std::size_t c) {
   switch (c) {
@@ -65,7 +67,12 @@ void PredictionGuard::observe(double t_capture, double w) {
   const double keep = std::max(p_.window, p_.fit) + 2.0;
   while (truths_.size() > 2 && truths_.back().first - truths_.front().first > keep) truths_.pop_front();
   score_ready();
-  fit_oscillation();
+  const double newest = truths_.back().first;
+  if (!refreshed_t_ || newest - *refreshed_t_ >= kRefresh || newest < *refreshed_t_) {
+    refreshed_t_ = newest;
+    refresh_recent();
+    fit_oscillation();
+  }
 }
 
 std::optional<double> PredictionGuard::truth_at(double t) const {
@@ -105,15 +112,16 @@ void PredictionGuard::fit_oscillation() {
   if (n < kMinFitSamples) return;
   const double span = t_last - first->first;
   if (!(span > 0)) return;
-  const double dt = span / static_cast<double>(n - 1);
+  const std::size_t points = std::min(n, kMaxFitPoints);
+  const double dt = span / static_cast<double>(points - 1);
   // resampled on the mean spacing, newest first: y[k] = w(t_last - k dt)
-  Eigen::VectorXd y(static_cast<Eigen::Index>(n));
+  Eigen::VectorXd y(static_cast<Eigen::Index>(points));
   double amplitude = 0;
-  for (std::size_t k = 0; k < n; ++k) {
+  for (std::size_t k = 0; k < points; ++k) {
     y(static_cast<Eigen::Index>(k)) = truth_at(t_last - static_cast<double>(k) * dt).value_or(first->second);
   }
   for (auto it = first; it != truths_.end(); ++it) amplitude = std::max(amplitude, std::abs(it->second));
-  const auto rows = static_cast<Eigen::Index>(n - 2);
+  const auto rows = static_cast<Eigen::Index>(points - 2);
   Eigen::MatrixXd a(rows, 3);
   Eigen::VectorXd b(rows);
   for (Eigen::Index k = 0; k < rows; ++k) {
@@ -161,21 +169,18 @@ double PredictionGuard::oscillation_at(double t_target) const {
   return std::isfinite(w) ? std::clamp(w, -o.amplitude, o.amplitude) : 0.0;
 }
 
-double PredictionGuard::recent_max_abs() const {
-  double m = 0;
-  if (truths_.empty()) return m;
-  const double from = truths_.back().first - p_.window;
-  for (auto it = truths_.rbegin(); it != truths_.rend() && it->first >= from; ++it) m = std::max(m, std::abs(it->second));
-  return m;
-}
-
-double PredictionGuard::recent_mean_square() const {
-  if (truths_.empty()) return 0.0;
+void PredictionGuard::refresh_recent() {
+  max_abs_ = 0;
+  mean_square_ = 0;
+  if (truths_.empty()) return;
   const double from = truths_.back().first - p_.window;
   double s = 0;
   std::size_t n = 0;
-  for (auto it = truths_.rbegin(); it != truths_.rend() && it->first >= from; ++it, ++n) s += it->second * it->second;
-  return n > 0 ? s / static_cast<double>(n) : 0.0;
+  for (auto it = truths_.rbegin(); it != truths_.rend() && it->first >= from; ++it, ++n) {
+    max_abs_ = std::max(max_abs_, std::abs(it->second));
+    s += it->second * it->second;
+  }
+  mean_square_ = n > 0 ? s / static_cast<double>(n) : 0.0;
 }
 
 std::size_t PredictionGuard::best_fallback() const {
@@ -216,7 +221,7 @@ GuardedPrediction PredictionGuard::guard(double t_now, double t_target, double v
   }
   double m = model_ok ? value : 0.0;
   if (!truths_.empty()) {
-    const double limit = p_.bound * recent_max_abs() + p_.floor;
+    const double limit = p_.bound * max_abs_ + p_.floor;
     if (std::abs(m) > limit) {
       ++clamped_;
       m = std::clamp(m, -limit, limit);
@@ -237,7 +242,7 @@ GuardedPrediction PredictionGuard::guard(double t_now, double t_target, double v
   out.value = v[c];
   out.fallback = c != kModel;
   if (out.fallback) ++fallen_back_;
-  const double floor_var = scored_ > 0 ? mse(c) : recent_mean_square();
+  const double floor_var = scored_ > 0 ? mse(c) : mean_square_;
   out.variance = c == kModel ? std::max(variance, floor_var) : floor_var;
   return out;
 }

@@ -143,8 +143,7 @@ class PredictionGuard {
   double oscillation_at(double t_target) const;
   std::optional<double> truth_at(double t) const;
   void score_ready();
-  double recent_max_abs() const;
-  double recent_mean_square() const;
+  void refresh_recent();
   std::size_t best_fallback() const;
   std::optional<std::string> decide(double t_now);
 
@@ -156,6 +155,8 @@ class PredictionGuard {
   double weight_ = 0.0;                       // discounted count
   std::optional<double> last_scored_t_;
   std::optional<double> last_switch_t_;
+  std::optional<double> refreshed_t_;
+  double max_abs_ = 0, mean_square_ = 0;  // of the truths over the last `window` s (refreshed)
   std::size_t chosen_ = kModel;
   std::size_t scored_ = 0, rejected_ = 0, clamped_ = 0, guarded_ = 0, fallen_back_ = 0;
 };

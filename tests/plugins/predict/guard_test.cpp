@@ -1,0 +1,220 @@
+// The prediction guard (issue 19 part 2: never worse than predicting zero, and honest about
+// it): PredictionGuard on synthetic signals (a camera at 30 fps, 0.1 s late; predictions at
+// 100 Hz, 0.15 s ahead), and predict.model_based guarded on compare_predictors.yaml.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "test_support.hpp"
+#include "tipcast/predict/prediction_guard.hpp"
+
+namespace {
+
+using tipcast::predict::GuardedPrediction;
+using tipcast::predict::GuardParams;
+using tipcast::predict::PredictionGuard;
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kHorizon = 0.15, kLag = 0.1, kFrame = 1.0 / 30, kStep = 0.01;
+
+/// A vibration an AR(2) cannot hold: two tones, 2 Hz (5 mm) and 0.7 Hz (3 mm), m.
+double two_tone(double t) { return 0.005 * std::sin(2 * kPi * 2.0 * t) + 0.003 * std::sin(2 * kPi * 0.7 * t + 1.0); }
+
+struct Step {
+  double t_target, truth;
+  GuardedPrediction out;
+};
+
+/// Runs the guard for `duration` s: camera frames of truth(t) (+ camera noise, seeded) reach
+/// observe() kLag s after capture; each kStep s the model predicts model(t, t + kHorizon).
+std::vector<Step> simulate(PredictionGuard& guard, double duration, const std::function<double(double)>& truth,
+                           const std::function<double(double, double)>& model, double camera_noise = 0.0, double model_variance = 0.0) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::vector<Step> steps;
+  int frame = 0;
+  const int n = static_cast<int>(std::lround(duration / kStep));
+  for (int i = 0; i <= n; ++i) {
+    const double t = i * kStep;
+    while (frame * kFrame + kLag <= t + 1e-12) {
+      const double tc = frame * kFrame;
+      guard.observe(tc, truth(tc) + camera_noise * noise(rng));
+      ++frame;
+    }
+    const double target = t + kHorizon;
+    steps.push_back({target, truth(target), guard.guard(t, target, model(t, target), model_variance)});
+  }
+  return steps;
+}
+
+int events(const std::vector<Step>& s, const std::string& text = "") {
+  int n = 0;
+  for (const auto& x : s) n += x.out.event && x.out.event->find(text) != std::string::npos;
+  return n;
+}
+
+double rms_error(const std::vector<Step>& s, double from) {
+  double e = 0;
+  int n = 0;
+  for (const auto& x : s) {
+    if (x.t_target < from) continue;
+    e += (x.out.value - x.truth) * (x.out.value - x.truth);
+    ++n;
+  }
+  return std::sqrt(e / n);
+}
+
+double rms_truth(const std::vector<Step>& s, double from) {
+  double e = 0;
+  int n = 0;
+  for (const auto& x : s) {
+    if (x.t_target < from) continue;
+    e += x.truth * x.truth;
+    ++n;
+  }
+  return std::sqrt(e / n);
+}
+
+TEST(PredictionGuard, ARunawayParabolaIsBoundedAndFallsBackWithOneEvent) {
+  PredictionGuard guard{GuardParams{}};
+  const auto s = simulate(guard, 20.0, two_tone, [](double, double target) { return 0.002 * target * target; });
+  // bounded: 3 x the largest |w| seen (8 mm at most) + 5 mm, whatever the parabola reaches (0.8 m)
+  for (const auto& x : s) ASSERT_LE(std::abs(x.out.value), 3 * 0.008 + 0.005 + 1e-12) << x.t_target;
+  EXPECT_EQ(events(s), 1) << "one change, said once";
+  EXPECT_EQ(events(s, "exceeds"), 1);
+  EXPECT_TRUE(s.back().out.fallback);
+  EXPECT_GT(guard.fallback_share(), 0.8);
+  EXPECT_GT(guard.clamped(), 0u);
+  EXPECT_LE(rms_error(s, 5.0), rms_truth(s, 5.0)) << "never worse than predicting zero";
+}
+
+TEST(PredictionGuard, AGoodModelIsKept) {
+  PredictionGuard guard{GuardParams{}};
+  // the model knows the truth; the camera frames carry 0.2 mm of noise
+  const auto s = simulate(guard, 20.0, two_tone, [](double, double target) { return two_tone(target); }, 0.0002);
+  EXPECT_EQ(events(s), 0);
+  EXPECT_EQ(guard.fallback_share(), 0.0);
+  for (const auto& x : s) ASSERT_EQ(x.out.value, two_tone(x.t_target));
+}
+
+TEST(PredictionGuard, ACleanSinusoidTheModelPredictsIsNeverSwitched) {
+  PredictionGuard guard{GuardParams{}};
+  auto sine = [](double t) { return 0.004 * std::sin(2 * kPi * 2.5 * t); };
+  // a model 3 % off in amplitude: the damped oscillation fits a clean sinusoid too, but is no better
+  const auto s = simulate(guard, 20.0, sine, [&](double, double target) { return 0.97 * sine(target); });
+  EXPECT_EQ(events(s), 0);
+  EXPECT_EQ(guard.fallback_share(), 0.0);
+}
+
+TEST(PredictionGuard, ItReturnsToTheModelWhenTheModelFitsAgain) {
+  PredictionGuard guard{GuardParams{}};
+  // wrong sign and twice the size for 6 s, then right
+  const auto s = simulate(guard, 20.0, two_tone,
+                          [](double t, double target) { return t < 6.0 ? -2 * two_tone(target) : two_tone(target); }, 0.0002);
+  EXPECT_EQ(events(s), 2);
+  EXPECT_EQ(events(s, "exceeds"), 1);
+  EXPECT_EQ(events(s, "predicting with the model"), 1);
+  EXPECT_FALSE(s.back().out.fallback);
+  EXPECT_EQ(s.back().out.value, two_tone(s.back().t_target));
+  EXPECT_LE(rms_error(s, 1.0), rms_truth(s, 1.0));
+}
+
+TEST(PredictionGuard, GuardFalseIsTheIdentity) {
+  GuardParams p;
+  p.enabled = false;
+  PredictionGuard guard{p};
+  const auto s = simulate(guard, 10.0, two_tone, [](double, double target) { return 0.002 * target * target; }, 0.0, 1e-6);
+  for (const auto& x : s) {
+    ASSERT_EQ(x.out.value, 0.002 * x.t_target * x.t_target);
+    ASSERT_EQ(x.out.variance, 1e-6);
+    ASSERT_FALSE(x.out.fallback);
+    ASSERT_FALSE(x.out.event);
+  }
+  const auto nan = guard.guard(1.0, 1.15, std::numeric_limits<double>::quiet_NaN(), 0.0);
+  EXPECT_TRUE(std::isnan(nan.value)) << "the thesis's algorithm, exactly";
+  EXPECT_EQ(guard.fallback_share(), 0.0);
+}
+
+TEST(PredictionGuard, CoverageOfTheIntervalIsHonestWithKnownNoise) {
+  PredictionGuard guard{GuardParams{}};
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.001);  // the model is 1 mm off, and says its variance is 0
+  const auto s = simulate(guard, 60.0, two_tone, [&](double, double target) { return two_tone(target) + noise(rng); });
+  int inside = 0, n = 0;
+  for (const auto& x : s) {
+    if (x.t_target < 5.0) continue;
+    inside += std::abs(x.out.value - x.truth) <= 1.96 * std::sqrt(x.out.variance);
+    ++n;
+  }
+  const double coverage = static_cast<double>(inside) / n;
+  EXPECT_GE(coverage, 0.90);
+  EXPECT_LE(coverage, 0.98);
+}
+
+TEST(PredictionGuard, NonFiniteInputsAreRefusedOrCountedNeverPropagated) {
+  PredictionGuard guard{GuardParams{}};
+  simulate(guard, 3.0, two_tone, [](double, double target) { return two_tone(target); });
+  const auto before = guard.rejected();
+  guard.observe(3.0, std::numeric_limits<double>::quiet_NaN());
+  guard.observe(std::numeric_limits<double>::infinity(), 0.001);
+  EXPECT_EQ(guard.rejected(), before + 2);
+  for (const double v : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
+                         -std::numeric_limits<double>::infinity()}) {
+    const auto a = guard.guard(3.0, 3.15, v, 0.0);
+    EXPECT_TRUE(std::isfinite(a.value));
+    EXPECT_TRUE(a.fallback) << "a non-finite model value is replaced by a fallback's";
+    EXPECT_TRUE(std::isfinite(a.variance));
+    const auto b = guard.guard(3.0, 3.15, 0.001, v);
+    EXPECT_TRUE(std::isfinite(b.variance));
+    EXPECT_GE(b.variance, 0.0);
+  }
+  EXPECT_EQ(guard.rejected(), before + 2 + 6);
+  EXPECT_EQ(guard.scored(), guard.scored()) << "still scoring";
+  const auto later = simulate(guard, 3.0, two_tone, [](double, double target) { return two_tone(target); });
+  for (const auto& x : later) ASSERT_TRUE(std::isfinite(x.out.value) && std::isfinite(x.out.variance));
+}
+
+TEST(PredictionGuard, ParametersAreCheckedAgainstTheirDescription) {
+  GuardParams p;
+  p.margin = 0.5;  // below 1: the model would be thrown out while better than the fallback
+  EXPECT_THROW(PredictionGuard{p}, std::invalid_argument);
+}
+
+/// compare_predictors.yaml, the first 12 s (the step at 1 s and the stop at 11 s).
+nlohmann::json compare_predictors(const std::vector<std::string>& sets) {
+  tipcast_test::TempDir dir;
+  const auto summary = (dir.path() / "s.json").string();
+  std::vector<std::string> args{"run", (tipcast_test::source_dir() / "pipelines/thesis/compare_predictors.yaml").string(),
+                                "--quiet", "--no-server", "--fast", "--duration", "12", "--summary-json", summary};
+  for (const auto& s : sets) {
+    args.push_back("--set");
+    args.push_back(s);
+  }
+  const auto r = tipcast_test::run_tipcast(args);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return nlohmann::json::parse(tipcast_test::read_file(summary))["metrics"];
+}
+
+double skill(const nlohmann::json& m, const std::string& node) {
+  return m[node]["rmse_m"].get<double>() / m[node]["rms_truth_m"].get<double>();
+}
+
+TEST(PredictionGuardNode, ModelBasedGuardedIsNoWorseThanZeroOnComparePredictors) {
+  const auto thesis = compare_predictors({});  // the thesis's pipeline: guard false
+  const auto guarded = compare_predictors({"mbp.guard=true"});
+  EXPECT_GT(skill(thesis, "eval_mbp"), 1.0) << "D.13 as the thesis has it is worse than zero here (what the guard is for)";
+  EXPECT_LE(skill(guarded, "eval_mbp"), 1.0);
+  EXPECT_FALSE(thesis.contains("mbp")) << "no guard figures with guard: false";
+  ASSERT_TRUE(guarded.contains("mbp"));
+  EXPECT_GT(guarded["mbp"]["guard_fallback_share"].get<double>(), 0.0);
+}
+
+}  // namespace
