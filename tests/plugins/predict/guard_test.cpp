@@ -13,6 +13,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../fusion/schema_check.hpp"
+#include "harness.hpp"
 #include "test_support.hpp"
 #include "tipcast/predict/prediction_guard.hpp"
 
@@ -186,6 +188,65 @@ TEST(PredictionGuard, ParametersAreCheckedAgainstTheirDescription) {
   GuardParams p;
   p.margin = 0.5;  // below 1: the model would be thrown out while better than the fallback
   EXPECT_THROW(PredictionGuard{p}, std::invalid_argument);
+}
+
+TEST(PredictionGuardNode, BothThesisPredictorsDeclareTheGuardOnByDefault) {
+  for (const char* kind : {"predict.model_based", "predict.ekf_model_based"}) {
+    SCOPED_TRACE(kind);
+    const tipcast::NodeSpec spec = tipcast_test::schema_of(kind);
+    for (const auto& f : tipcast::fields_of<GuardParams>().fields()) {
+      SCOPED_TRACE(f.spec.name);
+      const tipcast::ParamSpec* p = spec.find_param(f.spec.name);
+      ASSERT_NE(p, nullptr);
+      EXPECT_EQ(p->default_value, f.spec.default_value);
+      EXPECT_EQ(p->runtime, f.spec.runtime);
+      EXPECT_EQ(p->group, "prediction guard");
+    }
+    EXPECT_EQ(spec.find_param("guard")->default_value, tipcast::ParamValue{true});
+  }
+}
+
+/// model_based holding a 2 Hz, 5 mm vibration the camera sees (voltage 0: the model adds no
+/// change) is worse than zero 0.15 s ahead: guarded, it says so once and falls back; with
+/// guard: false it is D.13, silent.
+TEST(PredictionGuardNode, ModelBasedSaysOnceWhenItFallsBackAndGuardFalseSaysNothing) {
+  const int n = 300;  // 6 s at 50 Hz
+  const std::string camera = "{t: " + tipcast_test::yaml_list(n, [](int i) { return i * 0.02; }) +
+                             ", value: " + tipcast_test::yaml_list(n, [](int i) { return 0.005 * std::sin(2 * kPi * 2.0 * i * 0.02); }) + "}";
+  const tipcast_test::Observed o = tipcast_test::run_pipeline(R"(
+name: guarded_hold
+duration: 6
+nodes:
+  cam: {kind: test.sequence, params: )" + camera + R"(}
+  pred: {kind: predict.model_based, params: {voltage: 0}, inputs: {camera: cam/out}}
+  thesis: {kind: predict.model_based, params: {voltage: 0, guard: false}, inputs: {camera: cam/out}}
+)");
+  ASSERT_TRUE(o.result.ok) << o.result.error;
+  int guarded = 0, thesis = 0;
+  for (const auto& e : o.events) {
+    guarded += e.starts_with("pred: guard: ");
+    thesis += e.find("guard") != std::string::npos && e.starts_with("thesis");
+  }
+  EXPECT_EQ(guarded, 1);
+  EXPECT_EQ(thesis, 0);
+  const auto& a = o.topic("pred/prediction");
+  const auto& b = o.topic("thesis/prediction");
+  ASSERT_EQ(a.size(), b.size());
+  double err_guarded = 0, err_thesis = 0, truth = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const auto& pa = a[i].as<tipcast::Prediction>();
+    const auto& pb = b[i].as<tipcast::Prediction>();
+    const double t = tipcast::time_to_seconds(pa.t_target);
+    if (t < 3.0 || t > 5.9) continue;
+    const double w = 0.005 * std::sin(2 * kPi * 2.0 * t);
+    err_guarded += (pa.value - w) * (pa.value - w);
+    err_thesis += (pb.value - w) * (pb.value - w);
+    truth += w * w;
+    EXPECT_EQ(pb.variance, 0.0) << "D.13's variance";
+    EXPECT_GT(pa.variance, 0.0) << "the guard's: its recent squared error";
+  }
+  EXPECT_GT(err_thesis, truth) << "holding the latest frame is worse than zero here";
+  EXPECT_LT(err_guarded, truth);
 }
 
 /// compare_predictors.yaml, the first 12 s (the step at 1 s and the stop at 11 s).
