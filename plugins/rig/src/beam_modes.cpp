@@ -73,7 +73,7 @@ Modal solve_modes(const ModeMatrix& m, const ModeMatrix& k) {
 
 }  // namespace
 
-BeamModel build_beam(const RigParams& p) {
+BeamModel build_beam(const RigParams& p, double stiffness_scale) {
   const int n = p.modes;
   if (n < 1 || n > kMaxModes) throw std::invalid_argument("modes must be 1 to 4");
   const double length = p.beam_length;
@@ -121,8 +121,17 @@ BeamModel build_beam(const RigParams& p) {
   ModeMatrix k = ei * kint;
 
   Modal modal = solve_modes(beam.mass, k);
-  // Calibration: scale EI so that mode 1 at the calibration amplitude has the table's frequency.
-  beam.target_omega = table_frequency(p.table_mass, p.table_omega, p.table_beam_mass + p.payload);
+  // Calibration: scale EI so that mode 1 at the calibration amplitude has the set (or the
+  // table's) frequency; or keep a given scale.
+  if (stiffness_scale > 0) {
+    beam.stiffness_scale = stiffness_scale;
+    k *= stiffness_scale;
+    modal.omega *= std::sqrt(stiffness_scale);
+  } else if (p.first_mode_frequency > 0) {
+    beam.target_omega = 2.0 * std::numbers::pi * p.first_mode_frequency;
+  } else {
+    beam.target_omega = table_frequency(p.table_mass, p.table_omega, p.table_beam_mass + p.payload);
+  }
   if (beam.target_omega > 0) {
     const double r2 = softening_frequency_ratio2(p.softening, p.softening_amplitude, p.calibration_amplitude);
     beam.stiffness_scale = beam.target_omega * beam.target_omega / (modal.omega(0) * modal.omega(0) * r2);

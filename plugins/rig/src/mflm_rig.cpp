@@ -33,12 +33,13 @@ MflmRig::MflmRig(const RigParams& params, VoltageFunction voltage, std::vector<D
   }
   std::stable_sort(payloads_.begin(), payloads_.end(), [](const auto& a, const auto& b) { return a.t < b.t; });
   rebuild();
+  if (p_.first_mode_frequency > 0) ei_scale_ = beam_.stiffness_scale;
   x_[1] = 0.5 * p_.backlash * p_.initial_play;  // motor side within the play
   x_prev_ = x_;
 }
 
 void MflmRig::rebuild() {
-  beam_ = build_beam(p_);
+  beam_ = build_beam(p_, ei_scale_);
   const int n = beam_.n;
   const double r = p_.wheel_radius;
   j_motor_ = p_.rotor_inertia * p_.gear_ratio * p_.gear_ratio;
@@ -69,7 +70,10 @@ void MflmRig::derivative(const State& x, const Forces& f, State& dx, double* bas
   const double tg = gear_torque(x);
   dx[0] = (f.v_in - p_.resistance * x[0] - p_.emf_constant * x[2]) / p_.inductance;
   dx[1] = x[2];
-  dx[2] = (p_.torque_constant * x[0] - tg - p_.gear_viscous * x[2] - p_.gear_coulomb * std::tanh(x[2] / p_.gear_friction_speed)) /
+  const double ripple =
+      p_.torque_ripple == 0.0 ? 1.0 : 1.0 + p_.torque_ripple * std::cos(p_.torque_ripple_per_rev * p_.gear_ratio * x[1]);
+  dx[2] = (p_.torque_constant * x[0] * ripple - tg - p_.gear_viscous * x[2] -
+           p_.gear_coulomb * std::tanh(x[2] / p_.gear_friction_speed)) /
           j_motor_;
   const Eigen::Map<const ModeVector> q(x.data() + kFixed, n);
   const Eigen::Map<const ModeVector> qd(x.data() + kFixed + n, n);

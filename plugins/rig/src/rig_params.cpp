@@ -1,8 +1,20 @@
 #include "tipcast/rig/rig_params.hpp"
 
+#include <sstream>
+
 #include "tipcast/models/constant_bounds.hpp"
 
 namespace tipcast::rig {
+
+namespace {
+
+std::string format_number(double v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
+
+}  // namespace
 
 // The quantities the thesis models describe too (the motor's k_e, k_i, R, L and viscous
 // friction, all at the gear output as here; gravity, the wheel radius, the beam, the
@@ -36,6 +48,12 @@ void RigParams::describe(FieldList<RigParams>& f) {
   f.field(&RigParams::gear_friction_speed, "gear_friction_speed", "speed over which the gear's Coulomb friction rises (tanh)")
       .unit("rad/s")
       .range(1e-4, 10.0);
+  f.field(&RigParams::torque_ripple, "torque_ripple",
+          "relative amplitude of the motor torque ripple: k_i i (1 + a cos(n N th_m)); 0 = none")
+      .range(0.0, 0.5);
+  f.field(&RigParams::torque_ripple_per_rev, "torque_ripple_per_rev",
+          "torque ripple cycles per motor shaft revolution (a brushed motor's commutations per turn)")
+      .range(1.0, 1000.0);
   f.field(&RigParams::gear_stiffness, "gear_stiffness", "torsional stiffness of the gear train at the output")
       .unit("N m/rad")
       .range(0.1, 1e4);
@@ -93,6 +111,11 @@ void RigParams::describe(FieldList<RigParams>& f) {
   f.field(&RigParams::calibration_amplitude, "calibration_amplitude", "tip amplitude at which mode 1 has the table frequency")
       .unit("m")
       .range(0.0, 1.0);
+  f.field(&RigParams::first_mode_frequency, "first_mode_frequency",
+          "first bending mode at calibration_amplitude for the starting payload, clamped base; scales EI in place of "
+          "the table (0: D.12's table); a payload changed mid-run keeps the EI")
+      .unit("Hz")
+      .range(0.0, 20.0);
   f.field(&RigParams::table_beam_mass, "table_beam_mass", "beam mass the frequency table adds the payload to (D.12: 0.107)")
       .unit("kg")
       .range(0.0, 10.0);
@@ -115,6 +138,13 @@ std::optional<FieldProblem> RigParams::validate() const {
     if (!(table_mass[i] > table_mass[i - 1])) return FieldProblem{"table_mass", "must increase"};
   }
   if (!(rolling_static >= rolling_coulomb)) return FieldProblem{"rolling_static", "must be at least rolling_coulomb"};
+  if (first_mode_frequency != 0.0 && first_mode_frequency < kMinFirstModeFrequency)
+    return FieldProblem{"first_mode_frequency", "must be 0 (D.12's table) or at least " + format_number(kMinFirstModeFrequency) + " Hz"};
+  const double tau_e = inductance / resistance;
+  if (!(step <= kMaxStepPerElectricalTau * tau_e))
+    return FieldProblem{"step", "must be at most " + format_number(kMaxStepPerElectricalTau) + " L / R = " +
+                                    format_number(kMaxStepPerElectricalTau * tau_e) +
+                                    " s: a longer RK4 step makes the armature current diverge"};
   return std::nullopt;
 }
 

@@ -128,8 +128,9 @@ TEST(RigParams, MflmDeclaresTheLibraryStructsAndNodeStructsOnly) {
   EXPECT_EQ(own, (std::set<std::string>{"voltage_profile", "profile_interpolation", "disturbances", "initial_tip_deflection",
                                         "hold_base", "encoder_rate", "voltage_rate", "encoder_counts_per_rev",
                                         "encoder_error_rate"}));
-  // As many parameters as before the structs (7 drive, 39 rig, 7 node, 12 + 7 + 3 sensors, 11 camera, 18 webcam).
-  EXPECT_EQ(d->spec.params().size(), 104u);
+  // As many parameters as before the structs (7 drive, 39 rig, 7 node, 12 + 7 + 3 sensors, 11 camera, 18 webcam),
+  // and issue 19's three rig variant parameters (torque_ripple, torque_ripple_per_rev, first_mode_frequency).
+  EXPECT_EQ(d->spec.params().size(), 107u);
   // The drive and the voltage schedule: the shared struct's defaults, the pipelines' args.
   const ParamSpec* voltage = d->spec.find_param("voltage");
   ASSERT_TRUE(voltage);
@@ -162,7 +163,8 @@ TEST(RigParams, BenchRigsDeclareTheSameStructsAsTheMflm) {
   for (const auto& n : names_of(track->spec)) {
     if (!library.count(n)) own.insert(n);
   }
-  EXPECT_EQ(own, (std::set<std::string>{"speed", "acceleration", "length", "start", "gravity"}));
+  EXPECT_EQ(own, (std::set<std::string>{"speed", "acceleration", "length", "start", "gravity", "profile", "jerk",
+                                        "truth_after_stop"}));
 }
 
 TEST(RigParams, QuantitiesTheModelsShareTakeTheModelsBounds) {

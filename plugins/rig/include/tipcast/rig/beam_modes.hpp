@@ -54,8 +54,10 @@ double softening_frequency_ratio2(double softening, double softening_amplitude, 
 /// between table points, extrapolated from the end segments. 0 if the table is empty.
 double table_frequency(const std::vector<double>& table_mass, const std::vector<double>& table_omega, double mass);
 
-/// Builds the beam for the given parameters (payload included), calibrated to the table
-/// when it is not empty.
-BeamModel build_beam(const RigParams& p);
+/// Builds the beam for the given parameters (payload included). With `stiffness_scale` 0 it
+/// is calibrated: to first_mode_frequency when set, else to the table when not empty. A
+/// positive `stiffness_scale` is applied to EI as it is, no calibration (target_omega 0): the
+/// rig keeps the EI first_mode_frequency gave when a payload changes mid-run.
+BeamModel build_beam(const RigParams& p, double stiffness_scale = 0.0);
 
 }  // namespace tipcast::rig

@@ -2,9 +2,10 @@
 //
 // Generalized coordinates, all referred to the gearbox output shaft:
 //   i            armature current, A           L i' = V - R i - k_e w_m
-//   th_m, w_m    motor side of the gear         J_r N^2 w_m' = k_i i - T_g - v w_m - T_c tanh(w_m / w_e)
+//   th_m, w_m    motor side of the gear         J_r N^2 w_m' = k_i i r(th_m) - T_g - v w_m - T_c tanh(w_m / w_e)
 //   th_w, w_w    wheel (x = R_w th_w, no slip)  (J_w + m R_w^2) w_w' + R_w P' q'' = T_g - T_roll - R_w F_cable + R_w F_push
 //   q, q'        beam modal coordinates         R_w P w_w' + M q'' = -C q' - dV/dq
+// r(th_m) = 1 + a cos(n N th_m) is the torque ripple (1 by default, RigParams::torque_ripple).
 // Gear torque through the backlash: T_g = k_g dz(th_m - th_w) + c_g (w_m - w_w) in
 // contact, 0 inside the play. Rolling resistance is stick-slip: while the wheel is stuck
 // (w_w = 0) it holds whatever torque up to the breakaway torque mu_s m g R_w (plus the
@@ -100,6 +101,7 @@ class MflmRig {
   std::vector<Disturbance> halts_, pushes_, payloads_;
   std::size_t next_payload_ = 0;
   BeamModel beam_;
+  double ei_scale_ = 0.0;  ///< EI scale first_mode_frequency gave at the start, kept on a payload change (0: recalibrate)
   // Mass matrix (1 + n) of the moving platform and its inverse; the beam's alone.
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxModes + 1, kMaxModes + 1> minv_full_;
   ModeMatrix minv_beam_;

@@ -59,6 +59,24 @@
 // restoring force is K q ((1 - d) + d / (1 + x / x_r)), conservative and monotonic, and
 // the first-mode frequency falls from w_0 at small amplitude to about w_0 sqrt(1 - d) at
 // large (x_r corresponds to a tip amplitude `softening_amplitude`).
+//
+// Variants (issue 19: a family of rigs the predictors are not tuned on). Two parameters
+// exist for them alone, each off by default (0), so the thesis's rig is unchanged:
+// - `torque_ripple` a and `torque_ripple_per_rev` n: the motor torque becomes
+//   k_i i (1 + a cos(n N th_m)), N th_m the motor shaft's angle (a brushed motor's
+//   commutation: n = 6 for a three-slot armature's six commutations per turn). It averages
+//   out over a turn; at 0.15 m/s it is a ~200 Hz shake the beam hardly feels but the drive does.
+// - `first_mode_frequency` f (Hz): replaces D.12's table. EI is scaled so that mode 1 at
+//   `calibration_amplitude`, clamped base, beam + tip box + the starting `payload`, is f;
+//   the table is then unused. A payload changed mid-run keeps that EI, so the frequency
+//   falls as physics says (with the table the stiffness is re-calibrated to the table's
+//   frequency for the new mass: the same D.12 curve). 1.5 Hz to 4 Hz is the family's span.
+// The rest of a variant (platform_mass, torque_constant / emf_constant, backlash, the
+// rolling_* friction, cable_drag, damping_ratio, payload) are the constants above, and the
+// sensors' (camera_lag_mean, camera_fps_min/max, accel_noise_pp, accel_bias_std) theirs.
+// validate() refuses what cannot simulate: a step the RK4 integration cannot hold against
+// the electrical time constant L / R, a first_mode_frequency below 0.2 Hz, breakaway
+// friction below sliding friction, a table that does not pair up.
 #pragma once
 
 #include <cstdint>
@@ -74,6 +92,10 @@ namespace tipcast::rig {
 
 /// The most assumed modes the beam model takes (`modes` 1 to 4).
 constexpr int kMaxModes = 4;
+/// Lowest first_mode_frequency (Hz) other than 0, the table.
+constexpr double kMinFirstModeFrequency = 0.2;
+/// Largest step / (L / R): RK4's stability limit on the current's decay is 2.78; half that.
+constexpr double kMaxStepPerElectricalTau = 1.4;
 
 struct RigParams {
   // Motor (Table 4.4, referred to the gearbox output shaft).
@@ -86,6 +108,8 @@ struct RigParams {
   double gear_viscous = 0.00102;      ///< v, N m s/rad at the output (Table 4.4)
   double gear_coulomb = 0.00452;      ///< T_coul, N m at the output (Table 4.4)
   double gear_friction_speed = 0.01;  ///< rad/s: tanh smoothing of the gear's Coulomb friction
+  double torque_ripple = 0.0;         ///< relative amplitude of the motor torque's ripple, 0 = none (0 .. 0.5)
+  double torque_ripple_per_rev = 6.0; ///< ripple cycles per motor shaft revolution (brushed: commutations per turn)
   // Gear compliance and backlash between motor and wheel.
   double gear_stiffness = 20.0;       ///< N m/rad at the output
   double gear_damping = 0.45;         ///< N m s/rad, in contact only (about critical: tyre rubber, grease)
@@ -115,6 +139,7 @@ struct RigParams {
   double softening = 0.07;            ///< d: fraction of stiffness lost at large amplitude
   double softening_amplitude = 0.05;  ///< m, tip amplitude where half of it is lost
   double calibration_amplitude = 0.06;  ///< m, tip amplitude at which the table frequency holds
+  double first_mode_frequency = 0.0;  ///< Hz at calibration_amplitude for the starting payload; 0 = D.12's table
   double table_beam_mass = models::kD12BeamMass;  ///< kg, the beam mass D.12 adds the payload to (0.107)
   std::vector<double> table_mass{std::begin(models::kD12TableMass), std::end(models::kD12TableMass)};    ///< kg
   std::vector<double> table_omega{std::begin(models::kD12TableOmega), std::end(models::kD12TableOmega)};  ///< rad/s
@@ -127,7 +152,9 @@ struct RigParams {
   /// Every field but the derived masses: name, unit, range and meaning (src/rig_params.cpp).
   static void describe(FieldList<RigParams>& f);
   /// Across fields: table_mass and table_omega pair up (same length, masses increasing),
-  /// and breakaway friction is at least the sliding friction (rolling_static >= rolling_coulomb).
+  /// breakaway friction is at least the sliding friction (rolling_static >= rolling_coulomb),
+  /// first_mode_frequency is 0 or at least kMinFirstModeFrequency, and the step is at most
+  /// kMaxStepPerElectricalTau times L / R (beyond it RK4 on the armature current diverges).
   std::optional<FieldProblem> validate() const;
 };
 
