@@ -44,8 +44,10 @@ SweepRun read_run(const std::string& summary_path, int status) {
     }
   }
   if (j.is_object() && j.contains("metrics")) {
+    // Eval nodes' scores only: other nodes report figures of their own (a predictor's
+    // guard_fallback_share) that are no error to summarise.
     for (const auto& [name, m] : j["metrics"].items()) {
-      r.metrics[name] = eval_metrics_from_json(m);
+      if (m.is_object() && m.contains("rmse_m")) r.metrics[name] = eval_metrics_from_json(m);
     }
   }
   r.ok = status == 0 && j.is_object();
