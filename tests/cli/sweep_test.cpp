@@ -1,7 +1,10 @@
 // `tipcast sweep` (docs/cli.md#sweep): every combination of the grids, in parallel,
 // summary.csv and summary.md; a run that fails is reported and the others finish; a grid
 // value that is a configuration error stops everything before any run.
+#include <set>
+
 #include "cli_util.hpp"
+#include "tipcast/sweep.hpp"
 
 namespace cli_test {
 namespace {
@@ -294,6 +297,94 @@ TEST(CliSweep, ABadCasesFileStopsBeforeAnyRunWithItsLine) {
   EXPECT_EQ(neither.exit_code, 2);
   EXPECT_NE(neither.err.find("sweep needs --grid or --cases"), std::string::npos) << describe(neither);
   EXPECT_FALSE(fs::exists(s.out));
+}
+
+}  // namespace
+}  // namespace cli_test
+
+// pipelines/robustness/ (issue 19): the predictors on the family of rig variants.
+
+namespace cli_test {
+namespace {
+
+fs::path robustness(const std::string& name) { return source_dir() / "pipelines" / "robustness" / name; }
+
+std::vector<tipcast::SweepCase> cases_of(const std::string& name) {
+  tipcast::Diagnostics diags;
+  auto cases = tipcast::load_sweep_cases(robustness(name).string(), diags);
+  EXPECT_TRUE(diags.empty()) << diags.str();
+  return cases;
+}
+
+// Every variant of both sets builds with the robustness pipeline (what the sweep checks
+// before its first run), and the sets are the sizes the issue asks for, apart by name and seed.
+TEST(CliSweepRobustness, EveryCaseOfBothSetsValidates) {
+  const auto tuning = cases_of("tuning.yaml");
+  const auto evaluation = cases_of("evaluation.yaml");
+  EXPECT_EQ(tuning.size(), 12u);
+  EXPECT_EQ(evaluation.size(), 36u);
+  std::set<std::string> seeds;
+  for (const auto* set : {&tuning, &evaluation}) {
+    for (const auto& c : *set) {
+      std::vector<std::string> args = {"validate", robustness("predictors.yaml").string()};
+      std::string seed;
+      for (const auto& s : c.sets) {
+        args.insert(args.end(), {"--set", s});
+        if (s.rfind("args.seed=", 0) == 0) seed = s;
+      }
+      EXPECT_TRUE(seeds.insert(seed).second) << c.name << ": " << seed << " is used twice";
+      const auto r = run_tipcast(args);
+      EXPECT_EQ(r.exit_code, 0) << c.name << ": " << describe(r);
+    }
+  }
+}
+
+// A slice of the evaluation set, 2 cases of 3 s: the summaries and the distribution exist,
+// have a row per eval node of the pipeline, sane figures, and the same bytes on a second sweep.
+TEST(CliSweepRobustness, ASliceOfTheEvaluationSetGivesTheDistribution) {
+  TempDir tmp;
+  const std::string text = read_file(robustness("evaluation.yaml"));
+  const auto third = text.find("- name: evaluation-03");
+  ASSERT_NE(third, std::string::npos);
+  write_file(tmp / "slice.yaml", text.substr(0, third));
+  std::string first_csv;
+  for (const char* out : {"a", "b"}) {
+    const auto r = run_tipcast({"sweep", robustness("predictors.yaml").string(), "--cases", (tmp / "slice.yaml").string(),
+                                "--duration", "3", "--jobs", "2", "--quiet", "--out", (tmp / out).string()});
+    ASSERT_EQ(r.exit_code, 0) << describe(r);
+    const std::string csv = read_file(tmp / out / "summary.csv");
+    if (first_csv.empty()) {
+      first_csv = csv;
+    } else {
+      EXPECT_EQ(csv, first_csv) << "the same cases gave other scores";
+    }
+  }
+  const auto dist = read_csv(tmp / "a" / "distribution.csv");
+  ASSERT_EQ(dist.size(), 5u) << read_file(tmp / "a" / "distribution.csv");
+  const std::vector<std::string> evals = {"eval_ekf3_mbp", "eval_ekf4_mbp", "eval_mbp", "eval_modal"};
+  for (std::size_t i = 0; i < evals.size(); ++i) {
+    const auto& row = dist[1 + i];
+    SCOPED_TRACE(read_file(tmp / "a" / "distribution.csv"));
+    EXPECT_EQ(row[0], evals[i]);
+    EXPECT_EQ(row[1], "2");
+    EXPECT_EQ(row[2], "0");
+    const double median = std::stod(row[3]), p90 = std::stod(row[4]), worst = std::stod(row[5]);
+    EXPECT_GT(median, 0.0);
+    EXPECT_LE(median, p90);
+    EXPECT_LE(p90, worst);
+    EXPECT_TRUE(row[6] == "evaluation-01" || row[6] == "evaluation-02") << row[6];
+    ASSERT_FALSE(row[7].empty()) << "predictions carry a coverage";
+    EXPECT_GE(std::stod(row[7]), 0.0);
+    EXPECT_LE(std::stod(row[7]), 1.0);
+    EXPECT_LE(std::stod(row[8]), std::stod(row[7]));
+  }
+  const auto rows = read_csv(tmp / "a" / "summary.csv");
+  ASSERT_EQ(rows.size(), 1u + 2 * 4);
+  EXPECT_EQ(rows[1][0], "evaluation-01");
+  EXPECT_EQ(rows[5][0], "evaluation-02");
+  const std::string md = read_file(tmp / "a" / "summary.md");
+  EXPECT_NE(md.find("## Distribution over the runs"), std::string::npos) << md;
+  EXPECT_NE(md.find("| eval_modal | 2 | "), std::string::npos) << md;
 }
 
 }  // namespace
