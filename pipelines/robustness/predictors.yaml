@@ -1,7 +1,8 @@
 # The robustness sweep of issue 19: the predictors of pipelines/thesis/compare_predictors.yaml
 # (same node and eval names) on rig variants they were not tuned on. Unlike the thesis's
 # pipeline, every predictor gets the measured motor voltage (`voltage: rig/voltage`): a
-# variant's scenario (rig.voltage_profile, rig.disturbances) is not known to them in advance.
+# variant's scenario (rig.voltage_profile, rig.disturbances) is not known to them in advance;
+# and each gets the camera's deflection (the delayed truth their guards watch).
 # The variants are the cases of tuning.yaml (12, may be tuned on) and evaluation.yaml (36,
 # only measured), written by scripts/make-rig-variants.py; results in docs/results/robustness.md.
 #
@@ -69,7 +70,7 @@ nodes:
       payload: "${payload}"
       step_start: "${step_start}"
       step_duration: "${step_duration}"
-    inputs: {estimate: fusion3/estimate, voltage: rig/voltage}
+    inputs: {estimate: fusion3/estimate, voltage: rig/voltage, camera: camera/deflection}
   ekf4_mbp:
     kind: predict.ekf_model_based
     params:
@@ -79,7 +80,7 @@ nodes:
       payload: "${payload}"
       step_start: "${step_start}"
       step_duration: "${step_duration}"
-    inputs: {estimate: fusion4/estimate, voltage: rig/voltage}
+    inputs: {estimate: fusion4/estimate, voltage: rig/voltage, camera: camera/deflection}
   modal:
     kind: predict.modal
     params:
