@@ -84,7 +84,9 @@ std::string num(double v) {
 class EkfNode final : public Node {
  public:
   void setup(NodeSpec& spec) override {
-    accel_in_ = spec.input("accel", MessageType::vector3).describe("calibrated accelerometer, m/s^2; x along the vibration");
+    accel_in_ = spec.input("accel", MessageType::vector3)
+                    .optional()
+                    .describe("calibrated accelerometer, m/s^2; x along the vibration (without: the beam's model steps the filter)");
     camera_in_ = spec.input("camera", MessageType::scalar).optional().describe("camera deflection, m, t = capture time");
     velocity_in_ = spec.input("velocity", MessageType::scalar).optional().describe("platform velocity from the encoder, m/s");
     model_in_ = spec.input("model", MessageType::scalar).optional().describe("modelled tip deflection, m");
@@ -102,6 +104,7 @@ class EkfNode final : public Node {
   void configure(ConfigureContext&) override {
     if (params_.recalculation) recalculated_.emplace(models::d12_natural_frequency(beam_and_payload()));
     ekf_.emplace(ekf_params_);
+    beam_ = beam_model();
     base_ = SlopeEstimator(params_.base_window);
     announced_type_ = params_.type;
   }
@@ -126,11 +129,13 @@ class EkfNode final : public Node {
     } else if (ctx.is(velocity_in_)) {
       base_.add(m.t, m.as<Scalar>().value);
       have_velocity_ = true;
+      step_without_accel(ctx, m.t);
     } else if (ctx.is(model_in_)) {
       model_w_ = m.as<Scalar>().value;
       if (recalculated_) recalculated_->add_model(m.t, *model_w_);
     } else if (ctx.is(model_accel_in_)) {
       model_a_ = m.as<Scalar>().value;
+      step_without_accel(ctx, m.t);
     } else if (ctx.is(delay_in_)) {
       delay_ = m.as<Scalar>().value;
     }
@@ -141,29 +146,91 @@ class EkfNode final : public Node {
   /// D.12's beam with the payload, kg (the recalculation's vibration cycle).
   double beam_and_payload() const { return models::kD12BeamMass + params_.payload; }
 
-  void accel(Context& ctx, const Message& m) {
+  /// The beam's dynamics the steps without an accelerometer use: D.12's frequency for the
+  /// beam and payload and its 0.0135 damping (unless given), eq. 3.128's forcing m / M.
+  BeamModel beam_model() const {
+    models::BeamParams b;
+    b.payload = params_.payload;
+    const auto eq = models::beam_equation(b);
+    BeamModel beam;
+    beam.omega = params_.beam_frequency > 0 ? params_.beam_frequency : models::d12_natural_frequency(beam_and_payload());
+    beam.zeta = params_.beam_damping > 0 ? params_.beam_damping : 0.0135;
+    beam.kappa = eq.forcing_mass / eq.modal_mass;
+    return beam;
+  }
+
+  void announce_type(Context& ctx) {
     if (params_.type != announced_type_) {
       ctx.event(std::string("fusion type ").append(std::to_string(announced_type_)).append(" -> ").append(std::to_string(params_.type)));
       announced_type_ = params_.type;
     }
+  }
+
+  /// The platform's acceleration (the filter's input with the reading, or the beam
+  /// model's forcing): modelled or from the encoder, as the type says, else the other one
+  /// once the first has been missing for `outage` s, else 0.
+  double platform_acceleration(Context& ctx) {
+    if (modelled_input() && model_a_) return *model_a_;
+    if (have_velocity_) return base_.slope();
+    if (!modelled_input() && model_a_ && time_to_seconds(accel_t_ - *first_accel_) > params_.outage) {
+      warn_once(ctx, "fusion type " + std::to_string(params_.type) +
+                         " has no velocity input: the model's acceleration (model_acceleration) stands in for the encoder's");
+      return *model_a_;
+    }
+    note_missing(ctx, modelled_input() ? "model_acceleration" : "velocity");
+    return 0.0;
+  }
+
+  /// A velocity or model_acceleration sample: with no accelerometer sample for `outage` s
+  /// (none connected, or it fell silent), the beam's model, forced by the platform's
+  /// acceleration, steps the filter at this sample's time.
+  void step_without_accel(Context& ctx, Time t) {
+    if (!first_other_) first_other_ = t;
+    const Time since = last_accel_ >= 0 ? last_accel_ : *first_other_;
+    if (time_to_seconds(t - since) <= params_.outage) return;
+    if (ekf_->started() && t <= ekf_->time()) return;  // velocity and model_acceleration at the same time: one step
+    if (!accel_missing_) {
+      accel_missing_ = true;
+      ctx.warn("no accelerometer sample for " + num(params_.outage) +
+               " s (outage): the beam's model, forced by the platform's acceleration, steps the filter (less accurate, "
+               "docs/fusion.md); check the node feeding `accel`");
+    }
+    announce_type(ctx);
+    if (!first_accel_) first_accel_ = t;
+    accel_t_ = t;
+    const double a_base = platform_acceleration(ctx);
+    advance(ctx, t, a_base, params_.model_noise, beam_);
+  }
+
+  /// An accelerometer sample at t: the model's stepping, if on, ends (said in an event).
+  void accel_back(Context& ctx, Time t) {
+    if (accel_missing_) {
+      accel_missing_ = false;
+      ctx.event("accelerometer back: its readings step the filter again");
+    }
+    last_accel_ = t;
+  }
+
+  void accel(Context& ctx, const Message& m) {
+    announce_type(ctx);
     const Time t = m.t;
+    if (accel_missing_ && ekf_->started() && t == ekf_->time() && t > last_accel_) {
+      // The first sample back meets the model's step at its own time: it ends the model's
+      // stepping, the next sample steps the filter.
+      accel_back(ctx, t);
+      return;
+    }
     if (ekf_->started() && t <= ekf_->time()) {  // out of order or repeated: the filter cannot go back
       ctx.count_drop();
       warn_once(ctx, "accelerometer samples not later than the previous one are dropped (counted in dropped): the filter cannot go back; "
                      "check the time stamps of the node feeding `accel`");
       return;
     }
+    accel_back(ctx, t);
     if (!first_accel_) first_accel_ = t;
     accel_t_ = t;
     // The input: the platform's acceleration (modelled or from the encoder) less the reading.
-    double a_base = 0.0;
-    if (modelled_input() && model_a_) {
-      a_base = *model_a_;
-    } else if (have_velocity_) {
-      a_base = base_.slope();
-    } else {
-      note_missing(ctx, modelled_input() ? "model_acceleration" : "velocity");
-    }
+    const double a_base = platform_acceleration(ctx);
     double a_x = m.as<Vector3>().x;
     double noise = ekf_params_.accel_noise;
     if (std::abs(a_x) > params_.saturation.accel_limit) {
@@ -177,8 +244,12 @@ class EkfNode final : public Node {
       a_x = a_base;  // no information about the tip: relative acceleration 0
       noise = params_.saturation.accel_limit;
     }
-    const double u = a_base - a_x;
+    advance(ctx, t, a_base - a_x, noise, {});
+  }
 
+  /// One step of the filter to t (input u, process noise sd `noise`, the beam's model when
+  /// active), its fill, the outage checks, the estimate published.
+  void advance(Context& ctx, Time t, double u, double noise, const BeamModel& beam) {
     // The fill, when no camera frame arrived since the last accelerometer sample.
     double fill_z = 0.0, fill_r = 0.0;
     if (ekf_->started() && !fresh_camera_) {
@@ -190,7 +261,7 @@ class EkfNode final : public Node {
     }
     fresh_camera_ = false;
     ekf_->set_accel_noise(noise);
-    ekf_->step(t, u, fill_z, fill_r);
+    ekf_->step(t, u, fill_z, fill_r, beam);
     if (noise != ekf_params_.accel_noise) ekf_->set_accel_noise(ekf_params_.accel_noise);
 
     if (last_camera_arrival_ >= 0 && !outage_reported_ && time_to_seconds(t - last_camera_arrival_) > params_.outage) {
@@ -252,8 +323,9 @@ class EkfNode final : public Node {
       if (result == CameraResult::duplicate)
         warn_once(ctx, "camera frame dropped (duplicate capture time): counted in dropped; check the camera source's time stamps");
       else if (result == CameraResult::before_start)
-        warn_once(ctx, "camera frame dropped (before the first accelerometer sample): counted in dropped; each frame is applied at "
-                       "a step of the accelerometer's; check the node feeding `accel`");
+        warn_once(ctx, "camera frame dropped (before the filter's first step): counted in dropped; the filter starts at the first "
+                       "accelerometer sample (with none, `outage` s after the first velocity or model_acceleration sample); check "
+                       "the node feeding `accel`");
       else
         warn_once(ctx, "camera frame dropped (older than the history): counted in dropped; frames later than history (" + num(ekf_params_.frames.history) +
                        " s) cannot be applied; raise history or check the camera's lag" + (delay_ ? " and the `delay` input" : ""));
@@ -303,8 +375,12 @@ class EkfNode final : public Node {
   std::int64_t announced_type_ = 4;
   std::uint64_t saturated_ = 0, rejected_camera_ = 0;
   std::set<std::string> missing_noted_;  ///< the texts warned (and the missing inputs noted)
-  std::optional<Time> first_accel_;
-  Time accel_t_ = 0;
+  std::optional<Time> first_accel_;  ///< the filter's first step (an accelerometer sample's, or the model's)
+  Time accel_t_ = 0;                 ///< the filter's latest step
+  BeamModel beam_;                   ///< the beam's dynamics for steps with no accelerometer
+  std::optional<Time> first_other_;  ///< the first velocity or model_acceleration sample
+  Time last_accel_ = -1;             ///< the latest accelerometer sample (-1: none yet)
+  bool accel_missing_ = false;       ///< the beam's model steps the filter
   bool mass_checked_ = false, no_camera_warned_ = false;
 };
 

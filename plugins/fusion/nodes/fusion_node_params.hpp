@@ -23,6 +23,10 @@ struct EkfNodeParams {
   double extrapolate = 0.15;           ///< s
   bool recalculation = false;          ///< section 6.4.3's windowed recalculation
   double payload = 0.0;                ///< kg, for the recalculation's beam frequency
+  // With no accelerometer (issue 19): the beam's own dynamics step the filter.
+  double model_noise = 0.3;            ///< m/s^2
+  double beam_frequency = 0.0;         ///< rad/s; 0: D.12's for the beam and `payload`
+  double beam_damping = 0.0;           ///< zeta; 0: D.12's 0.0135
 
   static void describe(FieldList<EkfNodeParams>& f) {
     f.field(&EkfNodeParams::type, "type", "EKF type of section 5.2.1: what stands in for missing camera data").range(1, 5).runtime();
@@ -45,6 +49,16 @@ struct EkfNodeParams {
     f.field(&EkfNodeParams::recalculation, "recalculation",
             "correct the modelled vibration once per cycle by a fit to the last cycle's camera frames (section 6.4.3)");
     f.field(&EkfNodeParams::payload, "payload", "tip payload, for the beam frequency of the recalculation").unit("kg").range(0, 1);
+    f.field(&EkfNodeParams::model_noise, "model_noise",
+            "with no accelerometer: sd of the beam model's relative acceleration (the process noise of its steps)")
+        .unit("m/s^2")
+        .range(1e-6, 1e3);
+    f.field(&EkfNodeParams::beam_frequency, "beam_frequency",
+            "with no accelerometer: the beam's first-mode frequency in its model (0: D.12's for the beam and payload)")
+        .unit("rad/s")
+        .range(0, 1e3);
+    f.field(&EkfNodeParams::beam_damping, "beam_damping", "with no accelerometer: the beam's damping ratio in its model (0: D.12's 0.0135)")
+        .range(0, 1);
   }
 };
 

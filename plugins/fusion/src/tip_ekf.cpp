@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include <unsupported/Eigen/MatrixFunctions>
+
 namespace tipcast::fusion {
 
 TipEkf::TipEkf(TipEkfParams p) : params_(p) {
@@ -64,23 +66,47 @@ void TipEkf::propagate(Vec3& x, Mat3& p, double dt, double u, double accel_noise
   else propagate_n<2>(x, p, dt, u, accel_noise, bias_walk);
 }
 
+void TipEkf::propagate_beam(Vec3& x, Mat3& p, double dt, double a, double noise, double bias_walk, const BeamModel& beam) {
+  // [Phi Gamma; 0 1] = exp([A B; 0 0] dt), A = [0 1; -w^2 -2 z w], B = [0; kappa].
+  Mat3 m = Mat3::Zero();
+  m(0, 1) = 1.0;
+  m(1, 0) = -beam.omega * beam.omega;
+  m(1, 1) = -2.0 * beam.zeta * beam.omega;
+  m(1, 2) = beam.kappa;
+  const Mat3 e = (m * dt).exp();
+  const Mat2 phi = e.topLeftCorner<2, 2>();
+  x.head<2>() = phi * x.head<2>() + e.block<2, 1>(0, 2) * a;
+  const Mat2 p2 = p.topLeftCorner<2, 2>();
+  p.topLeftCorner<2, 2>() = phi * p2 * phi.transpose();
+  const Vec2 cross = phi * p.block<2, 1>(0, 2);
+  p.block<2, 1>(0, 2) = cross;
+  p.block<1, 2>(2, 0) = cross.transpose();
+  const double dt2 = dt * dt, s2 = noise * noise;
+  p(0, 0) += s2 * 0.25 * dt2 * dt2;
+  p(0, 1) += s2 * 0.5 * dt2 * dt;
+  p(1, 0) = p(0, 1);
+  p(1, 1) += s2 * dt2;
+  p(2, 2) += bias_walk * bias_walk * dt;
+}
+
 void TipEkf::update(Vec3& x, Mat3& p, double z, double r) {
   if (has_bias(x, p)) update_n<3>(x, p, z, r);
   else update_n<2>(x, p, z, r);
 }
 
-void TipEkf::step(Time t, double u, double fill_z, double fill_r) {
+void TipEkf::step(Time t, double u, double fill_z, double fill_r, const BeamModel& beam) {
   if (!started_) {
     started_ = true;
     t_ = t;
-    history_.push_back({t, 0.0, u, fill_z, fill_r, params_.accel_noise, {}, x_, p_});
+    history_.push_back({t, 0.0, u, fill_z, fill_r, params_.accel_noise, beam, {}, x_, p_});
     return;
   }
   const double dt = time_to_seconds(t - t_);
-  propagate(x_, p_, dt, u, params_.accel_noise, params_.bias_walk);
+  if (beam.active()) propagate_beam(x_, p_, dt, u, params_.accel_noise, params_.bias_walk, beam);
+  else propagate(x_, p_, dt, u, params_.accel_noise, params_.bias_walk);
   if (fill_r > 0) update(x_, p_, fill_z, fill_r);
   t_ = t;
-  history_.push_back({t, dt, u, fill_z, fill_r, params_.accel_noise, {}, x_, p_});
+  history_.push_back({t, dt, u, fill_z, fill_r, params_.accel_noise, beam, {}, x_, p_});
   trim();
 }
 
@@ -103,7 +129,8 @@ CameraResult TipEkf::camera(Time t_capture, double z, double r) {
   Vec3 x = std::prev(it)->x;
   Mat3 p = std::prev(it)->p;
   for (auto e = it; e != history_.end(); ++e) {
-    propagate(x, p, e->dt, e->u, e->accel_noise, params_.bias_walk);
+    if (e->beam.active()) propagate_beam(x, p, e->dt, e->u, e->accel_noise, params_.bias_walk, e->beam);
+    else propagate(x, p, e->dt, e->u, e->accel_noise, params_.bias_walk);
     if (e->fill_r > 0) update(x, p, e->fill_z, e->fill_r);
     for (const Frame& f : e->frames) update(x, p, f.z, f.r);
     e->x = x;

@@ -49,6 +49,10 @@ TEST(FusionParams, EkfNamesDefaultsRangesAndRuntimeFlagsAreThoseBefore) {
                         {"initial_bias", 0.0, 0, 100, "m/s^2"},
                         {"recalculation", false, std::nullopt, std::nullopt, ""},
                         {"payload", 0.0, 0, 1, "kg"},
+                        // Added by issue 19 (the steps without an accelerometer).
+                        {"model_noise", 0.3, 1e-6, 1e3, "m/s^2"},
+                        {"beam_frequency", 0.0, 0, 1e3, "rad/s"},
+                        {"beam_damping", 0.0, 0, 1, ""},
                     });
 }
 

@@ -23,6 +23,14 @@
 // after it. The result is what the filter would have computed had the frame arrived
 // without delay (an exact out-of-sequence update for this linear model).
 //
+// Without an accelerometer (issue 19): a step may instead be driven by the beam's own
+// dynamics (eq. 3.128 per unit modal mass, BeamModel), the input u then being the
+// platform's acceleration a (modelled or from the encoder):
+//   w'' = kappa a - omega^2 w - 2 zeta omega w'
+// advanced exactly over dt (zero-order hold of a), P by the same transition and the
+// double integrator's Q with s_a the model's noise. Camera replays redo such a step the
+// same way. The bias state, if any, is left as it is (nothing measures it).
+//
 // Fills: between camera frames the thesis's EKF types 1-4 feed a stand-in for the missing
 // camera data (section 5.2.1). A fill is one deflection value per step; its variance is
 // given per step by the caller (the node spreads one camera-like measurement over the
@@ -72,6 +80,15 @@ struct TipEkfParams {
   }
 };
 
+/// The beam's dynamics for a step with no accelerometer reading: w'' = kappa a - omega^2 w
+/// - 2 zeta omega w'. omega 0 (the default): none, u is the measured relative acceleration.
+struct BeamModel {
+  double omega = 0.0;  ///< rad/s
+  double zeta = 0.0;   ///< damping ratio
+  double kappa = 1.0;  ///< forcing per unit platform acceleration (eq. 3.128: m / M)
+  bool active() const { return omega > 0.0; }
+};
+
 /// Outcome of a camera measurement.
 enum class CameraResult { applied, too_old, before_start, duplicate };
 
@@ -80,8 +97,9 @@ class TipEkf {
   explicit TipEkf(TipEkfParams p = {});
 
   /// Time update to `t` with relative acceleration u (m/s^2), then the fill (z, variance
-  /// r) when r > 0. The first call only sets the time.
-  void step(Time t, double u, double fill_z = 0.0, double fill_r = 0.0);
+  /// r) when r > 0. The first call only sets the time. With an active `beam`, u is the
+  /// platform's acceleration and the beam's dynamics advance the state (no accelerometer).
+  void step(Time t, double u, double fill_z = 0.0, double fill_r = 0.0, const BeamModel& beam = {});
   /// A camera deflection z (m, variance r) captured at `t_capture`.
   CameraResult camera(Time t_capture, double z, double r);
 
@@ -99,6 +117,8 @@ class TipEkf {
   static void propagate(Vec3& x, Mat3& p, double dt, double u, double accel_noise, double bias_walk);
   /// One measurement update of w.
   static void update(Vec3& x, Mat3& p, double z, double r);
+  /// One time update by the beam's dynamics: x, P advanced by dt with platform acceleration a.
+  static void propagate_beam(Vec3& x, Mat3& p, double dt, double a, double noise, double bias_walk, const BeamModel& beam);
 
  private:
   struct Frame {
@@ -108,6 +128,7 @@ class TipEkf {
   struct Entry {
     Time t;
     double dt, u, fill_z, fill_r, accel_noise;
+    BeamModel beam;             ///< active: a step with no accelerometer reading (u = a)
     std::vector<Frame> frames;  ///< camera frames applied at this step (kept for replays)
     Vec3 x;  ///< posterior after this step (and its fill)
     Mat3 p;
