@@ -2,7 +2,7 @@
 // fast, drifting accelerometer fused with the slow, late camera and the MFLM model into
 // the tip deflection now.
 //
-//   accel              (vector3, m/s^2) --+   calibrated accelerometer (x along the vibration)
+//   accel              (vector3, m/s^2) --+   calibrated accelerometer (x along the vibration), optional
 //   camera             (scalar, m)      --+   LED deflection, t = capture time, arrives late
 //   velocity           (scalar, m/s)    --+   platform velocity (encoder), optional
 //   model              (scalar, m)      --+-> [fusion.ekf] --> estimate (estimate: w, w', var of w)
@@ -27,6 +27,14 @@
 // `type` is runtime-settable: the state and covariance carry over, the new rule applies
 // from the next sample, and an event records the switch.
 //
+// Missing inputs (issue 19; docs/fusion.md measures the loss): with no accelerometer sample
+// for `outage` s (none connected, or it fell silent) the beam's own dynamics step the filter
+// at each velocity or model_acceleration sample: w'' = kappa a_base - omega^2 w - 2 zeta
+// omega w' (eq. 3.128; D.12's omega for `payload` and zeta 0.0135 unless beam_frequency and
+// beam_damping), a_base as the type takes it, process noise `model_noise`; the first
+// sample back hands over again. Types 3 and 5 with no velocity take model_acceleration
+// in its place once velocity has been missing `outage` s (else a_base 0, as before).
+//
 // Noise defaults: D.14 sets both sensors' noise to 1.2 without a unit. Read as metres it
 // would make the camera worthless; its camera data are LED columns, so the camera's 1.2 is
 // taken in pixels (0.46 mm at 26.02 px/cm) and the accelerometer's in m/s^2.
@@ -48,7 +56,8 @@
 // never reaches the node (the runtime rejects and counts it).
 //
 // Warnings (Context::warn: an event, a log line and the node's `warnings`, each text once):
-// the first accelerometer sample out of order, the first saturated one, the first camera
+// the beam's model stepping for want of accelerometer samples, the model's acceleration
+// standing in for the velocity, the first accelerometer sample out of order, the first saturated one, the first camera
 // frame dropped for each reason, a camera outage, an input a type needs missing for
 // `outage` s from the first accelerometer sample (it goes without it meanwhile), types 1-4
 // with no camera frame `outage` s after the first accelerometer sample, camera frames
