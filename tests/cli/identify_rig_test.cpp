@@ -51,7 +51,8 @@ std::ostream& operator<<(std::ostream& os, const Variant& v) { return os << v.na
 std::string scaled_table(double s) {
   std::string text = "rig.table_omega=[";
   for (std::size_t i = 0; i < std::size(tipcast::models::kD12TableOmega); ++i) {
-    text += (i ? "," : "") + std::to_string(tipcast::models::kD12TableOmega[i] * s);
+    if (i) text += ",";
+    text += std::to_string(tipcast::models::kD12TableOmega[i] * s);
   }
   return text + "]";
 }
@@ -236,6 +237,25 @@ TEST_F(CliIdentifyRigErrors, AMissingTopicOrAMalformedRowIsExitTwoNamingTheFile)
   const auto w = run_tipcast({"identify", "rig", rec.string(), "--encoder", "rig/voltage"});
   EXPECT_EQ(w.exit_code, 2);
   EXPECT_NE(w.err.find("topic 'rig/voltage' (encoder) is scalar, expected count"), std::string::npos) << w.err;
+}
+
+TEST_F(CliIdentifyRigErrors, ADirectionNeverDrivenIsExitOneWithTheRestWritten) {
+  // The first 4.9 s of the test drive: one forward step, never backward.
+  const fs::path rec = dir_ / "rec", preset = dir_ / "preset.yaml";
+  const auto recorded = run_tipcast({"run", (tipcast_test::source_dir() / "tests/cli/identify_rig.yaml").string(), "--no-server",
+                                     "--fast", "--quiet", "--duration", "4.9", "--record", rec.string()});
+  ASSERT_EQ(recorded.exit_code, 0) << recorded.err;
+  const auto r = run_tipcast({"identify", "rig", rec.string(), "--quiet", "--out", preset.string()});
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  EXPECT_NE(r.out.find("motor_gain_reverse: the recording does not drive the platform backward"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("4 of 16 constants could not be determined: motor_gain_reverse time_constant_reverse "
+                       "dead_band_reverse coulomb_friction_reverse"),
+            std::string::npos)
+      << r.err;
+  const YAML::Node y = YAML::LoadFile(preset.string());
+  EXPECT_TRUE(y["identified"]["motor_gain_reverse"]["value"].IsNull());
+  EXPECT_TRUE(y["modal"]["motor_gain"].IsScalar());
+  EXPECT_FALSE(y["modal"]["motor_gain_reverse"].IsDefined());
 }
 
 TEST_F(CliIdentifyRigErrors, HelpNamesWhatIsFitted) {
