@@ -19,6 +19,13 @@ nlohmann::json port_json(const std::string& name, MessageType type) {
   return {{"name", name}, {"type", std::string(message_type_name(type))}};
 }
 
+/// An input port: its name, type and whether the node runs with it unconnected.
+nlohmann::json input_json(const InputSpec& in) {
+  nlohmann::json j = port_json(in.name, in.type);
+  j["optional"] = in.optional;
+  return j;
+}
+
 std::string range_text(const ParamSpec& p) {
   if (!p.choices.empty()) {
     std::string out = "{";
@@ -106,7 +113,7 @@ int plugins_command(bool json, const std::string& only_kind) {
       // No usable default (replay.recording needs a recording): the ports as declared.
     }
     nlohmann::json inputs = nlohmann::json::array(), outputs = nlohmann::json::array(), params = nlohmann::json::array();
-    for (const auto& in : spec.inputs()) inputs.push_back(port_json(in.name, in.type));
+    for (const auto& in : spec.inputs()) inputs.push_back(input_json(in));
     for (const auto& out : spec.outputs()) outputs.push_back(port_json(out.name, out.type));
     for (const auto& p : spec.params()) {
       params.push_back(param_spec_to_json(p));

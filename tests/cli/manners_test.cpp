@@ -248,7 +248,7 @@ TEST(CliPlugins, JsonDescribesPortsAndParametersFaithfully) {
   const auto j = nlohmann::json::parse(run_tipcast({"plugins", "--json"}).out);
   const auto* gain = find_kind(j, "basic.gain");
   ASSERT_TRUE(gain);
-  EXPECT_EQ((*gain)["inputs"], nlohmann::json::parse(R"([{"name": "in", "type": "scalar"}])"));
+  EXPECT_EQ((*gain)["inputs"], nlohmann::json::parse(R"([{"name": "in", "type": "scalar", "optional": false}])"));
   EXPECT_EQ((*gain)["outputs"], nlohmann::json::parse(R"([{"name": "out", "type": "scalar"}])"));
   const auto* g = find_named((*gain)["params"], "gain");
   ASSERT_TRUE(g);
@@ -274,7 +274,7 @@ TEST(CliPlugins, JsonDescribesPortsAndParametersFaithfully) {
   }
   const auto* probe = find_kind(j, "basic.probe");
   ASSERT_TRUE(probe);
-  EXPECT_EQ((*probe)["inputs"], nlohmann::json::parse(R"([{"name": "in", "type": "any"}])"));
+  EXPECT_EQ((*probe)["inputs"], nlohmann::json::parse(R"([{"name": "in", "type": "any", "optional": false}])"));
   const auto* throw_at = find_named((*probe)["params"], "throw_at");
   ASSERT_TRUE(throw_at);
   EXPECT_EQ((*throw_at)["type"], "int");
@@ -285,6 +285,32 @@ TEST(CliPlugins, JsonDescribesPortsAndParametersFaithfully) {
   EXPECT_EQ((*score)["outputs"],
             nlohmann::json::parse(R"([{"name": "error", "type": "scalar"}, {"name": "rmse", "type": "scalar"}])"));
   ASSERT_EQ((*score)["inputs"].size(), 2u);
+}
+
+// Which inputs a node runs without (issue 19): `optional` on every input in --json, and
+// "(optional)" before the description in the table. fusion.ekf needs none of its inputs
+// connected (without the accelerometer its beam model steps it); basic.gain needs its one.
+TEST(CliPlugins, SaysWhichInputsAreOptional) {
+  const auto j = nlohmann::json::parse(run_tipcast({"plugins", "--json"}).out);
+  for (const auto& k : j["kinds"]) {
+    for (const auto& in : k["inputs"]) EXPECT_TRUE(in["optional"].is_boolean()) << k["kind"] << " " << in.dump();
+  }
+  const auto* ekf = find_kind(j, "fusion.ekf");
+  ASSERT_TRUE(ekf);
+  for (const char* name : {"accel", "camera", "velocity", "model", "model_acceleration", "delay"}) {
+    const auto* in = find_named((*ekf)["inputs"], name);
+    ASSERT_TRUE(in) << name;
+    EXPECT_EQ((*in)["optional"], true) << name;
+  }
+  const auto* gain = find_kind(j, "basic.gain");
+  ASSERT_TRUE(gain);
+  EXPECT_EQ((*gain)["inputs"][0]["optional"], false);
+  const auto text = run_tipcast({"plugins", "fusion.ekf"});
+  ASSERT_EQ(text.exit_code, 0) << describe(text);
+  EXPECT_NE(text.out.find("  in   camera         scalar     (optional) camera deflection"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("  in   accel          vector3    (optional) calibrated accelerometer"), std::string::npos) << text.out;
+  const auto required = run_tipcast({"plugins", "basic.gain"});
+  EXPECT_NE(required.out.find("  in   in             scalar     x\n"), std::string::npos) << required.out;
 }
 
 // Every parameter in the shared schema form (tipcast/describe_json.hpp, the one the
