@@ -192,14 +192,15 @@ std::optional<std::string> PredictionGuard::decide(double t_now) {
   const bool may_change = !last_switch_t_ || t_now - *last_switch_t_ >= p_.dwell;
   const std::size_t best = best_fallback();
   const double model = sum_sq_[kModel], fallback = sum_sq_[best];
+  const double tolerance = p_.tolerance * p_.tolerance * weight_;  // on the sums' scale
   if (chosen_ == kModel) {
-    if (!may_change || !(model > p_.margin * fallback)) return std::nullopt;
+    if (!may_change || !(model > p_.margin * fallback + tolerance)) return std::nullopt;
     chosen_ = best;
     last_switch_t_ = t_now;
     return "guard: the model's recent error (" + mm(model / weight_) + " RMS) exceeds " + candidate_name(best) + "'s (" +
            mm(fallback / weight_) + "): predicting " + candidate_name(best) + " until the model fits again";
   }
-  if (may_change && model < p_.return_ratio * fallback) {
+  if (may_change && model < p_.return_ratio * fallback + tolerance) {
     chosen_ = kModel;
     last_switch_t_ = t_now;
     return "guard: the model fits again (" + mm(model / weight_) + " RMS against " + candidate_name(best) + "'s " +

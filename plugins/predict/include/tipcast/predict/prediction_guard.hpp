@@ -20,9 +20,11 @@
 // s (by target time); their ratio is the candidates' relative mean squared error.
 //
 // Choice (hysteresis and a minimum dwell, `guard_dwell` s between changes): the model
-// predicts until its discounted MSE exceeds `guard_margin` times the best fallback's; the
-// best fallback (lower MSE of zero and the oscillation) then predicts until the model's MSE
-// is below `guard_return` times the best fallback's. Each change gives one `event` text.
+// predicts until its discounted MSE exceeds `guard_margin` times the best fallback's plus
+// guard_tolerance^2; the best fallback (lower MSE of zero and the oscillation) then
+// predicts until the model's MSE is below `guard_return` times the best fallback's plus
+// guard_tolerance^2. The tolerance keeps differences at the camera's noise (a platform at
+// rest) from throwing the model out just before a start. Each change gives one `event`.
 //
 // Bound (every extrapolation): the model's |value| is clamped to
 //   guard_bound * max |w| over the last guard_window s of truths + guard_floor
@@ -64,6 +66,7 @@ struct GuardParams {
   double fit = 1.5;           ///< s of truths the damped oscillation is fitted to
   double bound = 3.0;         ///< model's |value| at most bound * recent max |w| + floor
   double floor = 0.005;       ///< m, added to the bound
+  double tolerance = 1e-4;    ///< m RMS: errors this small are not held against the model (5x the thesis camera's noise)
 
   static void describe(FieldList<GuardParams>& f) {
     f.field(&GuardParams::enabled, "guard",
@@ -91,6 +94,11 @@ struct GuardParams {
         .range(1, 1000)
         .runtime();
     f.field(&GuardParams::floor, "guard_floor", "added to the guard's bound on |prediction|").unit("m").range(0, 10).runtime();
+    f.field(&GuardParams::tolerance, "guard_tolerance",
+            "RMS error not held against the model (added to both sides of the comparison: at rest, at the camera's noise, the model stays)")
+        .unit("m")
+        .range(0, 1)
+        .runtime();
   }
 };
 
