@@ -13,30 +13,61 @@
 //   voltage is optional: without it the schedule (`drive`, `voltage`, `step_start`, `step_duration`)
 //   gives the input now and over the horizon, as the thesis's predictors know it; with it the
 //   latest measured voltage is used and held over the horizon (a recording knows no schedule).
+//   Every input is optional (`tipcast plugins predict.modal` says so); what is lost without one:
+//   - no `accel` (none connected, or no sample for `accel_timeout` s): the filter steps on the
+//     delivery times of the other inputs, without an accelerometer mean; the beam's phase then
+//     comes from the camera alone, a camera lag late, and the platform from the encoder and
+//     the motor model. Said once as a warning. On pipelines/thesis/compare_predictors.yaml
+//     (skill = RMSE / RMS of the truth over 25 s; every input: 0.049 at 2.68 V no payload,
+//     0.040 at 3.35 V 70 g) nothing is lost there: 0.046 and 0.036 (the rig's camera, 5 um
+//     at 60 fps, carries the beam; the accelerometer's walking bias costs what it gives).
+//   - no `position`: the platform's position is unmeasured, its speed comes from the motor
+//     model and the accelerometer: 0.093 and 0.078 (twice the error).
+//   - the camera alone: 0.095 and 0.075. Without the camera nothing corrects the beam's phase
+//     or the frequency but the accelerometer.
 //
 // The accelerometer is averaged over each `step`; one filter step per `step`, closed when the
 // first sample of the next one arrives. Priors: omega from D.12 for beam + payload, zeta 0.0135,
 // the forcing gain from the first mode of a cantilever with the tip mass (mode shape with the
-// frequency equation's root, models::cantilever_roots). A start or stop (the voltage changing,
-// or the platform starting or coming to rest by the estimate) is announced as an event and
-// widens the platform's process noise for `transient` seconds.
+// frequency equation's root, models::cantilever_roots); `frequency`, `damping`, `forcing_gain`
+// (identified, say by `tipcast identify rig`) replace them when not 0, and `preset: FILE` fills
+// any parameter the pipeline does not give from the file's `modal:` section (by parameter
+// name, checked as the pipeline's are; errors FILE:LINE:COL; the sections identified, motor,
+// vehicle, beam, payload, fusion and rig are other kinds' and skipped, any other is refused).
+//
+// Starts and stops widen the platform's process noise for `transient` seconds and are
+// announced as events ("start", "stop", "reversal: voltage A -> B V"; "platform started
+// moving", "platform came to rest" by the estimate's speed, with hysteresis). The schedule's
+// steps are clean: each change is one, at the step it begins in. A measured voltage is noisy:
+// a start or stop is a change of at least `start_step` V from the level held since the last
+// one, lasting `start_hold` s (a return within half the step ends it: hysteresis); the noise
+// widens from its first step, the event comes when it has lasted, with the mean level.
+// Signed voltages (driving backwards, reversals) run through the same motor model. Backwards
+// from rest the rig first crosses its gear play (it starts at one end of it), which the motor
+// model does not hold: compare_predictors at -2.68 V gives 0.134 (0.063 with rig.backlash: 0).
 //
 // Robustness: accelerometer samples out of order are dropped and counted; a saturated one
 // (beyond `accel_limit`) is left out of its step's mean, counted, with an event; camera
 // frames older than `history` or repeated are dropped and counted; frames captured after
 // the filter's time wait until it gets there.
 // Each of these is also a warning (Context::warn) the first time, saying what to check; so
-// are inputs arriving for `warn_after` s with no accelerometer sample (nothing is estimated
-// or predicted before one), a whole run without a prediction, and beam + payload outside
-// D.12's table (the frequency prior is then extrapolated).
+// are inputs arriving for `warn_after` s with no filter step (no accelerometer sample, and no
+// other input for accel_timeout), a whole run without a prediction, and beam + payload outside
+// D.12's table (the frequency prior is then extrapolated, unless `frequency` is given).
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <optional>
+#include <stdexcept>
 #include <set>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "predictor_support.hpp"
 #include "tipcast/sdk/plugin.hpp"
+#include "tipcast/models/model_preset.hpp"
+#include "tipcast/models/param_preset.hpp"
 #include "tipcast/models/voltage_schedule.hpp"
 #include "tipcast/predict/modal_filter.hpp"
 
@@ -44,11 +75,60 @@ namespace tipcast::predict {
 
 namespace {
 
+/// What a preset's `modal:` section may set: the node's and the filter's parameters, by
+/// their names (not `preset` itself).
+struct ModalPresetFields {
+  ModalNodeParams node;
+  ModalFilterParams filter;
+
+  static void describe(FieldList<ModalPresetFields>& f) {
+    f.fields_of(&ModalPresetFields::node);
+    f.fields_of(&ModalPresetFields::filter);
+  }
+};
+
+/// A preset file read: the values of its `modal:` section and the names it gives.
+struct ModalPreset {
+  ModalPresetFields values;
+  std::vector<std::string> given;
+};
+
+/// The sections of an identified preset (tipcast identify rig --out): predict.modal reads
+/// `modal`, the others are other kinds'.
+constexpr const char* kPresetSections[] = {"identified", "motor", "vehicle", "beam", "payload", "modal", "fusion", "rig"};
+
+/// Reads `path`'s `modal:` section. Throws std::runtime_error "FILE:LINE:COL: ..." for an
+/// unreadable file, an unknown section, or a key, type or value the node's parameters refuse.
+ModalPreset read_modal_preset(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw std::runtime_error(path + ": cannot read the preset file");
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(models::yaml_location(path, e.mark) + e.msg);
+  }
+  if (!root.IsMap()) throw std::runtime_error(models::yaml_location(path, root.Mark()) + "a preset is a map of sections (modal, ...)");
+  ModalPreset preset;
+  for (const auto& entry : root) {
+    const std::string name = entry.first.IsScalar() ? entry.first.Scalar() : std::string();
+    if (std::find(std::begin(kPresetSections), std::end(kPresetSections), name) == std::end(kPresetSections)) {
+      throw std::runtime_error(models::yaml_location(path, entry.first.Mark()) + "unknown section '" + name +
+                               "' (expected identified, motor, vehicle, beam, payload, modal, fusion or rig)");
+    }
+    if (name != "modal") continue;
+    const models::YamlSource source{path, "parameter", "in section 'modal' (predict.modal's parameters)"};
+    const auto not_preset = [](const ParamSpec& spec) { return spec.name != "preset"; };
+    for (auto& key : models::read_fields(entry.second, source, preset.values, not_preset)) preset.given.push_back(std::move(key));
+  }
+  return preset;
+}
+
 class Modal final : public Node {
  public:
   void setup(NodeSpec& spec) override {
-    accel_in_ = spec.input("accel", MessageType::vector3).describe("calibrated accelerometer, m/s^2; x along the vibration");
-    position_in_ = spec.input("position", MessageType::scalar).describe("platform position from the encoder, m");
+    accel_in_ = spec.input("accel", MessageType::vector3).optional().describe("calibrated accelerometer, m/s^2; x along the vibration (without: less accurate, see the top of modal_node.cpp)");
+    position_in_ = spec.input("position", MessageType::scalar).optional().describe("platform position from the encoder, m (without: the platform from the motor model and the accelerometer)");
     camera_in_ = spec.input("camera", MessageType::scalar).optional().describe("camera deflection, m, t = capture time");
     voltage_in_ = spec.input("voltage", MessageType::scalar).optional().describe("measured motor voltage, V: used now and held over the horizon instead of the schedule");
     prediction_out_ = spec.output("prediction", MessageType::prediction, "tip deflection at t + horizon, m");
@@ -64,23 +144,46 @@ class Modal final : public Node {
     spec.params(filter_params_, "modal filter");
   }
 
-  void configure(ConfigureContext&) override {
+  void configure(ConfigureContext& ctx) override {
+    if (!params_.preset.empty()) fill_from_preset(ctx);
     configure_filter();
     schedule_fn_ = schedule_.voltage_function();
   }
 
   /// The filter from its parameters, with the priors the masses give: D.12's frequency for
   /// beam + payload, the cantilever's tip participation for the forcing gain.
+  /// `frequency`, `damping`, `forcing_gain` (identified, from a preset say) replace those
+  /// priors when not 0.
   void configure_filter() {
     ModalFilterParams p = filter_params_;
-    p.omega = models::d12_natural_frequency(params_.beam_mass + run_.payload);
-    p.gain = cantilever_tip_participation(params_.beam_mass, params_.tip_mass + run_.payload);
+    p.omega = params_.frequency > 0 ? params_.frequency : models::d12_natural_frequency(params_.beam_mass + run_.payload);
+    if (params_.damping > 0) p.zeta = params_.damping;
+    p.gain = params_.forcing_gain > 0 ? params_.forcing_gain
+                                      : cantilever_tip_participation(params_.beam_mass, params_.tip_mass + run_.payload);
     filter_.emplace(p);
   }
 
+  /// The preset file's `modal:` section, read through the node's and the filter's
+  /// descriptions (names, types, ranges: a pipeline's), sets the parameters the pipeline
+  /// did not give. The other known sections are other kinds'; an unknown one is refused.
+  void fill_from_preset(ConfigureContext& ctx) {
+    try {
+      const std::string path = models::resolve_preset(params_.preset, ctx.pipeline_dir());
+      const ModalPreset preset = read_modal_preset(path);
+      for (const auto& name : preset.given) {
+        if (!ctx.is_given(name)) ctx.set_param(name, fields_of<ModalPresetFields>().find(name)->get(preset.values));
+      }
+    } catch (const ConfigError&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw ConfigError(e.what(), "preset");
+    }
+  }
+
   void process(Context& ctx) override {
-    check_d12_mass(ctx, mass_checked_, params_.beam_mass + run_.payload,
-                   "the filter starts from the extrapolated frequency and estimates it (omega_sd); check `payload` and `beam_mass`");
+    if (params_.frequency <= 0)
+      check_d12_mass(ctx, mass_checked_, params_.beam_mass + run_.payload,
+                     "the filter starts from the extrapolated frequency and estimates it (omega_sd); check `payload` and `beam_mass`");
     handle(ctx);
     silence_.input(ctx, run_.warn_after, kWaitingFor);
   }
@@ -95,7 +198,10 @@ class Modal final : public Node {
     const Message& m = ctx.input();
     if (ctx.is(accel_in_)) {
       accel(ctx, m);
-    } else if (ctx.is(position_in_)) {
+      return;
+    }
+    step_without_accel(ctx);  // first: the message belongs to the step after the ones this closes
+    if (ctx.is(position_in_)) {
       position_ = m.as<Scalar>().value;
       position_fresh_ = true;
     } else if (ctx.is(camera_in_)) {
@@ -107,6 +213,27 @@ class Modal final : public Node {
 
   double voltage_at(double t) const { return measured_voltage_ ? *measured_voltage_ : schedule_fn_(t); }
 
+  /// With no accelerometer sample delivered for `accel_timeout` (none connected, or it
+  /// stalled), the other inputs' delivery times close the filter's steps, each without an
+  /// accelerometer mean: the steps ending before now.
+  void step_without_accel(Context& ctx) {
+    const double now = time_to_seconds(ctx.now());
+    if (!first_input_) first_input_ = now;
+    if (now - (last_accel_delivery_ ? *last_accel_delivery_ : *first_input_) < params_.accel_timeout) return;
+    if (!without_accel_) {
+      without_accel_ = true;
+      ctx.warn("no accelerometer sample for accel_timeout (" + num(params_.accel_timeout) +
+               " s): the filter steps on the other inputs' clock without one, less accurately (the beam's phase from the "
+               "camera alone); check the node feeding `accel` if one is connected");
+    }
+    const auto bin = static_cast<std::int64_t>(std::ceil(now / filter_params_.step - 1e-9));
+    if (!bin_) bin_ = bin;
+    if (bin > *bin_) {
+      close_steps(ctx, bin);
+      bin_ = bin;
+    }
+  }
+
   void accel(Context& ctx, const Message& m) {
     const double t = time_to_seconds(m.t);
     if (last_accel_t_ && t <= *last_accel_t_) {
@@ -115,6 +242,11 @@ class Modal final : public Node {
       return;
     }
     last_accel_t_ = t;
+    last_accel_delivery_ = time_to_seconds(ctx.now());
+    if (without_accel_) {
+      without_accel_ = false;
+      ctx.event("accelerometer samples again: the filter steps on them");
+    }
     const double h = filter_params_.step;
     const auto bin = static_cast<std::int64_t>(std::ceil(t / h - 1e-9));  // step (bin-1) h .. bin h
     if (!bin_) bin_ = bin;
@@ -160,16 +292,13 @@ class Modal final : public Node {
   }
 
   void note_transients(Context& ctx, double t, double u) {
-    if (last_u_ && u != *last_u_) {
+    if (measured_voltage_) {
+      note_measured_step(ctx, t, u);
+    } else if (last_u_ && u != *last_u_) {  // the schedule's steps are clean: every change is one
       filter_->transient_until(t + params_.transient);
-      ctx.event(std::string(std::abs(u) > std::abs(*last_u_) ? "start" : "stop")
-                    .append(": voltage ")
-                    .append(std::to_string(*last_u_))
-                    .append(" -> ")
-                    .append(std::to_string(u))
-                    .append(" V"));
+      announce(ctx, *last_u_, u);
     }
-    last_u_ = u;
+    if (!measured_voltage_ || !last_u_) last_u_ = u;
     if (!filter_->started()) return;
     // Hysteresis: the estimate's own jitter at rest must not read as starts and stops.
     const double speed = std::abs(filter_->state()(ModalFilter::V));
@@ -179,6 +308,41 @@ class Modal final : public Node {
       ctx.event(moving ? "platform started moving" : "platform came to rest");
       moving_ = moving;
     }
+  }
+
+  /// A measured voltage is noisy: a start or stop is a change of at least `start_step` from
+  /// the level held since the last one (last_u_) that lasts `start_hold`; going back within
+  /// half the step ends a candidate (hysteresis). The platform's uncertainty widens from
+  /// the candidate's first step; the event comes once it has lasted, with the new level the
+  /// mean of the voltage over the candidate's steps.
+  void note_measured_step(Context& ctx, double t, double u) {
+    if (!last_u_) return;
+    const double change = std::abs(u - *last_u_);
+    if (!candidate_since_) {
+      if (change == 0.0 || change < params_.start_step) return;
+      candidate_since_ = t;
+      candidate_sum_ = 0.0;
+      candidate_n_ = 0;
+      filter_->transient_until(t + params_.transient);
+    } else if (change < 0.5 * params_.start_step) {
+      candidate_since_.reset();
+      return;
+    }
+    candidate_sum_ += u;
+    ++candidate_n_;
+    if (t - *candidate_since_ < params_.start_hold - 1e-9) return;
+    const double level = candidate_sum_ / static_cast<double>(candidate_n_);
+    announce(ctx, *last_u_, level, 0.5 * params_.start_step);
+    last_u_ = level;
+    candidate_since_.reset();
+  }
+
+  /// "start", "stop" or "reversal: voltage FROM -> TO V"; a level within `zero` of 0 V
+  /// (a measured one's noise) has no direction.
+  static void announce(Context& ctx, double from, double to, double zero = 0.0) {
+    const bool reversal = from * to < 0 && std::abs(from) > zero && std::abs(to) > zero;
+    const char* what = reversal ? "reversal" : std::abs(to) > std::abs(from) ? "start" : "stop";
+    ctx.event(std::string(what).append(": voltage ").append(std::to_string(from)).append(" -> ").append(std::to_string(to)).append(" V"));
   }
 
   void camera(Context& ctx, double t_capture, double z) {
@@ -226,7 +390,8 @@ class Modal final : public Node {
     const double horizon = params_.horizon;
     double variance = 0.0;
     const double w = filter_->predict(horizon, [this](double s) { return voltage_at(s); }, &variance);
-    ctx.publish(prediction_out_, tt, Prediction{tt + seconds_to_time(horizon), w, variance});
+    const Time target = tt + seconds_to_time(horizon);
+    ctx.publish(prediction_out_, tt, Prediction{target, w, variance});
     silence_.published();
     if (t >= next_frequency_) {
       ctx.publish(frequency_out_, tt, Scalar{std::sqrt(x(ModalFilter::S))});
@@ -243,7 +408,12 @@ class Modal final : public Node {
 
   std::optional<ModalFilter> filter_;
   ModelLookahead::Schedule schedule_fn_;
-  std::optional<double> measured_voltage_, last_accel_t_, last_u_;
+  std::optional<double> measured_voltage_, last_accel_t_, last_u_;  // last_u_: the voltage level now
+  std::optional<double> last_accel_delivery_, first_input_;            // s, for accel_timeout
+  bool without_accel_ = false;                                         // the other inputs' clock steps
+  std::optional<double> candidate_since_;                              // a measured change not yet held
+  double candidate_sum_ = 0.0;
+  std::int64_t candidate_n_ = 0;
   std::optional<std::int64_t> bin_;
   double sum_ = 0.0, position_ = 0.0, next_frequency_ = 0.0;
   std::int64_t n_ = 0;

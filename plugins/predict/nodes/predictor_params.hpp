@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 
 #include "tipcast/models/beam.hpp"
 #include "tipcast/predict/horizon.hpp"
@@ -49,18 +50,52 @@ struct EkfModelBasedParams {
 };
 
 /// predict.modal's own, besides ModalFilterParams: the horizon, the masses its priors are
-/// computed from, how long a start or stop widens the platform's uncertainty.
+/// computed from (or the identified values that replace them), how long a start or stop
+/// widens the platform's uncertainty and how one is told from a measured voltage's noise,
+/// how long it waits for an accelerometer before stepping without one, a preset file.
 struct ModalNodeParams {
   double horizon = kDefaultHorizon;          ///< s
   double beam_mass = models::kD12BeamMass;  ///< kg, D.12's 107 g
   double tip_mass = 0.0075;                  ///< kg besides the payload (LED box, accelerometer)
   double transient = 0.3;                    ///< s
+  double start_step = 0.2;                   ///< V: a measured voltage's change from its level smaller than this is noise
+  double start_hold = 0.02;                  ///< s a measured voltage's change must last to be a start or stop
+  double accel_timeout = 0.1;                ///< s without an accelerometer sample: the filter steps without one
+  double frequency = 0.0;                    ///< rad/s, first mode; 0: D.12 for beam + payload
+  double damping = 0.0;                      ///< zeta; 0: 0.0135
+  double forcing_gain = 0.0;                 ///< w'' + .. = g a; 0: the cantilever's tip participation
+  std::string preset;                        ///< a YAML file whose `modal:` section fills what the pipeline does not set
 
   static void describe(FieldList<ModalNodeParams>& f) {
     describe_horizon(f, &ModalNodeParams::horizon);
     f.field(&ModalNodeParams::beam_mass, "beam_mass", "beam mass (D.12's 107 g)").unit("kg").range(1e-3, 10);
     f.field(&ModalNodeParams::tip_mass, "tip_mass", "mass at the tip besides the payload (LED box, accelerometer)").unit("kg").range(0, 10);
     f.field(&ModalNodeParams::transient, "transient", "how long a start or stop widens the platform's uncertainty").unit("s").range(0, 10);
+    f.field(&ModalNodeParams::start_step, "start_step",
+            "measured voltage (the `voltage` input): a start or stop is a change of at least this from the level held "
+            "since the last one (smaller ones are the measurement's noise)")
+        .unit("V")
+        .range(0, 48);
+    f.field(&ModalNodeParams::start_hold, "start_hold",
+            "measured voltage: how long a change of at least start_step must last to count as a start or stop")
+        .unit("s")
+        .range(0, 10);
+    f.field(&ModalNodeParams::accel_timeout, "accel_timeout",
+            "no accelerometer sample for this long (or none connected): the filter steps on the other inputs' clock "
+            "without one (less accurate)")
+        .unit("s")
+        .range(1e-3, 1e3);
+    f.field(&ModalNodeParams::frequency, "frequency", "first-mode frequency prior (identified); 0: D.12's for beam + payload")
+        .unit("rad/s")
+        .range(0, 1e3);
+    f.field(&ModalNodeParams::damping, "damping", "first-mode damping ratio prior (identified); 0: 0.0135").range(0, 1);
+    f.field(&ModalNodeParams::forcing_gain, "forcing_gain",
+            "forcing gain prior g in w'' + 2 zeta omega w' + omega^2 w = g a (identified); 0: the cantilever's with the tip mass")
+        .range(0, 10);
+    f.field(&ModalNodeParams::preset, "preset",
+            "identified preset (tipcast identify rig --out FILE): its `modal:` section fills the parameters this node is "
+            "not given; empty: none")
+        .path();
   }
 };
 
