@@ -323,7 +323,7 @@ residuals are correlated):
   accel     x bias while the encoder shows the platform at rest (the beam's leftover vibration
             regressed out)
 --out writes a preset (sections identified, payload, modal, fusion) that model.mflm, fusion.ekf
-and predict.modal read with `preset: FILE`.
+and predict.modal read with `preset: FILE` (docs/cli.md#identify-rig lists the keys).
 Exit status: 0 every constant determined, 1 some could not be (the others are printed and
 written), 2 a missing or malformed recording, or a topic it lacks.)";
 }
@@ -541,7 +541,7 @@ int identify_rig_command(const IdentifyRigArgs& args) {
                       {"time_constant", "time_constant"},
                       {"motor_gain_reverse", "motor_gain_reverse"},
                       {"dead_band_reverse", "dead_band_reverse"}});
-    section("fusion", {{"payload", "payload"}});
+    section("fusion", {{"payload", "payload"}, {"beam_frequency", "frequency"}, {"beam_damping", "damping"}});
     y << YAML::EndMap;
     std::ofstream file(args.out);
     file << "# tipcast identify rig " << args.dir << " (docs/cli.md#identify): model.mflm, fusion.ekf and\n"

@@ -44,6 +44,7 @@ struct Variant {
   std::vector<std::string> sets;  ///< --set KEY=VALUE on node rig
   double platform_mass = 1.3072, torque_constant = 0.1297, emf_constant = 0.482, damping_ratio = 0.0135;
   double payload = 0.0, omega_scale = 1.0, camera_lag = 0.097, accel_offset_shift = 0.0;
+  double first_mode_frequency = 0.0;  ///< Hz, rig.mflm's (0: D.12's table)
 };
 
 std::ostream& operator<<(std::ostream& os, const Variant& v) { return os << v.name; }
@@ -76,6 +77,11 @@ std::vector<Variant> variants() {
                 {"rig.platform_mass=0.95", "rig.damping_ratio=0.045", "rig.camera_lag_mean=0.065", scaled_table(0.7)}};
   light.platform_mass = 0.95, light.damping_ratio = 0.045, light.camera_lag = 0.065, light.omega_scale = 0.7;
   out.push_back(light);
+  // The family's low end through rig.mflm's own first_mode_frequency (EI scaled), heavier.
+  Variant low{"low_mode_heavy_platform",
+              {"rig.first_mode_frequency=1.6", "rig.platform_mass=1.6", "rig.payload=0.06", "rig.damping_ratio=0.02"}};
+  low.first_mode_frequency = 1.6, low.platform_mass = 1.6, low.payload = 0.06, low.damping_ratio = 0.02;
+  out.push_back(low);
   return out;
 }
 
@@ -92,6 +98,7 @@ Truth truth_of(const Variant& v, double amplitude) {
   p.damping_ratio = v.damping_ratio;
   p.payload = v.payload;
   for (double& w : p.table_omega) w *= v.omega_scale;
+  p.first_mode_frequency = v.first_mode_frequency;
   Truth t{};
   // Beam: mode 1 of the rig's own modal model at the run's amplitude; its forcing gain is the
   // tip participation (tip . phi1)(phi1 . P) of the mass-normalised mode (M q'' + K q = -P a).
@@ -164,7 +171,7 @@ TEST_P(CliIdentifyRig, RecoversTheVariantsConstants) {
       {"dead_band_reverse", t.dead_band, 0.15},
       {"camera_delay", t.delay, 0.005},
       {"accel_bias", t.bias, 0.05}};
-  if (v.omega_scale == 1.0) checks.emplace_back("payload", v.payload, 0.010);
+  if (v.omega_scale == 1.0 && v.first_mode_frequency == 0.0) checks.emplace_back("payload", v.payload, 0.010);
   std::printf("variant %s\n%-22s %-12s %-12s %s\n", v.name.c_str(), "constant", "true", "identified", "tolerance");
   for (const auto& [name, truth, tolerance] : checks) {
     const double got = value_of(j, name);
@@ -185,6 +192,8 @@ TEST_P(CliIdentifyRig, RecoversTheVariantsConstants) {
   }
   EXPECT_DOUBLE_EQ(y["payload"]["payload"].as<double>(), std::max(0.0, value_of(j, "payload")));
   EXPECT_DOUBLE_EQ(y["fusion"]["payload"].as<double>(), std::max(0.0, value_of(j, "payload")));
+  EXPECT_DOUBLE_EQ(y["fusion"]["beam_frequency"].as<double>(), value_of(j, "frequency"));
+  EXPECT_DOUBLE_EQ(y["fusion"]["beam_damping"].as<double>(), value_of(j, "damping"));
   const auto loaded = tipcast::models::load_preset_file(preset.string());
   EXPECT_DOUBLE_EQ(loaded.values.beam.payload, std::max(0.0, value_of(j, "payload")));
   RecordProperty("identified", r.out);
