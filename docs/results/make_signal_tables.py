@@ -75,15 +75,15 @@ def walking_bias(tmp):
              "| thesis without | thesis with | thesis improvement |",
              "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for case, label, th in [("zero", "zero acceleration (x)", ("1.079", "0", "100 %")),
-                            ("const", "constant 1 g (z, 9.81 subtracted)", ("2.7", "0.1", "90 %"))]:
-        a, b = m["eval_%s_raw" % case], m["eval_%s_removed" % case]
+                            ("const", "constant 1 g (z, 9.81 subtracted after the remover)", ("2.7", "0.1", "90 %")),
+                            ("const_g", "constant 1 g (z, 9.81 subtracted before the remover: `eval_const_g_off`)",
+                             ("2.7", "0.1", "90 %"))]:
+        a = m["eval_%s_raw" % case.replace("_g", "")]
+        b = m["eval_const_g_off"] if case == "const_g" else m["eval_%s_removed" % case]
         imp = 100 * (1 - b["max_abs_m"] / a["max_abs_m"])
         lines.append("| %s | %.3f | %.3f | %.3f | %.3f | %.1f %% | %s | %s | %s |" %
                      (label, a["max_abs_m"], a["rmse_m"], b["max_abs_m"], b["rmse_m"], imp, *th))
-    lines += ["", "D.9 replaces a quiet window near 1 g by the window's mean, which still holds the",
-              "walking bias, so at constant acceleration the remover only takes the noise out and the",
-              "bias drift remains (here no improvement). The thesis's 90 % is not reproduced by D.9's",
-              "rule on the rig's bias model (an Ornstein-Uhlenbeck drift of 0.05 m/s^2 sd, 0.4 s)."]
+    lines += kept_prose("walking_bias.md")
     return "\n".join(lines) + "\n"
 
 
@@ -103,24 +103,34 @@ def accel_speed_tests(tmp):
     lines = ["# Accelerometer displacement error against speed (thesis sections 4.1.5-4.1.6, Fig. 4.16)", "",
              "Regenerate: `python3 docs/results/make_signal_tables.py` (runs",
              "`tipcast sweep pipelines/thesis/accel_speed_tests.yaml --grid args.speed=0.05,0.15,0.25,0.5,1,2",
-             "--grid args.seed=1,...,25 --jobs 2`). 0.8 m on the linear track, 20 s per run, 25 seeds per",
-             "speed; error of the double-integrated x axis (calibration, 22 Hz low-pass, D.9 remover)",
-             "against the carriage's position: its largest value over the run (the end error of a",
-             "drift) and the RMS, mean and range over the 25 runs; in % of the 0.8 m path.", "",
-             "| speed (m/s) | max error mean (m) | max error range (m) | % of 0.8 m | RMSE mean (m) | thesis end error |",
-             "| --- | --- | --- | --- | --- | --- |"]
+             "--grid args.seed=1,...,25 --jobs 2`). 0.8 m on the linear track, 25 seeds per speed; error of",
+             "the double-integrated x axis (calibration, 22 Hz low-pass, the walking-bias remover) against",
+             "the carriage's position, scored over the travel: from t = 0 (the carriage starts at 1 s) until",
+             "it stops (`truth_after_stop: false`), as the thesis's errors are \"at the end of the 0.8 m",
+             "travel\". The track moves as the KUKA's linear move: s_curve, 10 m/s^2 at most, jerk 66.7 m/s^3,",
+             "so 1 m/s has no constant-acceleration phase and 2 m/s a short one (section 4.1.5). Largest",
+             "error over the travel (for a drift, the error at the stop) and the RMS (Fig. 4.16's measure),",
+             "mean and range over the 25 runs; in % of the 0.8 m path.", "",
+             "| speed (m/s) | max error mean (m) | max error range (m) | % of 0.8 m | RMSE mean (m) | RMSE range (m) | thesis end error |",
+             "| --- | --- | --- | --- | --- | --- | --- |"]
     for s in sorted(by):
         mx = [v[1] for v in by[s]]
         rm = [v[0] for v in by[s]]
-        lines.append("| %g | %.3f | %.3f-%.3f | %.0f %% | %.3f | %s |" %
+        lines.append("| %g | %.3f | %.3f-%.3f | %.0f %% | %.3f | %.3f-%.3f | %s |" %
                      (s, statistics.mean(mx), min(mx), max(mx), 100 * statistics.mean(mx) / 0.8,
-                      statistics.mean(rm), thesis.get(s, "-")))
-    lines += ["", "Here the error grows with speed, unlike the thesis's. Not investigated yet; a likely",
-              "cause: the remover's 45 ms windows zero the first milliseconds of each acceleration",
-              "ramp (the low-passed ramp still looks quiet) and hold a window mean over the constant",
-              "phases, and the velocity error so made integrates until the run ends. Without the remover the bias alone gives",
-              "about 8.9 m at every speed (seed 1)."]
+                      statistics.mean(rm), min(rm), max(rm), thesis.get(s, "-")))
+    lines += kept_prose("accel_speed_tests.md")
     return "\n".join(lines) + "\n"
+
+
+def kept_prose(name):
+    """The hand-written analysis after the table of docs/results/NAME (its figures come from the
+    runs it names, not from this script's)."""
+    with open(os.path.join(OUT, name)) as f:
+        text = f.read().split("\n")
+    end = max(i for i, line in enumerate(text) if line.startswith("|"))
+    rest = text[end + 1:]
+    return rest[:-1] if rest and rest[-1] == "" else rest
 
 
 def main():
