@@ -35,6 +35,9 @@
 // sample back hands over again. Types 3 and 5 with no velocity take model_acceleration
 // in its place once velocity has been missing `outage` s (else a_base 0, as before).
 //
+// Identified values (issue 19): `accel_bias` is taken off each reading; `preset: FILE` fills
+// the parameters the pipeline did not give from the file's `fusion:` section (fusion_preset.hpp).
+//
 // Noise defaults: D.14 sets both sensors' noise to 1.2 without a unit. Read as metres it
 // would make the camera worthless; its camera data are LED columns, so the camera's 1.2 is
 // taken in pixels (0.46 mm at 26.02 px/cm) and the accelerometer's in m/s^2.
@@ -71,6 +74,7 @@
 #include <string>
 
 #include "fusion_node_params.hpp"
+#include "fusion_preset.hpp"
 #include "tipcast/fusion/fill_sources.hpp"
 #include "tipcast/fusion/model_recalculation.hpp"
 #include "tipcast/models/beam.hpp"
@@ -110,7 +114,8 @@ class EkfNode final : public Node {
     spec.params(params_, "fusion node");
   }
 
-  void configure(ConfigureContext&) override {
+  void configure(ConfigureContext& ctx) override {
+    if (!params_.preset.empty()) fill_from_fusion_preset(ctx, params_.preset);
     if (params_.recalculation) recalculated_.emplace(models::d12_natural_frequency(beam_and_payload()));
     ekf_.emplace(ekf_params_);
     beam_ = beam_model();
@@ -240,7 +245,7 @@ class EkfNode final : public Node {
     accel_t_ = t;
     // The input: the platform's acceleration (modelled or from the encoder) less the reading.
     const double a_base = platform_acceleration(ctx);
-    double a_x = m.as<Vector3>().x;
+    double a_x = m.as<Vector3>().x - params_.accel_bias;
     double noise = ekf_params_.accel_noise;
     if (std::abs(a_x) > params_.saturation.accel_limit) {
       ++saturated_;

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 
 #include "tipcast/fusion/sensor_fields.hpp"
 #include "tipcast/sdk/params.hpp"
@@ -27,6 +28,8 @@ struct EkfNodeParams {
   double model_noise = 0.3;            ///< m/s^2
   double beam_frequency = 0.0;         ///< rad/s; 0: D.12's for the beam and `payload`
   double beam_damping = 0.0;           ///< zeta; 0: D.12's 0.0135
+  double accel_bias = 0.0;             ///< m/s^2, taken off the accelerometer's x (identified)
+  std::string preset;                  ///< a YAML file whose `fusion:` section fills what the pipeline does not set
 
   static void describe(FieldList<EkfNodeParams>& f) {
     f.field(&EkfNodeParams::type, "type", "EKF type of section 5.2.1: what stands in for missing camera data").range(1, 5).runtime();
@@ -59,6 +62,13 @@ struct EkfNodeParams {
         .range(0, 1e3);
     f.field(&EkfNodeParams::beam_damping, "beam_damping", "with no accelerometer: the beam's damping ratio in its model (0: D.12's 0.0135)")
         .range(0, 1);
+    f.field(&EkfNodeParams::accel_bias, "accel_bias", "accelerometer bias on x, taken off each reading (identified; 0: none)")
+        .unit("m/s^2")
+        .range(-100, 100);
+    f.field(&EkfNodeParams::preset, "preset",
+            "identified preset (tipcast identify rig --out FILE): its `fusion:` section fills the parameters this node is "
+            "not given; empty: none")
+        .path();
   }
 };
 

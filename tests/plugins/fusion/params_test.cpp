@@ -53,6 +53,8 @@ TEST(FusionParams, EkfNamesDefaultsRangesAndRuntimeFlagsAreThoseBefore) {
                         {"model_noise", 0.3, 1e-6, 1e3, "m/s^2"},
                         {"beam_frequency", 0.0, 0, 1e3, "rad/s"},
                         {"beam_damping", 0.0, 0, 1, ""},
+                        {"accel_bias", 0.0, -100, 100, "m/s^2"},
+                        {"preset", std::string(), std::nullopt, std::nullopt, ""},
                     });
 }
 
