@@ -339,6 +339,36 @@ TEST(CliSweepRobustness, EveryCaseOfBothSetsValidates) {
   }
 }
 
+// The cases files are what scripts/make-rig-variants.py writes (fixed seeds, no hand edits),
+// and the family's ranges hold in every case.
+TEST(CliSweepRobustness, TheCasesFilesAreWhatTheScriptWrites) {
+  TempDir tmp;
+  const auto r = run_command("/usr/bin/env", {"python3", (source_dir() / "scripts" / "make-rig-variants.py").string(),
+                                              "--out", tmp.path().string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* name : {"tuning.yaml", "evaluation.yaml"}) {
+    EXPECT_EQ(read_file(tmp / name), read_file(robustness(name))) << name << " differs from what the script writes";
+  }
+  const std::map<std::string, std::pair<double, double>> ranges = {
+      {"rig.platform_mass", {0.7 * 1.3072, 1.3 * 1.3072}}, {"rig.backlash", {0, 0.052}},
+      {"rig.first_mode_frequency", {1.5, 4.0}},           {"rig.damping_ratio", {0.005, 0.05}},
+      {"rig.payload", {0, 0.1}},                          {"rig.camera_lag_mean", {0.06, 0.15}},
+      {"rig.camera_fps_max", {30, 60}},                   {"rig.cable_drag", {0, 0.8}},
+      {"rig.torque_constant", {0.85 * 0.1297, 1.15 * 0.1297}}};
+  for (const auto& c : cases_of("evaluation.yaml")) {
+    std::map<std::string, std::string> set;
+    for (const auto& s : c.sets) set[s.substr(0, s.find('='))] = s.substr(s.find('=') + 1);
+    for (const auto& [key, range] : ranges) {
+      ASSERT_TRUE(set.count(key)) << c.name << " sets no " << key;
+      const double v = std::stod(set[key]);
+      EXPECT_GE(v, range.first * (1 - 1e-3)) << c.name << " " << key;
+      EXPECT_LE(v, range.second * (1 + 1e-3)) << c.name << " " << key;
+    }
+    EXPECT_EQ(set["args.payload"], set["rig.payload"]) << c.name << ": the predictors are told the starting payload";
+    EXPECT_TRUE(set.count("rig.voltage_profile") && set.count("rig.disturbances")) << c.name;
+  }
+}
+
 // A slice of the evaluation set, 2 cases of 3 s: the summaries and the distribution exist,
 // have a row per eval node of the pipeline, sane figures, and the same bytes on a second sweep.
 TEST(CliSweepRobustness, ASliceOfTheEvaluationSetGivesTheDistribution) {
