@@ -12,6 +12,10 @@
 // Each input sample advances the model from the previous sample's time with the previous
 // value held (zero-order hold, exact); outputs carry the input's time. A sample older
 // than the previous one is dropped and counted, with a warning (Context::warn) the first time.
+// Signed voltages drive the platform both ways (the load torque resists the motion, either
+// way: a negative step is the mirror of the positive one); with `dead_zone: false`, D.11's
+// linear transfer function, written for positive voltages, the load torque still pushes
+// backwards under a negative voltage: the first negative sample is warned about.
 #include <cmath>
 #include <memory>
 #include <optional>
@@ -87,6 +91,12 @@ class PlatformNode : public Node {
       drop_out_of_order(ctx, held_, "voltage");
       return;
     }
+    if (!params_.load.dead_zone && held_.value < 0.0 && !negative_warned_) {
+      negative_warned_ = true;
+      ctx.warn("negative voltage with dead_zone: false (D.11's linear transfer function, for positive voltages): its load "
+               "torque still pushes backwards, adding to a reverse drive instead of resisting it; use dead_zone: true (the "
+               "default) for signed voltages");
+    }
     ctx.publish(velocity_, m.t, Scalar{model_->velocity()});
     if (with_beam_) {
       ctx.publish(deflection_, m.t, Scalar{model_->state().deflection});
@@ -110,6 +120,7 @@ class PlatformNode : public Node {
   MflmParams params_;  ///< the platform kind leaves the beam's constants at their defaults
   std::optional<MflmModel> model_;
   HeldInput held_;
+  bool negative_warned_ = false;
 };
 
 class PlatformOnly final : public PlatformNode {

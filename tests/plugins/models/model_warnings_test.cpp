@@ -51,6 +51,23 @@ nodes:
   EXPECT_EQ(o.node("model").warnings, 0u);
 }
 
+TEST(ModelWarnings, ANegativeVoltageToD11sLinearModelIsSaidOnce) {
+  // dead_zone: false is D.11's transfer function with the load torque a constant input: it
+  // assumes a positive voltage, so a negative one is driven with the torque pushing the same
+  // way; the default (the torque resisting the motion) says nothing (test above).
+  const Observed o = run_pipeline(R"(
+name: mflm_d11_reverse
+duration: 5
+nodes:
+  volts: {kind: test.sequence, params: {t: [0, 1, 2, 3, 4], value: [3, -3, 3, -3, 0]}}
+  model: {kind: model.mflm, params: {dead_zone: false}, inputs: {voltage: volts/out}}
+)");
+  ASSERT_TRUE(o.result.ok) << o.result.error;
+  EXPECT_EQ(o.node("model").warnings, 1u);
+  EXPECT_EQ(events_with(o, "model: negative voltage with dead_zone: false"), 1);
+  EXPECT_EQ(o.node("model").dropped, 0u) << "used, not dropped";
+}
+
 TEST(ModelWarnings, VibrationFitSaysOnceWhyAWindowCannotBeFitted) {
   const Observed o = run_pipeline(R"(
 name: fit_constant
