@@ -312,8 +312,8 @@ voltage (scalar) and accelerometer (vector3, raw volts) topics. The recording mu
 platform forward and backward (e.g. --set rig.drive=cycle, or a voltage_profile) and start at
 rest; 20 s are enough.
 
-Fitted (models/rig_identification.hpp; standard errors s^2 (J^T J)^-1, a lower bound when the
-residuals are correlated):
+Fitted (models/rig_identification.hpp; standard errors s^2 (J^T J)^-1 widened for the residuals'
+autocorrelation: the data's precision, not what the models leave out):
   platform  v' = (K u - v) / tau - c sgn v (K, tau, dead band db = c tau / K) per direction, by
             Levenberg-Marquardt of the simulated speed to the encoder's (+-10 ms difference)
   beam      w'' + 2 zeta omega w' + omega^2 w = g a (eq. 3.128), a the platform's acceleration,

@@ -63,15 +63,19 @@ class NumericProblem {
   Eigen::VectorXd steps_;
 };
 
-/// Standard errors s^2 (J^T J)^-1 of a least-squares solution.
-Eigen::VectorXd standard_errors(const Eigen::MatrixXd& jac, double rss) {
+/// Standard errors s^2 (J^T J)^-1 of a least-squares solution with residuals r, inflated by
+/// (1 + rho) / (1 - rho) for the residuals' lag-one autocorrelation rho > 0 (an AR(1)
+/// correction: what the model leaves out is smooth in time, so neighbouring residuals agree).
+Eigen::VectorXd standard_errors(const Eigen::MatrixXd& jac, const Eigen::VectorXd& r) {
   const Eigen::Index n = jac.rows(), p = jac.cols();
   Eigen::VectorXd se = Eigen::VectorXd::Constant(p, kNaN);
-  if (n <= p) return se;
+  if (n <= p || r.size() != n) return se;
   const Eigen::MatrixXd jtj = jac.transpose() * jac;
   const Eigen::FullPivLU<Eigen::MatrixXd> lu(jtj);
   if (!lu.isInvertible()) return se;
-  const Eigen::MatrixXd cov = lu.inverse() * (rss / static_cast<double>(n - p));
+  const double rss = r.squaredNorm();
+  const double rho = rss > 0 ? std::clamp(r.head(n - 1).dot(r.tail(n - 1)) / rss, 0.0, 0.99) : 0.0;
+  const Eigen::MatrixXd cov = lu.inverse() * (rss / static_cast<double>(n - p) * (1.0 + rho) / (1.0 - rho));
   for (Eigen::Index j = 0; j < p; ++j) se(j) = cov(j, j) >= 0 ? std::sqrt(cov(j, j)) : kNaN;
   return se;
 }
@@ -208,7 +212,9 @@ PlatformFit fit_platform(std::span<const double> t, std::span<const double> u, s
   }
   Eigen::MatrixXd jac(static_cast<Eigen::Index>(at.size()), p);
   problem.df(x, jac);
-  const Eigen::VectorXd se = standard_errors(jac, result.rss);
+  Eigen::VectorXd residual(static_cast<Eigen::Index>(at.size()));
+  problem(x, residual);
+  const Eigen::VectorXd se = standard_errors(jac, residual);
   fit.samples = at.size();
   fit.residual_rms = std::sqrt(result.rss / static_cast<double>(at.size()));
   const auto fill = [&](PlatformDirection& d, int j) {
@@ -343,7 +349,9 @@ BeamFit fit_beam(std::span<const double> t, std::span<const double> v, std::span
   }
   Eigen::MatrixXd jac(m, 4);
   problem.df(x, jac);
-  const Eigen::VectorXd se = standard_errors(jac, result.rss);
+  Eigen::VectorXd residual(m);
+  problem(x, residual);
+  const Eigen::VectorXd se = standard_errors(jac, residual);
   fit.omega = fitted(x(0), se(0));
   fit.zeta = fitted(x(1), se(1));
   fit.forcing_gain = fitted(x(2), se(2));

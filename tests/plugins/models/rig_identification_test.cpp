@@ -63,6 +63,30 @@ TEST(RigIdentification, PlatformRecoversGainTimeConstantAndDeadBandEachWay) {
   EXPECT_NEAR(fit.residual_rms, 0.002, 0.0005);
 }
 
+TEST(RigIdentification, StandardErrorsWidenForCorrelatedResiduals) {
+  // The same noise level, white or AR(1) with rho = 0.9 between the compared samples: the
+  // correlated residuals carry about (1 + rho) / (1 - rho) = 19 times less information.
+  const auto t = times(20.0);
+  const auto u = steps(t, kBothWays);
+  const double fwd[3] = {0.055, 0.21, 0.53};
+  const auto clean = simulate_platform(t, u, fwd, fwd);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  std::vector<double> white = clean, correlated = clean;
+  double ar = 0.0;
+  const double rho = std::pow(0.9, 1.0 / 10.0);  // per 1 ms sample: 0.9 per 10 ms residual step
+  for (std::size_t i = 0; i < clean.size(); ++i) {
+    ar = rho * ar + std::sqrt(1.0 - rho * rho) * n01(rng);
+    white[i] += 0.002 * n01(rng);
+    correlated[i] += 0.002 * ar;
+  }
+  const PlatformFit w = fit_platform(t, u, white), c = fit_platform(t, u, correlated);
+  ASSERT_TRUE(w.ok && c.ok);
+  EXPECT_GT(c.forward.gain.std_error, 3.0 * w.forward.gain.std_error);
+  EXPECT_LT(std::abs(c.forward.gain.value - fwd[0]), 4 * c.forward.gain.std_error);
+  EXPECT_LT(std::abs(c.forward.time_constant.value - fwd[1]), 4 * c.forward.time_constant.std_error);
+}
+
 TEST(RigIdentification, ADirectionNeverDrivenIsNotDetermined) {
   const auto t = times(10.0);
   const auto u = steps(t, {1.0, 2.0, 4.0, 0.0, 5.0, 3.0, 8.0, 0.0});

@@ -20,9 +20,11 @@
 // g), then Levenberg-Marquardt on all four. The payload D.12's table gives for omega
 // (payload_from_d12) is the payload the fit implies.
 //
-// Standard errors: s^2 (J^T J)^-1 at the solution, s^2 = RSS / (n - p); they assume
-// independent residuals of equal variance, so for correlated residuals (model error) they
-// are a lower bound.
+// Standard errors: s^2 (J^T J)^-1 at the solution, s^2 = RSS / (n - p), times
+// (1 + rho) / (1 - rho) for the residuals' lag-one autocorrelation rho (model error is smooth
+// in time: an AR(1) correction of the effective sample count). Residuals of equal variance are
+// still assumed, and a systematic model error (a missing mode) is not a random one: they are
+// the data's precision, not the model's accuracy.
 #pragma once
 
 #include <cstddef>
