@@ -46,6 +46,12 @@
 // from rest the rig first crosses its gear play (it starts at one end of it), which the motor
 // model does not hold: compare_predictors at -2.68 V gives 0.134 (0.063 with rig.backlash: 0).
 //
+// The prediction guard (prediction_guard.hpp, `guard`; off by default for this predictor, see
+// ModalGuardParams below) scores every prediction against the camera frames the filter
+// applies, falls back to zero or the recent damped oscillation when the model explains them
+// worse (one event per change), bounds |w| and makes the variance its recent squared error;
+// metrics guard_fallback_share, guard_scored, guard_clamped, guard_rejected.
+//
 // Robustness: accelerometer samples out of order are dropped and counted; a saturated one
 // (beyond `accel_limit`) is left out of its step's mean, counted, with an event; camera
 // frames older than `history` or repeated are dropped and counted; frames captured after
@@ -70,6 +76,7 @@
 #include "tipcast/models/param_preset.hpp"
 #include "tipcast/models/voltage_schedule.hpp"
 #include "tipcast/predict/modal_filter.hpp"
+#include "tipcast/predict/prediction_guard.hpp"
 
 namespace tipcast::predict {
 
@@ -85,6 +92,22 @@ struct ModalPresetFields {
     f.fields_of(&ModalPresetFields::node);
     f.fields_of(&ModalPresetFields::filter);
   }
+};
+
+/// The prediction guard's parameters (prediction_guard.hpp) as predict.modal declares them:
+/// off by default here for now. On pipelines/thesis/compare_predictors.yaml the guard, on,
+/// falls back to zero at 0.28 s (at rest the model's 10-20 um errors are many times zero's
+/// against a truth of 0) and holds zero for its dwell across the 1 s start: skill 0.049 ->
+/// 0.25. It needs an absolute tolerance (errors below the camera's resolution are a fit)
+/// before it can be on for this predictor.
+struct ModalGuardParams {
+  GuardParams guard = [] {
+    GuardParams g;
+    g.enabled = false;
+    return g;
+  }();
+
+  static void describe(FieldList<ModalGuardParams>& f) { f.fields_of(&ModalGuardParams::guard); }
 };
 
 /// A preset file read: the values of its `modal:` section and the names it gives.
@@ -142,12 +165,25 @@ class Modal final : public Node {
     spec.params(schedule_, "voltage schedule");
     spec.params(run_, "predictor");
     spec.params(filter_params_, "modal filter");
+    spec.params(guard_params_, "prediction guard");
   }
 
   void configure(ConfigureContext& ctx) override {
     if (!params_.preset.empty()) fill_from_preset(ctx);
     configure_filter();
     schedule_fn_ = schedule_.voltage_function();
+    guard_.set_params(guard_params_.guard);
+  }
+  void on_parameter_changed(std::string_view name) override {
+    if (name.starts_with("guard")) guard_.set_params(guard_params_.guard);
+  }
+  /// The guard's figures (none with `guard: false`).
+  Metrics metrics() const override {
+    if (!guard_params_.guard.enabled) return {};
+    return {{"guard_fallback_share", guard_.fallback_share()},
+            {"guard_scored", static_cast<std::int64_t>(guard_.scored())},
+            {"guard_clamped", static_cast<std::int64_t>(guard_.clamped())},
+            {"guard_rejected", static_cast<std::int64_t>(guard_.rejected())}};
   }
 
   /// The filter from its parameters, with the priors the masses give: D.12's frequency for
@@ -355,7 +391,11 @@ class Modal final : public Node {
       return;
     }
     const FrameResult r = filter_->camera(t_capture, z);
-    if (r != FrameResult::applied) drop_frame(ctx, r == FrameResult::duplicate ? "duplicate capture time" : "older than the history");
+    if (r == FrameResult::applied) {
+      guard_.observe(t_capture, z);  // the delayed truth the guard scores the predictions with
+    } else {
+      drop_frame(ctx, r == FrameResult::duplicate ? "duplicate capture time" : "older than the history");
+    }
   }
 
   void apply_pending(Context& ctx) {
@@ -391,7 +431,9 @@ class Modal final : public Node {
     double variance = 0.0;
     const double w = filter_->predict(horizon, [this](double s) { return voltage_at(s); }, &variance);
     const Time target = tt + seconds_to_time(horizon);
-    ctx.publish(prediction_out_, tt, Prediction{target, w, variance});
+    const GuardedPrediction g = guard_.guard(t, time_to_seconds(target), w, variance);
+    if (g.event) ctx.event(*g.event);
+    ctx.publish(prediction_out_, tt, Prediction{target, g.value, g.variance});
     silence_.published();
     if (t >= next_frequency_) {
       ctx.publish(frequency_out_, tt, Scalar{std::sqrt(x(ModalFilter::S))});
@@ -405,6 +447,8 @@ class Modal final : public Node {
   models::VoltageSchedule schedule_;   // the input without the `voltage` input connected
   PredictorParams run_;                // payload, warn_after
   ModalFilterParams filter_params_;    // the filter's own (the priors omega and gain computed)
+  ModalGuardParams guard_params_;      // guard (off here by default), guard_window, ...
+  PredictionGuard guard_{GuardParams{}};
 
   std::optional<ModalFilter> filter_;
   ModelLookahead::Schedule schedule_fn_;

@@ -187,6 +187,35 @@ TEST(ModalNode, RunsOnTheCameraAlone) {
   EXPECT_LE(skill(o), 0.2);
 }
 
+TEST(ModalNode, TheGuardIsOffByDefaultHereAndLeavesTheFilterUntouched) {
+  const Observed by_default = run_on_rig("{voltage: 2.68, step_duration: 4}", "{voltage: 2.68, step_duration: 4}", kAllInputs, 4);
+  const Observed off = run_on_rig("{voltage: 2.68, step_duration: 4}", "{voltage: 2.68, step_duration: 4, guard: false}", kAllInputs, 4);
+  ASSERT_TRUE(by_default.result.ok) << by_default.result.error;
+  ASSERT_TRUE(off.result.ok) << off.result.error;
+  const auto& a = by_default.topic("modal/prediction");
+  const auto& b = off.topic("modal/prediction");
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i].as<tipcast::Prediction>().value, b[i].as<tipcast::Prediction>().value) << i;
+  EXPECT_EQ(by_default.result.metrics.count("modal"), 0u) << "no guard figures when it is off";
+}
+
+TEST(ModalNode, GuardedItFallsBackWhenItsModelIsWrongAndSaysSo) {
+  // The frequency prior 40 % low and held (omega_sd 0): the model's phase drifts off the
+  // camera's; the guard says so once per change and its predictions score better.
+  const std::string wrong = "{voltage: 2.68, step_duration: 4, frequency: 9.6, omega_sd: 0";
+  const Observed guarded = run_on_rig("{voltage: 2.68, step_duration: 4}", wrong + ", guard: true}", kAllInputs);
+  const Observed bare = run_on_rig("{voltage: 2.68, step_duration: 4}", wrong + "}", kAllInputs);
+  ASSERT_TRUE(guarded.result.ok) << guarded.result.error;
+  ASSERT_TRUE(bare.result.ok) << bare.result.error;
+  EXPECT_GE(events_with(guarded, "modal: guard: the model's recent error"), 1);
+  EXPECT_EQ(events_with(bare, "modal: guard:"), 0);
+  const auto& m = guarded.result.metrics.at("modal");
+  EXPECT_GT(m.at("guard_fallback_share").get<double>(), 0.0);
+  EXPECT_GT(m.at("guard_scored").get<std::int64_t>(), 1000);
+  EXPECT_LT(skill(guarded), skill(bare));
+  EXPECT_GT(finite_predictions(guarded), 3000u);
+}
+
 /// predict.modal on a clean measured step of 2.68 V from 0.5 s (1 kHz), no other input: the
 /// model alone, run on the voltage's clock.
 Observed run_model_alone(const std::string& params) {
