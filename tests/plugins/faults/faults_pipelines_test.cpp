@@ -116,9 +116,13 @@ void expect_sound(const Outcome& r, const std::string& what, const std::string& 
       EXPECT_EQ(n["rejected_nonfinite"], 0) << what << ": node " << name << " published non-finite values";
     }
   }
+  // Every figure of every node's metrics finite: the eval nodes' scores and the predictors'
+  // guard figures alike.
   for (const auto& [name, m] : r.summary["metrics"].items()) {
-    EXPECT_TRUE(std::isfinite(m["rmse_m"].get<double>())) << what << ": " << name;
-    EXPECT_TRUE(std::isfinite(m["max_abs_m"].get<double>())) << what << ": " << name;
+    for (const auto& [key, v] : m.items()) {
+      if (v.is_number()) EXPECT_TRUE(std::isfinite(v.get<double>())) << what << ": " << name << "." << key;
+    }
+    if (m.contains("rmse_m")) EXPECT_TRUE(m.contains("max_abs_m")) << what << ": " << name;
   }
   // Every estimate recorded (finite, checked while reading); fusion.ekf's `out` counts its
   // events too.
