@@ -17,10 +17,11 @@
 // modelled increments in type 3 as well; the text's definition is followed.)
 // The variance is Phi00^2 var(w): the estimate carries no covariance of w'.
 // The prediction guard (prediction_guard.hpp, `guard`, default true) scores the predictions
-// against the delayed truth (the `camera` frames; without them the estimates' values) and
-// falls back to zero or the recent damped oscillation when the model explains it worse,
-// bounds |w| (D.14's free response cannot run away) and widens the variance to the recent
-// squared error; `guard: false` is D.14 / D.15 exactly.
+// against the delayed truth (the `camera` frames) and falls back to zero or the recent damped
+// oscillation when the model explains it worse, bounds |w| (D.14's free response cannot run
+// away) and widens the variance to the recent squared error. Without `camera` it scores
+// against the estimates' values, which bound |w| and set the variance but never throw the
+// model out (they are the model's own). `guard: false` is D.14 / D.15 exactly.
 //
 // An estimate older than the previous one is dropped, counted and warned about once;
 // voltage arriving for `warn_after` s without an estimate, or a whole run without a
@@ -52,6 +53,7 @@ class EkfModelBased final : public Node {
     forcing_.configure(schedule_);
     phi_ = forcing_.horizon().transition(forcing_.horizon().horizon());
     guard_.configure();
+    guard_.allow_fallback(false);  // until a camera frame comes: the estimates cannot judge the model (prediction_guard.hpp)
   }
 
   Metrics metrics() const override { return guard_.metrics(); }
@@ -82,6 +84,7 @@ class EkfModelBased final : public Node {
       return;
     }
     if (ctx.is(camera_in_)) {
+      if (!has_camera_) guard_.allow_fallback(true);
       has_camera_ = true;
       guard_.observe(m.t, m.as<Scalar>().value);
       return;

@@ -188,7 +188,7 @@ std::size_t PredictionGuard::best_fallback() const {
 }
 
 std::optional<std::string> PredictionGuard::decide(double t_now) {
-  if (scored_ < kMinScored || weight_ <= 0) return std::nullopt;
+  if (!fallback_allowed_ || scored_ < kMinScored || weight_ <= 0) return std::nullopt;
   const bool may_change = !last_switch_t_ || t_now - *last_switch_t_ >= p_.dwell;
   const std::size_t best = best_fallback();
   const double model = sum_sq_[kModel], fallback = sum_sq_[best];

@@ -129,6 +129,16 @@ TEST(PredictionGuard, ItReturnsToTheModelWhenTheModelFitsAgain) {
   EXPECT_LE(rms_error(s, 1.0), rms_truth(s, 1.0));
 }
 
+TEST(PredictionGuard, TruthsThatMayNotJudgeTheModelStillBoundItAndSetItsVariance) {
+  PredictionGuard guard{GuardParams{}};
+  guard.allow_fallback(false);  // what predict.ekf_model_based does without a camera
+  const auto s = simulate(guard, 20.0, two_tone, [](double, double target) { return 0.002 * target * target; });
+  EXPECT_EQ(events(s), 0);
+  EXPECT_EQ(guard.fallback_share(), 0.0);
+  for (const auto& x : s) ASSERT_LE(std::abs(x.out.value), 3 * 0.008 + 0.005 + 1e-12) << x.t_target;
+  EXPECT_GT(s.back().out.variance, 1e-4) << "the clamped parabola's squared error, not 0";
+}
+
 TEST(PredictionGuard, GuardFalseIsTheIdentity) {
   GuardParams p;
   p.enabled = false;

@@ -120,6 +120,15 @@ class PredictionGuard {
 
   /// A delayed truth: the deflection w (m) captured at t_capture (s). Non-finite: refused.
   void observe(double t_capture, double w);
+  /// Whether the truths may throw the model out (default true). A node whose truths are its
+  /// own filter's estimates, not camera frames, turns it off: scored against the estimates
+  /// the fallbacks look better than they are (compare_predictors, EKF type 3: skill 1.06
+  /// guarded so against 0.75 unguarded; type 4 0.70 against 0.46). The bound and the
+  /// variance stay; a non-finite model value is still replaced by zero.
+  void allow_fallback(bool allowed) {
+    fallback_allowed_ = allowed;
+    if (!allowed) chosen_ = kModel;
+  }
 
   /// Guards the model's prediction of w at t_target (s), made at t_now (s).
   GuardedPrediction guard(double t_now, double t_target, double value, double variance);
@@ -166,6 +175,7 @@ class PredictionGuard {
   std::optional<double> refreshed_t_;
   double max_abs_ = 0, mean_square_ = 0;  // of the truths over the last `window` s (refreshed)
   std::size_t chosen_ = kModel;
+  bool fallback_allowed_ = true;
   std::size_t scored_ = 0, rejected_ = 0, clamped_ = 0, guarded_ = 0, fallen_back_ = 0;
 };
 
