@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <sstream>
 #include <stdexcept>
 
@@ -12,6 +13,8 @@ namespace tipcast::predict {
 namespace {
 using Row = Eigen::Matrix<double, 1, ModalFilter::N>;
 constexpr double kMoving = 1e-4;  // m/s: below, the platform counts as at rest (stiction)
+constexpr double kSlipTime = 0.02;     // s: an encoder miss beyond the gate is taken to have built up over this
+constexpr double kAcquirePeak = 3e-4;  // m: a half period counts for the acquisition when it swings this far
 
 double sign(double v) { return v > 0 ? 1.0 : (v < 0 ? -1.0 : 0.0); }
 }  // namespace
@@ -45,19 +48,20 @@ std::optional<FieldProblem> ModalFilterParams::validate() const {
 
 ModalFilter::ModalFilter(const ModalFilterParams& p) : p_(p), h_(p.step) { require_valid_fields(p_); }
 
-double ModalFilter::friction(const State& x) const {
-  return std::max(0.0, p_.motor.gain * p_.motor.dead_band / p_.motor.time_constant + x(F));
+double ModalFilter::friction(const State& x, double direction) const {
+  return std::max(0.0, p_.motor.gain_for(direction) * p_.motor.dead_band_for(direction) / p_.motor.time_constant + x(F));
 }
 
 bool ModalFilter::holds_at_rest(const State& x, double u) const {
-  return std::abs(p_.motor.gain * u / p_.motor.time_constant) <= friction(x);
+  return std::abs(p_.motor.gain_for(u) * u / p_.motor.time_constant) <= friction(x, u);
 }
 
 double ModalFilter::motor(const State& x, double u, double* da_dv, double* da_df) const {
   const double tau = p_.motor.time_constant;
-  const double drive = p_.motor.gain * u / tau;
-  const double friction = this->friction(x);
   const double v = x(V);
+  const double drive = p_.motor.gain_for(u) * u / tau;     // the gain of the voltage's way
+  const double direction = std::abs(v) < kMoving ? u : v;  // friction: at rest the drive's way, else the motion's
+  const double friction = this->friction(x, direction);
   if (da_dv) *da_dv = 0.0;
   if (da_df) *da_df = 0.0;
   if (std::abs(v) < kMoving) {  // at rest: breaks away only when the drive beats the friction
@@ -95,9 +99,27 @@ void ModalFilter::advance_mean(State& x, double u, double* dm_dv, double* dm_df)
   x(W) = x0(W) + h * x(WD);
 }
 
-void ModalFilter::run_step(const State& x0, const Cov& P0, Entry& e) const {
+void ModalFilter::reseed(State& x, Cov& P, double omega) const {
+  const double old = std::sqrt(x(S));
+  x(S) = omega * omega;
+  x(Z) *= omega / old;
+  for (const int i : {static_cast<int>(S), static_cast<int>(Z)}) {
+    P.row(i).setZero();
+    P.col(i).setZero();
+  }
+  P(S, S) = std::pow(2.0 * p_.omega_sd * x(S), 2);
+  P(Z, Z) = std::pow(p_.zeta_sd * x(Z), 2);
+  // The beam's state was tracked with the wrong frequency: let the data place it again.
+  P(W, W) += std::pow(x(W), 2);
+  P(WD, WD) += std::pow(x(WD), 2);
+}
+
+void ModalFilter::run_step(const State& x_in, const Cov& P_in, Entry& e) const {
   const double h = h_, k = h_ / p_.motor.drive_lag;
   double dm_dv = 0.0, dm_df = 0.0;
+  State x0 = x_in;
+  Cov P0 = P_in;
+  if (e.reseed_omega > 0) reseed(x0, P0, e.reseed_omega);
   State x = x0;
   advance_mean(x, e.voltage, &dm_dv, &dm_df);
 
@@ -158,7 +180,17 @@ void ModalFilter::run_step(const State& x0, const Cov& P0, Entry& e) const {
     update(x, P, H, e.accel - predicted, p_.accel_noise * p_.accel_noise);
   }
   if (e.has_encoder) {
-    update(x, P, Row::Unit(PX), e.encoder - x(PX), p_.encoder_noise * p_.encoder_noise);
+    const double r = e.encoder - x(PX), rr = p_.encoder_noise * p_.encoder_noise;
+    if (p_.encoder_gate > 0 && r * r > p_.encoder_gate * p_.encoder_gate * (P(PX, PX) + rr)) {
+      // The platform moved as no model holds (a halt, a push, a slip, a wrong motor
+      // constant): its position, velocity and acceleration are let go by what the miss
+      // implies over kSlipTime, and the encoder finds them again over the next steps.
+      const double dv = r / kSlipTime, da = dv / kSlipTime;
+      P(PX, PX) += r * r;
+      P(V, V) += dv * dv;
+      P(A, A) += da * da;
+    }
+    update(x, P, Row::Unit(PX), r, rr);
   }
   for (const Frame& f : e.frames) {
     const double offset = x(D) + (f.t_capture - e.t);
@@ -225,8 +257,46 @@ FrameResult ModalFilter::camera(double t_capture, double deflection) {
   for (const Frame& f : it->frames)
     if (f.t_capture == t_capture) return FrameResult::duplicate;
   it->frames.push_back(Frame{t_capture, deflection});
+  if (p_.acquire_frequency) {
+    const double omega = acquire(t_capture, deflection);
+    if (omega > 0) history_.back().reseed_omega = omega;
+  }
   for (auto e = it; e != history_.end(); ++e) run_step(std::prev(e)->x, std::prev(e)->P, *e);
   return FrameResult::applied;
+}
+
+double ModalFilter::acquire(double t, double w) {
+  Acquisition& a = acquisition_;
+  if (a.has_last && t <= a.last_t) return 0.0;  // out of order: crossings need the frames in turn
+  const State& now = history_.back().x;
+  const double r = w - now(G) * now(A) / now(S);  // about the quasi-static deflection
+  const double min_peak = std::max(kAcquirePeak, 10.0 * p_.camera_noise);
+  double omega = 0.0;
+  if (a.has_last && r != 0.0 && (a.last_r > 0) != (r > 0)) {
+    const double tc = a.last_t + (t - a.last_t) * a.last_r / (a.last_r - r);
+    if (a.last_cross >= 0 && a.peak >= min_peak) {
+      a.half_periods.push_back(tc - a.last_cross);
+      if (a.half_periods.size() > 3) a.half_periods.pop_front();
+    } else {
+      a.half_periods.clear();  // a crossing of noise, or the first: start counting again
+    }
+    a.last_cross = tc;
+    a.peak = 0.0;
+    if (a.half_periods.size() == 3) {
+      const auto [lo, hi] = std::minmax_element(a.half_periods.begin(), a.half_periods.end());
+      const double mean = (a.half_periods[0] + a.half_periods[1] + a.half_periods[2]) / 3.0;
+      const double measured = std::numbers::pi / mean, current = std::sqrt(now(S));
+      if (*hi < 1.15 * *lo && std::abs(measured / current - 1.0) > std::max(0.1, 3.0 * p_.omega_sd)) {
+        omega = measured;
+        a.half_periods.clear();
+      }
+    }
+  }
+  a.peak = std::max(a.peak, std::abs(r));
+  a.has_last = true;
+  a.last_t = t;
+  a.last_r = r;
+  return omega;
 }
 
 double ModalFilter::predict(double horizon, const VoltageAt& voltage, double* variance) const {

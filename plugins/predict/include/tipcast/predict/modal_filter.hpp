@@ -58,12 +58,19 @@
 namespace tipcast::predict {
 
 /// The platform's first-order motor model: steady speed gain * (|u| - dead_band) sgn u,
-/// reached with `time_constant`.
+/// reached with `time_constant`. Driving backwards (u < 0, or moving backwards) may have its
+/// own gain and dead band (gears, cable and friction are not symmetric); 0 = the forward's.
 struct PlatformMotorModel {
   double gain = 0.0518;         ///< m/s per volt above the dead band
   double dead_band = 0.535;     ///< V below which the platform does not move (static friction)
   double time_constant = 0.206; ///< s (mechanical)
   double drive_lag = 0.01;      ///< s: how fast the acceleration follows the model (current, gear play)
+  double gain_reverse = 0.0;       ///< m/s/V driving backwards; 0 = gain
+  double dead_band_reverse = 0.0;  ///< V driving backwards; 0 = dead_band
+
+  /// The gain and dead band for a drive or motion of sign `direction` (< 0: backwards).
+  double gain_for(double direction) const { return direction < 0 && gain_reverse > 0 ? gain_reverse : gain; }
+  double dead_band_for(double direction) const { return direction < 0 && dead_band_reverse > 0 ? dead_band_reverse : dead_band; }
 };
 
 /// The filter's options, with predict.modal's defaults: describe() gives the node's
@@ -85,14 +92,16 @@ struct ModalFilterParams {
   // Measurement noise (sd).
   double accel_noise = 0.3;      ///< m/s^2, of a step's mean (sensor noise plus higher modes)
   double encoder_noise = 1e-4;   ///< m
-  double camera_noise = 2e-5;    ///< m
+  double encoder_gate = 10.0;     ///< sd: an encoder innovation beyond lets the platform's state go (0: never)
+  double camera_noise = 4e-5;    ///< m (issue 19: 2e-5 trusted the camera over the model on beams off D.12)
   // Process noise (sd per sqrt(s)).
-  double beam_noise = 0.01;        ///< m/s^2 on w'' (higher modes, softening)
+  double beam_noise = 0.004;       ///< m/s^2 on w'' (higher modes, softening; issue 19: was 0.01, tuned on rig variants)
   double platform_noise = 0.03;    ///< m/s^2 on the platform acceleration
   double transient_noise = 1.0;    ///< m/s^2 on it during a start or stop
   double friction_walk = 0.02;     ///< m/s^2
   double bias_walk = 0.11;         ///< m/s^2
   double omega_walk = 1e-3;        ///< relative per sqrt(s), on omega^2
+  bool acquire_frequency = true;   ///< `acquire_frequency`: re-centre omega on the camera's half periods
   double damping_walk = 1e-3;      ///< 1/s, on 2 zeta omega
   double gain_walk = 1e-3;
   double delay_walk = 1e-4;        ///< s
@@ -109,6 +118,10 @@ struct ModalFilterParams {
     f.field(&P::motor, &M::gain, "motor_gain", "platform steady speed per volt above the dead band").unit("m/s/V").range(1e-4, 10);
     f.field(&P::motor, &M::dead_band, "dead_band", "voltage the platform's static friction holds").unit("V").range(0, 24);
     f.field(&P::motor, &M::time_constant, "time_constant", "platform mechanical time constant").unit("s").range(1e-3, 10);
+    f.field(&P::motor, &M::gain_reverse, "motor_gain_reverse", "platform steady speed per volt driving backwards (0: motor_gain)")
+        .unit("m/s/V")
+        .range(0, 10);
+    f.field(&P::motor, &M::dead_band_reverse, "dead_band_reverse", "dead band driving backwards (0: dead_band)").unit("V").range(0, 24);
     f.field(&P::motor, &M::drive_lag, "drive_lag", "how fast the platform's acceleration follows the motor model").unit("s").range(1e-4, 1);
     f.field(&P::accel_noise, "accel_noise",
             "sd of a step's accelerometer mean (sensor noise, higher modes, walking bias within the step)")
@@ -116,7 +129,12 @@ struct ModalFilterParams {
         .range(1e-4, 100);
     f.field(&P::camera_noise, "camera_noise", "sd of a camera deflection (the LED tracker: about 5 um on the rig)").unit("m").range(1e-7, 1);
     f.field(&P::encoder_noise, "encoder_noise", "sd of the encoder position").unit("m").range(1e-7, 1);
+    f.field(&P::encoder_gate, "encoder_gate",
+            "encoder innovations beyond this many sd (a halt, a push, a wrong motor constant) widen the platform's position, velocity and acceleration; 0: never")
+        .range(0, 1e3);
     f.field(&P::omega_sd, "omega_sd", "prior sd of the frequency, relative to D.12's").range(0, 1);
+    f.field(&P::acquire_frequency, "acquire_frequency",
+            "re-centre the frequency on the camera's measured half periods when they put it outside the prior (a rig whose first mode is not D.12's)");
     f.field(&P::gain_sd, "gain_sd", "prior sd of the forcing gain (the cantilever prior is within a few per cent)").range(0, 10);
     f.field(&P::beam_noise, "beam_noise", "process noise on w'' (higher modes, softening)").unit("m/s^2/sqrt(s)").range(0, 100);
     f.field(&P::platform_noise, "platform_noise", "process noise on the platform acceleration").unit("m/s^2/sqrt(s)").range(0, 100);
@@ -181,25 +199,39 @@ class ModalFilter {
     double t = 0.0, voltage = 0.0, accel = 0.0, encoder = 0.0;
     bool has_accel = false, has_encoder = false;
     std::vector<Frame> frames;
+    double reseed_omega = 0.0;  ///< > 0: the frequency acquisition re-centres omega here (rad/s)
     State x;
     Cov P;
   };
   /// The motor model's acceleration; its derivatives by v and f when asked.
   double motor(const State& x, double u, double* da_dv, double* da_df) const;
-  /// The Coulomb friction (dead band plus the friction state), m/s^2.
-  double friction(const State& x) const;
+  /// The Coulomb friction (dead band plus the friction state) for a drive or motion of
+  /// sign `direction`, m/s^2.
+  double friction(const State& x, double direction) const;
   /// True when the drive of voltage u cannot overcome the friction from rest.
   bool holds_at_rest(const State& x, double u) const;
   /// The mean over one step with voltage u; the motor model's derivatives by v and f.
   void advance_mean(State& x, double u, double* dm_dv, double* dm_df) const;
   /// Advances (x, P) over one step into e.x, e.P and applies e's measurements.
   void run_step(const State& x, const Cov& P, Entry& e) const;
+  /// The frequency re-centred to omega (and the damping with it), its covariance the prior's.
+  void reseed(State& x, Cov& P, double omega) const;
   void update(State& x, Cov& P, const Eigen::Matrix<double, 1, N>& H, double innovation, double r) const;
 
   ModalFilterParams p_;
   double h_;
   std::deque<Entry> history_;
   double transient_until_ = -1.0;
+  /// Frequency acquisition: the camera's crossings of the model's quasi-static deflection
+  /// g a / omega^2 give half periods; three that agree and put omega outside its prior
+  /// re-centre it (the prior is D.12's, a rig's first mode may be 1.5 to 4 Hz).
+  struct Acquisition {
+    bool has_last = false;
+    double last_t = 0.0, last_r = 0.0, last_cross = -1.0, peak = 0.0;
+    std::deque<double> half_periods;
+  } acquisition_;
+  /// Takes a frame (in capture order) into the acquisition; returns omega to re-centre to, or 0.
+  double acquire(double t_capture, double deflection);  ///< when the platform was last found held against its drive (< 0: it is not)
   mutable std::uint64_t rejected_accel_ = 0;
 };
 
