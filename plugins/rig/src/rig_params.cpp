@@ -1,5 +1,6 @@
 #include "tipcast/rig/rig_params.hpp"
 
+#include <cmath>
 #include <sstream>
 
 #include "tipcast/models/constant_bounds.hpp"
@@ -140,11 +141,26 @@ std::optional<FieldProblem> RigParams::validate() const {
   if (!(rolling_static >= rolling_coulomb)) return FieldProblem{"rolling_static", "must be at least rolling_coulomb"};
   if (first_mode_frequency != 0.0 && first_mode_frequency < kMinFirstModeFrequency)
     return FieldProblem{"first_mode_frequency", "must be 0 (D.12's table) or at least " + format_number(kMinFirstModeFrequency) + " Hz"};
-  const double tau_e = inductance / resistance;
-  if (!(step <= kMaxStepPerElectricalTau * tau_e))
-    return FieldProblem{"step", "must be at most " + format_number(kMaxStepPerElectricalTau) + " L / R = " +
-                                    format_number(kMaxStepPerElectricalTau * tau_e) +
-                                    " s: a longer RK4 step makes the armature current diverge"};
+  // The fixed RK4 step against the fastest linear rates of the drive: the armature's R / L,
+  // and the gear train in contact (gear_stiffness, gear_damping between the motor side
+  // J_r N^2 and the wheel with the moving robot). The gear's smoothed Coulomb friction is
+  // left out: bounded, it can only chatter within gear_friction_speed.
+  const double rate_e = resistance / inductance;
+  if (!(step * rate_e <= kMaxStepTimesRate))
+    return FieldProblem{"step", "must be at most " + format_number(kMaxStepTimesRate) + " L / R = " +
+                                    format_number(kMaxStepTimesRate / rate_e) +
+                                    " s (inductance / resistance): a longer RK4 step makes the armature current diverge"};
+  const double j_m = rotor_inertia * gear_ratio * gear_ratio;
+  const double j_w = wheel_inertia + total_mass() * wheel_radius * wheel_radius;
+  const double m = j_m * j_w / (j_m + j_w);
+  const double c = (gear_damping + gear_viscous) / m, k = gear_stiffness / m;
+  const double disc = c * c - 4.0 * k;
+  const double rate_g = disc >= 0 ? 0.5 * (c + std::sqrt(disc)) : std::sqrt(k);
+  if (!(step * rate_g <= kMaxStepTimesRate))
+    return FieldProblem{"step", "must be at most " + format_number(kMaxStepTimesRate) + " / " + format_number(rate_g) +
+                                    " 1/s = " + format_number(kMaxStepTimesRate / rate_g) +
+                                    " s, the gear train's fastest rate in contact (gear_stiffness and gear_damping "
+                                    "against rotor_inertia N^2): a longer RK4 step makes the drive diverge"};
   return std::nullopt;
 }
 

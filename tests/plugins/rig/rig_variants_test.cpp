@@ -322,6 +322,19 @@ TEST(RigVariants, NonsenseCombinationsAreRefusedNamingTheField) {
   EXPECT_NE(problem->message.find("L / R"), std::string::npos) << problem->message;
   p.step = 2e-6;
   EXPECT_EQ(check_fields(p), std::nullopt) << "a step short enough for it is fine";
+  // A light rotor makes the gear train's contact mode fast: 6e-9 kg m^2 (h |lambda| = 3.4)
+  // diverged at the 100 us step (and the run never ended); 1e-8 (2.1) integrates.
+  p = RigParams{};
+  p.rotor_inertia = 6e-9;
+  problem = check_fields(p);
+  ASSERT_TRUE(problem);
+  EXPECT_EQ(problem->field, "step");
+  EXPECT_NE(problem->message.find("gear train"), std::string::npos) << problem->message;
+  p.rotor_inertia = 1e-8;
+  EXPECT_EQ(check_fields(p), std::nullopt);
+  const RunTrace r = simulate(p, step_voltage(2.68, 0.5, -1), 3.0);
+  EXPECT_TRUE(r.finite);
+  EXPECT_NEAR(r.mean_v(2.0, 3.0), simulate(RigParams{}, step_voltage(2.68, 0.5, -1), 3.0).mean_v(2.0, 3.0), 0.005);
 }
 
 TEST(RigVariants, TheFamilysParametersAreSettableFromAPipeline) {

@@ -75,8 +75,9 @@
 // rolling_* friction, cable_drag, damping_ratio, payload) are the constants above, and the
 // sensors' (camera_lag_mean, camera_fps_min/max, accel_noise_pp, accel_bias_std) theirs.
 // validate() refuses what cannot simulate: a step the RK4 integration cannot hold against
-// the electrical time constant L / R, a first_mode_frequency below 0.2 Hz, breakaway
-// friction below sliding friction, a table that does not pair up.
+// the drive's fastest rates (R / L; the gear train in contact, which a small rotor_inertia
+// makes fast: 6e-9 kg m^2 diverged at the 100 us step), a first_mode_frequency below
+// 0.2 Hz, breakaway friction below sliding friction, a table that does not pair up.
 #pragma once
 
 #include <cstdint>
@@ -94,8 +95,9 @@ namespace tipcast::rig {
 constexpr int kMaxModes = 4;
 /// Lowest first_mode_frequency (Hz) other than 0, the table.
 constexpr double kMinFirstModeFrequency = 0.2;
-/// Largest step / (L / R): RK4's stability limit on the current's decay is 2.78; half that.
-constexpr double kMaxStepPerElectricalTau = 1.4;
+/// Largest step times the drive's fastest rate (R / L, the gear train's contact mode): RK4
+/// is stable up to 2.78 on the real axis, 2.83 on the imaginary; a little margin.
+constexpr double kMaxStepTimesRate = 2.5;
 
 struct RigParams {
   // Motor (Table 4.4, referred to the gearbox output shaft).
@@ -153,8 +155,9 @@ struct RigParams {
   static void describe(FieldList<RigParams>& f);
   /// Across fields: table_mass and table_omega pair up (same length, masses increasing),
   /// breakaway friction is at least the sliding friction (rolling_static >= rolling_coulomb),
-  /// first_mode_frequency is 0 or at least kMinFirstModeFrequency, and the step is at most
-  /// kMaxStepPerElectricalTau times L / R (beyond it RK4 on the armature current diverges).
+  /// first_mode_frequency is 0 or at least kMinFirstModeFrequency, and the step times the
+  /// drive's fastest rate (R / L; the gear train in contact, rotor_inertia N^2 against the
+  /// wheel and robot) is at most kMaxStepTimesRate: beyond it the integration diverges.
   std::optional<FieldProblem> validate() const;
 };
 
