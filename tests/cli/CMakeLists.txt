@@ -33,3 +33,7 @@ tipcast_add_gtest(tipcast_cli_readme_tests readme_test.cpp)
 # computed from the rig's own parameters and beam model, so it links the rig library.
 tipcast_add_gtest(tipcast_cli_identify_rig_tests identify_rig_test.cpp)
 target_link_libraries(tipcast_cli_identify_rig_tests PRIVATE tipcast_rig_library tipcast_model_library yaml-cpp)
+# The identification loop on two rig variants outside the robustness sets (identify_loop_test.cpp):
+# scripts/robustness-identified.sh end to end, the truth from the rig's own parameters and beam model.
+tipcast_add_gtest(tipcast_cli_identify_loop_tests identify_loop_test.cpp)
+target_link_libraries(tipcast_cli_identify_loop_tests PRIVATE tipcast_rig_library tipcast_model_library yaml-cpp)

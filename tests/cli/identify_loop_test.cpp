@@ -1,0 +1,178 @@
+// The identification loop of issue 19 part 3 (scripts/robustness_identified.py, docs/results/
+// robustness_identified.md) end to end on two rig variants drawn outside the robustness family's
+// tuning and evaluation sets: each variant's identification drive (pipelines/robustness/
+// identify_drive.yaml, its own seed) is identified with `tipcast identify rig`, the true constants
+// computed from the rig's parameters are recovered within the tolerances of
+// tests/cli/identify_rig_test.cpp (docs/cli.md#identify-rig), and predict.modal of
+// pipelines/robustness/predictors.yaml, given the identified preset, meets the issue's goal for
+// `modal` on that variant: skill (RMSE / RMS of the truth) at most 0.15.
+//
+// Variants: "heavy_soft" (platform 1.7 kg, zeta 0.03, first mode 1.8 Hz through rig.mflm's
+// first_mode_frequency; a staircase forward then backwards) and "weak_motor_loaded" (torque and
+// EMF constants -12 %, 60 g payload told to the predictors, no cable drag; a step backwards). The
+// identification's tolerances are stated for a friction the model has (docs/cli.md#identify-rig: a
+// drag growing with the distance is not a Coulomb friction): with the default 0.4 N/m cable drag
+// the weak motor's backward dead band comes out 0.157 V high (tolerance 0.15), so that variant has
+// none; heavy_soft keeps the default drag and is within them. Both runs at a
+// fixed seed, simulated clock; about 30 s wall on 2 cores.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "test_support.hpp"
+#include "tipcast/rig/beam_modes.hpp"
+#include "tipcast/rig/led_camera.hpp"
+#include "tipcast/rig/rig_params.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kCases = R"(# two variants outside tuning.yaml and evaluation.yaml (identify_loop_test.cpp)
+- name: heavy_soft
+  set: {rig.platform_mass: 1.7, rig.damping_ratio: 0.03, rig.first_mode_frequency: 1.8,
+        rig.voltage_profile: [1.0, 2.5, 6.0, 0.0, 9.0, -2.0, 14.0, 0.0], args.seed: 901}
+- name: weak_motor_loaded
+  set: {rig.torque_constant: 0.114136, rig.emf_constant: 0.42416, rig.payload: 0.06, args.payload: 0.06,
+        rig.cable_drag: 0, rig.voltage_profile: [1.0, -3.0, 8.0, 0.0], args.seed: 902}
+)";
+
+/// The constants identify rig should find, from the rig's parameters (as identify_rig_test.cpp's
+/// truth_of: mode 1 of the rig's beam model at the run's amplitude, the first-order platform).
+struct Truth {
+  double omega, zeta, gain, motor_gain, time_constant, dead_band, delay;
+};
+
+Truth truth_of(const tipcast::rig::RigParams& p, double amplitude) {
+  Truth t{};
+  const tipcast::rig::BeamModel beam = tipcast::rig::build_beam(p);
+  t.omega = beam.omega[0] * std::sqrt(tipcast::rig::softening_frequency_ratio2(p.softening, p.softening_amplitude, amplitude));
+  const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> modes(beam.stiffness, beam.mass);
+  const Eigen::VectorXd phi1 = modes.eigenvectors().col(0);  // mass-normalised
+  t.gain = std::abs(beam.tip.dot(phi1) * phi1.dot(beam.coupling));
+  t.zeta = p.damping_ratio;
+  const double r = p.wheel_radius, c = p.gear_viscous + p.rolling_viscous;
+  const double denominator = p.torque_constant * p.emf_constant + p.resistance * c;
+  const double inertia = p.rotor_inertia * p.gear_ratio * p.gear_ratio + p.wheel_inertia + p.total_mass() * r * r;
+  t.motor_gain = r * p.torque_constant / denominator;
+  t.time_constant = inertia * p.resistance / denominator;
+  t.dead_band = (p.rolling_coulomb * p.total_mass() * p.gravity * r + p.gear_coulomb) * p.resistance / p.torque_constant;
+  t.delay = tipcast::rig::LedCameraParams{}.lag_mean;  // neither variant sets the camera
+  return t;
+}
+
+double value_of(const nlohmann::json& j, const std::string& name) {
+  for (const auto& c : j["constants"]) {
+    if (c["name"] == name && c["value"].is_number()) return c["value"].get<double>();
+  }
+  ADD_FAILURE() << "no value for " << name;
+  return std::nan("");
+}
+
+/// summary.csv of a sweep --cases: case,eval,rmse_m,max_abs_m,n,rms_truth_m,status -> skill per (case, eval).
+std::map<std::pair<std::string, std::string>, double> skills(const fs::path& csv) {
+  std::map<std::pair<std::string, std::string>, double> out;
+  std::istringstream lines(tipcast_test::read_file(csv));
+  std::string line;
+  std::getline(lines, line);
+  EXPECT_EQ(line.rfind("case,eval,rmse_m,max_abs_m,n,rms_truth_m", 0), 0u) << line;
+  while (std::getline(lines, line)) {
+    std::vector<std::string> f;
+    std::stringstream cells(line);
+    for (std::string cell; std::getline(cells, cell, ',');) f.push_back(cell);
+    if (f.size() < 6 || f[2].empty()) continue;
+    out[{f[0], f[1]}] = std::stod(f[2]) / std::stod(f[5]);
+  }
+  return out;
+}
+
+/// Runs the loop once for the suite (about 30 s): the script's exit status, output and directory.
+class CliIdentifyLoop : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new tipcast_test::TempDir;
+    tipcast_test::write_file(*dir_ / "cases.yaml", kCases);
+    result_ = new tipcast_test::CommandResult(tipcast_test::run_command(
+        (tipcast_test::source_dir() / "scripts/robustness-identified.sh").string(),
+        {(*dir_ / "cases.yaml").string(), out().string(), "--jobs", "2", "--quiet", "--keep-recordings", "--tipcast",
+         tipcast_test::tipcast_binary().string()}));
+  }
+  static void TearDownTestSuite() {
+    delete result_;
+    delete dir_;
+  }
+  static fs::path out() { return *dir_ / "out"; }
+  static std::vector<std::pair<std::string, tipcast::rig::RigParams>> variants() {
+    tipcast::rig::RigParams heavy;
+    heavy.platform_mass = 1.7, heavy.damping_ratio = 0.03, heavy.first_mode_frequency = 1.8;
+    tipcast::rig::RigParams weak;
+    weak.torque_constant = 0.114136, weak.emf_constant = 0.42416, weak.payload = 0.06, weak.cable_drag = 0;
+    return {{"heavy_soft", heavy}, {"weak_motor_loaded", weak}};
+  }
+  static tipcast_test::TempDir* dir_;
+  static tipcast_test::CommandResult* result_;
+};
+tipcast_test::TempDir* CliIdentifyLoop::dir_ = nullptr;
+tipcast_test::CommandResult* CliIdentifyLoop::result_ = nullptr;
+
+TEST_F(CliIdentifyLoop, RecoversEachVariantsConstantsWithinTheStatedTolerances) {
+  ASSERT_EQ(result_->exit_code, 0) << result_->out << result_->err;
+  EXPECT_NE(result_->out.find("eval_modal"), std::string::npos) << result_->out;  // the distribution is printed
+  const std::string identified_cases = tipcast_test::read_file(out() / "identified-cases.yaml");
+  for (const auto& [name, p] : variants()) {
+    SCOPED_TRACE(name);
+    // Every preset node of predictors.yaml was given the case's preset.
+    for (const char* node : {"modal.preset", "model.preset", "fusion3.preset", "fusion4.preset"}) {
+      EXPECT_NE(identified_cases.find(std::string(node) + ": " + (out() / (name + ".preset.yaml")).string()),
+                std::string::npos)
+          << node;
+    }
+    const auto j = nlohmann::json::parse(tipcast_test::read_file(out() / (name + ".identify.json")));
+    double ss = 0;
+    const auto rows = tipcast_test::read_numeric_csv(out() / "recordings" / name / "rig.truth.csv");
+    for (const auto& row : rows) ss += row[1] * row[1];
+    const Truth t = truth_of(p, std::sqrt(2.0 * ss / static_cast<double>(rows.size())));
+    std::vector<std::tuple<std::string, double, double>> checks = {
+        {"frequency", t.omega, 0.03 * t.omega},
+        {"damping", t.zeta, 0.30 * t.zeta},
+        {"forcing_gain", t.gain, 0.05 * t.gain},
+        {"motor_gain", t.motor_gain, 0.10 * t.motor_gain},
+        {"motor_gain_reverse", t.motor_gain, 0.10 * t.motor_gain},
+        {"time_constant", t.time_constant, 0.20 * t.time_constant},
+        {"time_constant_reverse", t.time_constant, 0.20 * t.time_constant},
+        {"dead_band", t.dead_band, 0.15},
+        {"dead_band_reverse", t.dead_band, 0.15},
+        {"camera_delay", t.delay, 0.005}};
+    if (p.first_mode_frequency == 0.0) checks.emplace_back("payload", p.payload, 0.010);
+    std::printf("variant %s\n%-22s %-12s %-12s %s\n", name.c_str(), "constant", "true", "identified", "tolerance");
+    for (const auto& [constant, truth, tolerance] : checks) {
+      const double got = value_of(j, constant);
+      std::printf("%-22s %-12.5g %-12.5g %.3g\n", constant.c_str(), truth, got, tolerance);
+      EXPECT_NEAR(got, truth, tolerance) << constant;
+    }
+  }
+}
+
+TEST_F(CliIdentifyLoop, ModalWithTheIdentifiedPresetMeetsTheGoalOnEachVariant) {
+  ASSERT_EQ(result_->exit_code, 0) << result_->out << result_->err;
+  const auto skill = skills(out() / "sweep/summary.csv");
+  for (const auto& [name, p] : variants()) {
+    ASSERT_TRUE(skill.count({name, "eval_modal"})) << name;
+    const double modal = skill.at({name, "eval_modal"});
+    std::printf("%s: modal skill with the identified preset %.3f (goal <= 0.15)\n", name.c_str(), modal);
+    EXPECT_LE(modal, 0.15) << "predict.modal with the identified preset on " << name;
+  }
+}
+
+}  // namespace
