@@ -246,6 +246,7 @@ int identify_accel_command(const std::string& file, bool json) {
 #include <charconv>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 #include "tipcast/models/rig_identification.hpp"
 #include "tipcast/recording.hpp"
@@ -520,7 +521,8 @@ int identify_rig_command(const IdentifyRigArgs& args) {
     const auto value_of = [&](const char* name) -> const models::Estimate& {
       return std::find_if(rows.begin(), rows.end(), [&](const Row& r) { return r.name == name; })->value;
     };
-    const auto section = [&](const char* name, std::initializer_list<std::pair<const char*, const char*>> keys) {
+    const auto section = [&](const char* name, std::initializer_list<std::pair<const char*, const char*>> keys,
+                             const std::function<void()>& more = {}) {
       bool any = false;
       for (const auto& [key, row] : keys) any |= value_of(row).ok;
       if (!any) return;
@@ -530,6 +532,7 @@ int identify_rig_command(const IdentifyRigArgs& args) {
         // A preset holds values its readers accept: the payload is never below 0.
         if (e.ok) y << YAML::Key << key << YAML::Value << shortest(std::string_view(row) == "payload" ? std::max(0.0, e.value) : e.value);
       }
+      if (more) more();
       y << YAML::EndMap;
     };
     section("payload", {{"payload", "payload"}});
@@ -541,7 +544,14 @@ int identify_rig_command(const IdentifyRigArgs& args) {
                       {"time_constant", "time_constant"},
                       {"motor_gain_reverse", "motor_gain_reverse"},
                       {"dead_band_reverse", "dead_band_reverse"}});
-    section("fusion", {{"payload", "payload"}, {"beam_frequency", "frequency"}, {"beam_damping", "damping"}});
+    // fusion.ekf takes frames at their capture time: the camera delay only sets how late a
+    // frame may arrive and still be applied (`history`), with 0.1 s to spare and never below
+    // its 0.5 s default.
+    const models::Estimate& delay_row = value_of("camera_delay");
+    section("fusion", {{"payload", "payload"}, {"beam_frequency", "frequency"}, {"beam_damping", "damping"}, {"accel_bias", "accel_bias"}},
+            [&] {
+              if (delay_row.ok) y << YAML::Key << "history" << YAML::Value << shortest(std::max(0.5, delay_row.value + 0.1));
+            });
     y << YAML::EndMap;
     std::ofstream file(args.out);
     file << "# tipcast identify rig " << args.dir << " (docs/cli.md#identify): model.mflm, fusion.ekf and\n"

@@ -194,6 +194,8 @@ TEST_P(CliIdentifyRig, RecoversTheVariantsConstants) {
   EXPECT_DOUBLE_EQ(y["fusion"]["payload"].as<double>(), std::max(0.0, value_of(j, "payload")));
   EXPECT_DOUBLE_EQ(y["fusion"]["beam_frequency"].as<double>(), value_of(j, "frequency"));
   EXPECT_DOUBLE_EQ(y["fusion"]["beam_damping"].as<double>(), value_of(j, "damping"));
+  EXPECT_DOUBLE_EQ(y["fusion"]["accel_bias"].as<double>(), value_of(j, "accel_bias"));
+  EXPECT_DOUBLE_EQ(y["fusion"]["history"].as<double>(), std::max(0.5, value_of(j, "camera_delay") + 0.1));
   const auto loaded = tipcast::models::load_preset_file(preset.string());
   EXPECT_DOUBLE_EQ(loaded.values.beam.payload, std::max(0.0, value_of(j, "payload")));
   RecordProperty("identified", r.out);
