@@ -182,6 +182,13 @@ void MflmRig::step() {
 
 void MflmRig::advance_to(Time t) {
   while (t_ < t) step();
+  // A state that has blown up (a combination validate() did not foresee) would make every
+  // sensor walk an unbounded distance: say so and stop the run instead.
+  for (const double v : x_) {
+    if (!std::isfinite(v) || std::abs(v) > 1e12)
+      throw std::runtime_error("the rig's integration diverged at t = " + std::to_string(time_to_seconds(t_)) +
+                               " s: reduce `step` or check the rig's constants (inertias, stiffnesses)");
+  }
 }
 
 RigTruth MflmRig::sample(Time t) const {

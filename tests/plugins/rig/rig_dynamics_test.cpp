@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "tipcast/rig/mflm_rig.hpp"
@@ -204,6 +206,26 @@ TEST(RigDynamics, SecondModeIsPresentAndStiffer) {
   MflmRig rig(p, step_voltage(0, 0, 0));
   ASSERT_EQ(rig.beam().n, 2);
   EXPECT_GT(rig.beam().omega[1], 5.0 * rig.beam().omega[0]);
+}
+
+}  // namespace
+
+namespace {
+
+// A combination validate() would refuse (a rotor too light for the 100 us step: the gear
+// train's fastest rate beyond RK4's reach), integrated anyway through the library: the rig
+// says it diverged instead of running on with an unbounded state.
+TEST(RigDynamics, ADivergingIntegrationIsAnErrorNotAnEndlessRun) {
+  tipcast::rig::RigParams p;
+  p.rotor_inertia = 6e-9;
+  ASSERT_TRUE(p.validate().has_value()) << "the library refuses this combination when asked";
+  tipcast::rig::MflmRig rig(p, tipcast::rig::step_voltage(2.68, 0.0, 10.0));
+  try {
+    for (tipcast::Time t = 0; t <= tipcast::seconds_to_time(1.0); t += 1'000'000) rig.advance_to(t);
+    FAIL() << "a diverged state went unnoticed";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("diverged"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
