@@ -69,7 +69,7 @@ nodes:
       payload: "${payload}"
       step_start: "${step_start}"
       step_duration: "${step_duration}"
-    inputs: {estimate: fusion3/estimate}
+    inputs: {estimate: fusion3/estimate, camera: camera/deflection}  # the camera: the guard's delayed truth (off here)
   ekf4_mbp:
     kind: predict.ekf_model_based
     params:
@@ -80,7 +80,7 @@ nodes:
       payload: "${payload}"
       step_start: "${step_start}"
       step_duration: "${step_duration}"
-    inputs: {estimate: fusion4/estimate}
+    inputs: {estimate: fusion4/estimate, camera: camera/deflection}
   modal:
     kind: predict.modal
     params:

@@ -104,14 +104,16 @@ nodes:
 TEST(PredictorDriveCycle, ModelBasedPredictorsRunTheCycleAhead) {
   // The cycle's first 10 s are a 6 s step of `voltage` from 1 s; then it reverses. The
   // thesis's model run ahead on the cycle gives, bit for bit, the predictions it gives on
-  // that step until the horizon reaches the reversal, and others after it.
+  // that step until the horizon reaches the reversal, and others after it. The guard is
+  // off: this pins the thesis's algorithm (guarded, it rightly falls back here, where the
+  // test's camera holds 0 while the model predicts motion).
   const std::vector<std::tuple<std::string, std::string, std::string>> kinds = {
       {"predict.model_based", "camera", "scalar"}, {"predict.ekf_model_based", "estimate", "estimate"}};
   for (const auto& [kind, input, type] : kinds) {
-    const auto cycle = predictions(kind, input, type, "{drive: cycle}");
-    const auto step = predictions(kind, input, type, "{drive: step, step_start: 1, step_duration: 6}");
-    const auto by_default = predictions(kind, input, type, "{}");
-    const auto explicit_step = predictions(kind, input, type, "{drive: step}");
+    const auto cycle = predictions(kind, input, type, "{drive: cycle, guard: false}");
+    const auto step = predictions(kind, input, type, "{drive: step, step_start: 1, step_duration: 6, guard: false}");
+    const auto by_default = predictions(kind, input, type, "{guard: false}");
+    const auto explicit_step = predictions(kind, input, type, "{drive: step, guard: false}");
     ASSERT_GT(cycle.size(), 1000u) << kind;
     ASSERT_EQ(cycle.size(), step.size()) << kind;
     ASSERT_EQ(by_default.size(), explicit_step.size()) << kind;
