@@ -46,11 +46,16 @@
 // from rest the rig first crosses its gear play (it starts at one end of it), which the motor
 // model does not hold: compare_predictors at -2.68 V gives 0.134 (0.063 with rig.backlash: 0).
 //
-// The prediction guard (prediction_guard.hpp, `guard`; off by default for this predictor, see
-// ModalGuardParams below) scores every prediction against the camera frames the filter
-// applies, falls back to zero or the recent damped oscillation when the model explains them
-// worse (one event per change), bounds |w| and makes the variance its recent squared error;
-// metrics guard_fallback_share, guard_scored, guard_clamped, guard_rejected.
+// The prediction guard (prediction_guard.hpp, `guard`; off by default here for now, see
+// ModalGuardParams below: its bound clamps a foreseen start) scores every prediction
+// against the camera frames the filter applies, falls back to zero or the recent damped
+// oscillation when the model explains them worse (one event per change), bounds |w| and
+// makes the variance its recent squared error; metrics guard_fallback_share, guard_scored,
+// guard_clamped, guard_rejected. It judges from the first camera frame applied: before it the
+// filter predicts from its priors (w = 0 +- 1 mm, the accelerometer's bias unknown), errors
+// of up to 0.5 mm at rest that are the start's, not the model's (judged, they made the guard
+// hold zero across compare_predictors' 1 s start: skill 0.049 -> 0.25). On compare_predictors
+// the guarded predictor never falls back. `guard: false`: the filter's prediction untouched.
 //
 // Robustness: accelerometer samples out of order are dropped and counted; a saturated one
 // (beyond `accel_limit`) is left out of its step's mean, counted, with an event; camera
@@ -95,11 +100,10 @@ struct ModalPresetFields {
 };
 
 /// The prediction guard's parameters (prediction_guard.hpp) as predict.modal declares them:
-/// off by default here for now. On pipelines/thesis/compare_predictors.yaml the guard, on,
-/// falls back to zero at 0.28 s (at rest the model's 10-20 um errors are many times zero's
-/// against a truth of 0) and holds zero for its dwell across the 1 s start: skill 0.049 ->
-/// 0.25. It needs an absolute tolerance (errors below the camera's resolution are a fit)
-/// before it can be on for this predictor.
+/// off by default here for now (the rest as the guard's). On, its bound (guard_bound times
+/// the recent largest |truth| plus guard_floor) clamps the start the model foresees from
+/// rest: compare_predictors at 3.35 V, 70 g, 106 predictions clamped, skill 0.036 -> 0.094,
+/// largest error 0.9 -> 5.2 mm (at 2.68 V, no payload: 0.045 either way, never a fallback).
 struct ModalGuardParams {
   GuardParams guard = [] {
     GuardParams g;
@@ -393,6 +397,7 @@ class Modal final : public Node {
     const FrameResult r = filter_->camera(t_capture, z);
     if (r == FrameResult::applied) {
       guard_.observe(t_capture, z);  // the delayed truth the guard scores the predictions with
+      framed_ = true;
     } else {
       drop_frame(ctx, r == FrameResult::duplicate ? "duplicate capture time" : "older than the history");
     }
@@ -431,9 +436,13 @@ class Modal final : public Node {
     double variance = 0.0;
     const double w = filter_->predict(horizon, [this](double s) { return voltage_at(s); }, &variance);
     const Time target = tt + seconds_to_time(horizon);
-    const GuardedPrediction g = guard_.guard(t, time_to_seconds(target), w, variance);
-    if (g.event) ctx.event(*g.event);
-    ctx.publish(prediction_out_, tt, Prediction{target, g.value, g.variance});
+    if (framed_) {
+      const GuardedPrediction g = guard_.guard(t, time_to_seconds(target), w, variance);
+      if (g.event) ctx.event(*g.event);
+      ctx.publish(prediction_out_, tt, Prediction{target, g.value, g.variance});
+    } else {  // the priors' prediction (w = 0 +- 1 mm, the bias unknown): nothing to judge yet
+      ctx.publish(prediction_out_, tt, Prediction{target, w, variance});
+    }
     silence_.published();
     if (t >= next_frequency_) {
       ctx.publish(frequency_out_, tt, Scalar{std::sqrt(x(ModalFilter::S))});
@@ -449,6 +458,7 @@ class Modal final : public Node {
   ModalFilterParams filter_params_;    // the filter's own (the priors omega and gain computed)
   ModalGuardParams guard_params_;      // guard (off here by default), guard_window, ...
   PredictionGuard guard_{GuardParams{}};
+  bool framed_ = false;                // a camera frame applied: the guard judges from then on
 
   std::optional<ModalFilter> filter_;
   ModelLookahead::Schedule schedule_fn_;

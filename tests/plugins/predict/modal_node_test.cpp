@@ -187,16 +187,23 @@ TEST(ModalNode, RunsOnTheCameraAlone) {
   EXPECT_LE(skill(o), 0.2);
 }
 
-TEST(ModalNode, TheGuardIsOffByDefaultHereAndLeavesTheFilterUntouched) {
-  const Observed by_default = run_on_rig("{voltage: 2.68, step_duration: 4}", "{voltage: 2.68, step_duration: 4}", kAllInputs, 4);
-  const Observed off = run_on_rig("{voltage: 2.68, step_duration: 4}", "{voltage: 2.68, step_duration: 4, guard: false}", kAllInputs, 4);
-  ASSERT_TRUE(by_default.result.ok) << by_default.result.error;
+TEST(ModalNode, TheGuardLeavesAFittingModelAlone) {
+  // From the start (the filter's priors before the first camera frame) through a start.
+  const Observed on = run_on_rig("{voltage: 2.68, step_start: 0.5, step_duration: 4}", "{voltage: 2.68, step_start: 0.5, step_duration: 4, guard: true}", kAllInputs, 3);
+  const Observed off = run_on_rig("{voltage: 2.68, step_start: 0.5, step_duration: 4}", "{voltage: 2.68, step_start: 0.5, step_duration: 4, guard: false}", kAllInputs, 3);
+  ASSERT_TRUE(on.result.ok) << on.result.error;
   ASSERT_TRUE(off.result.ok) << off.result.error;
-  const auto& a = by_default.topic("modal/prediction");
+  const auto& a = on.topic("modal/prediction");
   const auto& b = off.topic("modal/prediction");
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i].as<tipcast::Prediction>().value, b[i].as<tipcast::Prediction>().value) << i;
-  EXPECT_EQ(by_default.result.metrics.count("modal"), 0u) << "no guard figures when it is off";
+  EXPECT_EQ(events_with(on, "modal: guard:"), 0);
+  EXPECT_EQ(on.result.metrics.at("modal").at("guard_fallback_share").get<double>(), 0.0);
+  EXPECT_GT(on.result.metrics.at("modal").at("guard_scored").get<std::int64_t>(), 1000);
+  EXPECT_EQ(off.result.metrics.count("modal"), 0u) << "no guard figures when it is off";
+  const Observed by_default = run_on_rig("{voltage: 2.68, step_duration: 4}", "{voltage: 2.68, step_duration: 4}", kAllInputs, 1);
+  ASSERT_TRUE(by_default.result.ok) << by_default.result.error;
+  EXPECT_EQ(by_default.result.metrics.count("modal"), 0u) << "off by default here for now";
 }
 
 TEST(ModalNode, GuardedItFallsBackWhenItsModelIsWrongAndSaysSo) {
