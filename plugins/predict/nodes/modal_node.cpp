@@ -47,7 +47,7 @@
 // model does not hold: compare_predictors at -2.68 V gives 0.134 (0.063 with rig.backlash: 0).
 //
 // The prediction guard (prediction_guard.hpp, `guard`; off by default here for now, see
-// ModalGuardParams below: its bound clamps a foreseen start) scores every prediction
+// ModalGuardParams in predictor_params.hpp: its bound clamps a foreseen start) scores every prediction
 // against the camera frames the filter applies, falls back to zero or the recent damped
 // oscillation when the model explains them worse (one event per change), bounds |w| and
 // makes the variance its recent squared error; metrics guard_fallback_share, guard_scored,
@@ -97,21 +97,6 @@ struct ModalPresetFields {
     f.fields_of(&ModalPresetFields::node);
     f.fields_of(&ModalPresetFields::filter);
   }
-};
-
-/// The prediction guard's parameters (prediction_guard.hpp) as predict.modal declares them:
-/// off by default here for now (the rest as the guard's). On, its bound (guard_bound times
-/// the recent largest |truth| plus guard_floor) clamps the start the model foresees from
-/// rest: compare_predictors at 3.35 V, 70 g, 106 predictions clamped, skill 0.036 -> 0.094,
-/// largest error 0.9 -> 5.2 mm (at 2.68 V, no payload: 0.045 either way, never a fallback).
-struct ModalGuardParams {
-  GuardParams guard = [] {
-    GuardParams g;
-    g.enabled = false;
-    return g;
-  }();
-
-  static void describe(FieldList<ModalGuardParams>& f) { f.fields_of(&ModalGuardParams::guard); }
 };
 
 /// A preset file read: the values of its `modal:` section and the names it gives.

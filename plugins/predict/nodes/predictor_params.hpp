@@ -10,6 +10,7 @@
 
 #include "tipcast/models/beam.hpp"
 #include "tipcast/predict/horizon.hpp"
+#include "tipcast/predict/prediction_guard.hpp"
 #include "tipcast/sdk/params.hpp"
 
 namespace tipcast::predict {
@@ -97,6 +98,21 @@ struct ModalNodeParams {
             "not given; empty: none")
         .path();
   }
+};
+
+/// The prediction guard's parameters (prediction_guard.hpp) as predict.modal declares them:
+/// off by default here for now (the rest as the guard's). On, its bound (guard_bound times
+/// the recent largest |truth| plus guard_floor) clamps the start the model foresees from
+/// rest: compare_predictors at 3.35 V, 70 g, 106 predictions clamped, skill 0.036 -> 0.094,
+/// largest error 0.9 -> 5.2 mm (at 2.68 V, no payload: 0.045 either way, never a fallback).
+struct ModalGuardParams {
+  GuardParams guard = [] {
+    GuardParams g;
+    g.enabled = false;
+    return g;
+  }();
+
+  static void describe(FieldList<ModalGuardParams>& f) { f.fields_of(&ModalGuardParams::guard); }
 };
 
 }  // namespace tipcast::predict
