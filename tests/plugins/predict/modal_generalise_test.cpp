@@ -169,7 +169,7 @@ TEST(ModalGeneralise, AHaltIsFollowedWithinAFewStepsNotFoughtForATenthOfASecond)
     (void)run(rig, f, voltage, 2.03, 0.3, &rms_truth);
     return std::abs(f.state()(ModalFilter::V));
   };
-  const double gated = speed_after_halt(ModalFilterParams{}.encoder_gate), ungated = speed_after_halt(0.0);
+  const double gated = speed_after_halt(10.0), ungated = speed_after_halt(0.0);
   EXPECT_LT(gated, 0.01) << "m/s, 30 ms after the halt (it drove at about 0.1 m/s)";
   EXPECT_LT(gated, 0.3 * ungated) << "gated " << gated << " ungated " << ungated;
 }

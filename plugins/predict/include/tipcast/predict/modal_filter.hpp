@@ -92,7 +92,8 @@ struct ModalFilterParams {
   // Measurement noise (sd).
   double accel_noise = 0.3;      ///< m/s^2, of a step's mean (sensor noise plus higher modes)
   double encoder_noise = 1e-4;   ///< m
-  double encoder_gate = 10.0;     ///< sd: an encoder innovation beyond lets the platform's state go (0: never)
+  double encoder_gate = 0.0;      ///< sd: an encoder innovation beyond lets the platform's state go (0: never; off by
+                                 ///< default: 10 followed halts faster but scored worse on the tuning set's push and halt)
   double camera_noise = 4e-5;    ///< m (issue 19: 2e-5 trusted the camera over the model on beams off D.12)
   // Process noise (sd per sqrt(s)).
   double beam_noise = 0.004;       ///< m/s^2 on w'' (higher modes, softening; issue 19: was 0.01, tuned on rig variants)
