@@ -111,7 +111,7 @@ def identify_case(tipcast: str, drive: Path, out: Path, case: dict, seed_offset:
     if r.returncode == 2 or not preset.exists():
         return name, f"identify rig failed (exit {r.returncode}; logs/{name}.identify.log)"
     if r.returncode == 1:  # some constant not determined: the rest is in the preset (docs/cli.md#identify-rig)
-        return name, None if preset.exists() else "identify rig wrote no preset"
+        log(f"{name}: identify rig left some constants out of the preset (exit 1; logs/{name}.identify.log)")
     return name, None
 
 
