@@ -100,17 +100,12 @@ struct ModalNodeParams {
   }
 };
 
-/// The prediction guard's parameters (prediction_guard.hpp) as predict.modal declares them:
-/// off by default here for now (the rest as the guard's). On, its bound (guard_bound times
-/// the recent largest |truth| plus guard_floor) clamps the start the model foresees from
-/// rest: compare_predictors at 3.35 V, 70 g, 106 predictions clamped, skill 0.036 -> 0.094,
-/// largest error 0.9 -> 5.2 mm (at 2.68 V, no payload: 0.045 either way, never a fallback).
+/// The prediction guard's parameters (prediction_guard.hpp) as predict.modal declares them,
+/// the guard's own defaults: on. (With a single 5 mm floor on its bound the guard clamped the
+/// start the model foresees from rest, compare_predictors at 3.35 V, 70 g: skill 0.036 ->
+/// 0.094; a trusted model's floor is guard_trusted_floor, 5 cm.)
 struct ModalGuardParams {
-  GuardParams guard = [] {
-    GuardParams g;
-    g.enabled = false;
-    return g;
-  }();
+  GuardParams guard;  // on, as on every predictor (issue 19)
 
   static void describe(FieldList<ModalGuardParams>& f) { f.fields_of(&ModalGuardParams::guard); }
 };

@@ -222,7 +222,9 @@ GuardedPrediction PredictionGuard::guard(double t_now, double t_target, double v
   }
   double m = model_ok ? value : 0.0;
   if (!truths_.empty()) {
-    const double limit = p_.bound * max_abs_ + p_.floor;
+    const bool trusted = chosen_ == kModel && scored_ >= kMinScored && weight_ > 0 &&
+                         sum_sq_[kModel] <= sum_sq_[best_fallback()] + p_.tolerance * p_.tolerance * weight_;
+    const double limit = p_.bound * max_abs_ + (trusted ? std::max(p_.floor, p_.trusted_floor) : p_.floor);
     if (std::abs(m) > limit) {
       ++clamped_;
       m = std::clamp(m, -limit, limit);

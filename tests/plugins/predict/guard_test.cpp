@@ -3,6 +3,7 @@
 // 100 Hz, 0.15 s ahead), and predict.model_based guarded on compare_predictors.yaml.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -286,6 +287,39 @@ TEST(PredictionGuardNode, ModelBasedGuardedIsNoWorseThanZeroOnComparePredictors)
   EXPECT_FALSE(thesis.contains("mbp")) << "no guard figures with guard: false";
   ASSERT_TRUE(guarded.contains("mbp"));
   EXPECT_GT(guarded["mbp"]["guard_fallback_share"].get<double>(), 0.0);
+}
+
+}  // namespace
+
+namespace {
+
+// A model right at rest foresees a start the camera has not shown yet (the truths of the last
+// seconds are 0): while it is trusted, the bound's floor is guard_trusted_floor, so the start
+// is not cut to guard_floor; the same model found wrong first is cut at once.
+TEST(PredictionGuard, AStartATrustedModelForeseesIsNotCutToTheFloor) {
+  // At rest until 3 s, then a 20 mm step response (beyond 3 x 0 + 5 mm).
+  const auto start = [](double t) { return t < 3.0 ? 0.0 : 0.02 * (1.0 - std::cos(2 * kPi * 2.0 * (t - 3.0)) * std::exp(-(t - 3.0))); };
+  GuardParams p;
+  PredictionGuard trusted(p);
+  const auto right = simulate(trusted, 4.0, start, [&](double, double target) { return start(target); });
+  EXPECT_EQ(trusted.clamped(), 0u);
+  EXPECT_EQ(events(right), 0);
+  for (const auto& s : right) EXPECT_DOUBLE_EQ(s.out.value, start(s.t_target)) << s.t_target;
+  // Made before the camera shows the start (target within 0.25 s of it: horizon + lag), the
+  // foreseen deflection goes beyond 3 x 0 + guard_floor.
+  const auto foreseen = [](const std::vector<Step>& steps) {
+    double largest = 0;
+    for (const auto& s : steps)
+      if (s.t_target >= 3.0 && s.t_target < 3.0 + kHorizon + kLag - 1e-9) largest = std::max(largest, std::abs(s.out.value));
+    return largest;
+  };
+  EXPECT_GT(foreseen(right), p.floor);
+
+  PredictionGuard doubted(p);
+  // Wrong at rest (a 3 mm offset, beyond the tolerance): not trusted, so its start is cut.
+  const auto wrong = simulate(doubted, 4.0, start, [&](double, double target) { return start(target) + 0.003; });
+  EXPECT_GT(doubted.clamped(), 0u);
+  EXPECT_LE(foreseen(wrong), p.floor + 1e-12);
 }
 
 }  // namespace

@@ -203,7 +203,9 @@ TEST(ModalNode, TheGuardLeavesAFittingModelAlone) {
   EXPECT_EQ(off.result.metrics.count("modal"), 0u) << "no guard figures when it is off";
   const Observed by_default = run_on_rig("{voltage: 2.68, step_duration: 4}", "{voltage: 2.68, step_duration: 4}", kAllInputs, 1);
   ASSERT_TRUE(by_default.result.ok) << by_default.result.error;
-  EXPECT_EQ(by_default.result.metrics.count("modal"), 0u) << "off by default here for now";
+  ASSERT_EQ(by_default.result.metrics.count("modal"), 1u) << "on by default, as on every predictor";
+  EXPECT_EQ(by_default.result.metrics.at("modal").at("guard_fallback_share").get<double>(), 0.0);
+  EXPECT_EQ(by_default.result.metrics.at("modal").at("guard_clamped").get<std::int64_t>(), 0) << "a start the model foresees is not cut";
 }
 
 TEST(ModalNode, GuardedItFallsBackWhenItsModelIsWrongAndSaysSo) {
@@ -211,7 +213,7 @@ TEST(ModalNode, GuardedItFallsBackWhenItsModelIsWrongAndSaysSo) {
   // camera's; the guard says so once per change and its predictions score better.
   const std::string wrong = "{voltage: 2.68, step_duration: 4, frequency: 9.6, omega_sd: 0";
   const Observed guarded = run_on_rig("{voltage: 2.68, step_duration: 4}", wrong + ", guard: true}", kAllInputs);
-  const Observed bare = run_on_rig("{voltage: 2.68, step_duration: 4}", wrong + "}", kAllInputs);
+  const Observed bare = run_on_rig("{voltage: 2.68, step_duration: 4}", wrong + ", guard: false}", kAllInputs);
   ASSERT_TRUE(guarded.result.ok) << guarded.result.error;
   ASSERT_TRUE(bare.result.ok) << bare.result.error;
   EXPECT_GE(events_with(guarded, "modal: guard: the model's recent error"), 1);

@@ -17,6 +17,7 @@
 #include "tipcast/models/voltage_schedule.hpp"
 #include "tipcast/predict/horizon.hpp"
 #include "tipcast/predict/modal_filter.hpp"
+#include "tipcast/predict/prediction_guard.hpp"
 
 namespace {
 
@@ -28,13 +29,16 @@ using tipcast_test::Pinned;
 TEST(PredictParams, EachKindsSchemaIsItsStructs) {
   tipcast_test::expect_schema_is_structs(
       "predict.modal", {group_of<ModalNodeParams>("modal predictor"), group_of<models::VoltageSchedule>("voltage schedule"),
-                        group_of<PredictorParams>("predictor"), group_of<ModalFilterParams>("modal filter")});
+                        group_of<PredictorParams>("predictor"), group_of<ModalFilterParams>("modal filter"),
+                        group_of<ModalGuardParams>("prediction guard")});
   tipcast_test::expect_schema_is_structs(
       "predict.model_based", {group_of<BeamHorizonParams>("horizon"), group_of<models::VoltageSchedule>("voltage schedule"),
-                              group_of<PredictorParams>("predictor"), group_of<ModelBasedParams>("model-based predictor")});
+                              group_of<PredictorParams>("predictor"), group_of<ModelBasedParams>("model-based predictor"),
+                              group_of<GuardParams>("prediction guard")});
   tipcast_test::expect_schema_is_structs(
       "predict.ekf_model_based", {group_of<EkfModelBasedParams>("EKF model-based predictor"), group_of<BeamHorizonParams>("horizon"),
-                                  group_of<models::VoltageSchedule>("voltage schedule"), group_of<PredictorParams>("predictor")});
+                                  group_of<models::VoltageSchedule>("voltage schedule"), group_of<PredictorParams>("predictor"),
+                                  group_of<GuardParams>("prediction guard")});
 }
 
 // What every predictor declared through predictor_support.hpp's ScheduleParams at ad0ec8b.
@@ -52,6 +56,21 @@ std::vector<Pinned> schedule_before(bool grid) {
   return p;
 }
 
+// The prediction guard every predictor declares (issue 19): on by default, every field
+// runtime-settable.
+const std::vector<Pinned> kGuard = {
+    {"guard", true, std::nullopt, std::nullopt, "", true},
+    {"guard_window", 3.0, 0.1, 60, "s", true},
+    {"guard_margin", 1.1, 1, 100, "", true},
+    {"guard_return", 0.8, 0.01, 1, "", true},
+    {"guard_dwell", 1.0, 0, 60, "s", true},
+    {"guard_fit", 1.5, 0.2, 10, "s", true},
+    {"guard_bound", 3.0, 1, 1000, "", true},
+    {"guard_floor", 0.005, 0, 10, "m", true},
+    {"guard_trusted_floor", 0.05, 0, 10, "m", true},
+    {"guard_tolerance", 1e-4, 0, 1, "m", true},
+};
+
 std::vector<Pinned> plus(std::vector<Pinned> a, const std::vector<Pinned>& b) {
   a.insert(a.end(), b.begin(), b.end());
   return a;
@@ -60,9 +79,13 @@ std::vector<Pinned> plus(std::vector<Pinned> a, const std::vector<Pinned>& b) {
 // The schemas at ad0ec8b, read off their spec.param calls. One deliberate change:
 // predict.modal's `history` is fusion.ekf's now (one definition, CameraFrameHistory), its
 // minimum 0.001 s where it was 0.01 s (wider: every value accepted before still is; the
-// new lower values are still refused by validate() unless longer than a step).
+// new lower values are still refused by validate() unless longer than a step). Issue 19
+// added parameters (none renamed or removed; two defaults changed, camera_noise 2e-5 -> 4e-5
+// and beam_noise 0.01 -> 0.004, retuned on the rig-variant tuning set): the guard, and
+// predict.modal's start detection, missing-accelerometer clock, identified priors and preset,
+// reverse motor constants, encoder gate and frequency acquisition.
 TEST(PredictParams, NamesDefaultsRangesAndRuntimeFlagsAreThoseBefore) {
-  tipcast_test::expect_schema_pinned("predict.modal", plus(schedule_before(false), {
+  const std::vector<Pinned> kModalBefore = {
                                                                                        {"step", 2e-3, 1e-4, 0.02, "s"},
                                                                                        {"beam_mass", 0.107, 1e-3, 10, "kg"},
                                                                                        {"tip_mass", 0.0075, 0, 10, "kg"},
@@ -72,21 +95,30 @@ TEST(PredictParams, NamesDefaultsRangesAndRuntimeFlagsAreThoseBefore) {
                                                                                        {"time_constant", 0.206, 1e-3, 10, "s"},
                                                                                        {"drive_lag", 0.01, 1e-4, 1, "s"},
                                                                                        {"accel_noise", 0.3, 1e-4, 100, "m/s^2"},
-                                                                                       {"camera_noise", 2e-5, 1e-7, 1, "m"},
+                                                                                       {"camera_noise", 4e-5, 1e-7, 1, "m"},
                                                                                        {"encoder_noise", 1e-4, 1e-7, 1, "m"},
                                                                                        {"omega_sd", 0.05, 0, 1, ""},
                                                                                        {"gain_sd", 0.05, 0, 10, ""},
-                                                                                       {"beam_noise", 0.01, 0, 100, "m/s^2/sqrt(s)"},
+                                                                                       {"beam_noise", 0.004, 0, 100, "m/s^2/sqrt(s)"},
                                                                                        {"platform_noise", 0.03, 0, 100, "m/s^2/sqrt(s)"},
                                                                                        {"transient_noise", 1.0, 0, 1000, "m/s^2/sqrt(s)"},
                                                                                        {"bias_walk", 0.11, 0, 100, "m/s^2/sqrt(s)"},
                                                                                        {"transient", 0.3, 0, 10, "s"},
                                                                                        {"history", 0.5, 0.001, 10, "s"},
                                                                                        {"accel_limit", 14.7, 0.1, 1e4, "m/s^2"},
-                                                                                   }));
-  tipcast_test::expect_schema_pinned("predict.model_based", plus(schedule_before(true), {{"history", 0.5, 0.01, 10, "s"}}));
+                                                                                   };
+  const std::vector<Pinned> kModalIssue19 = {
+      {"start_step", 0.2, 0, 48, "V"},       {"start_hold", 0.02, 0, 10, "s"},   {"accel_timeout", 0.1, 1e-3, 1e3, "s"},
+      {"frequency", 0.0, 0, 1e3, "rad/s"},    {"damping", 0.0, 0, 1, ""},         {"forcing_gain", 0.0, 0, 10, ""},
+      {"preset", std::string(), std::nullopt, std::nullopt, ""},
+      {"motor_gain_reverse", 0.0, 0, 10, "m/s/V"}, {"dead_band_reverse", 0.0, 0, 24, "V"},
+      {"encoder_gate", 0.0, 0, 1e3, ""},      {"acquire_frequency", true, std::nullopt, std::nullopt, ""},
+  };
+  tipcast_test::expect_schema_pinned("predict.modal",
+                                     plus(plus(plus(schedule_before(false), kModalBefore), kGuard), kModalIssue19));
+  tipcast_test::expect_schema_pinned("predict.model_based", plus(plus(schedule_before(true), {{"history", 0.5, 0.01, 10, "s"}}), kGuard));
   tipcast_test::expect_schema_pinned("predict.ekf_model_based",
-                                     plus(schedule_before(true), {{"type", std::int64_t{4}, 3, 4, ""}}));
+                                     plus(plus(schedule_before(true), {{"type", std::int64_t{4}, 3, 4, ""}}), kGuard));
 }
 
 TEST(PredictParams, TheLibrarysModalFilterParamsAreTheNodesDefaults) {
@@ -101,8 +133,8 @@ TEST(PredictParams, TheLibrarysModalFilterParamsAreTheNodesDefaults) {
   // The values the issue found disagreeing, by name.
   EXPECT_EQ(library.step, 2e-3);
   EXPECT_EQ(library.accel_noise, 0.3);
-  EXPECT_EQ(library.beam_noise, 0.01);
-  EXPECT_EQ(library.camera_noise, 2e-5);
+  EXPECT_EQ(library.beam_noise, 0.004);  // retuned in issue 19 (was 0.01)
+  EXPECT_EQ(library.camera_noise, 4e-5);  // retuned in issue 19 (was 2e-5)
   // accel_limit and history: the one definition fusion.ekf takes too.
   EXPECT_EQ(library.saturation.accel_limit, fusion::AccelerometerSaturation{}.accel_limit);
   const NodeSpec ekf = tipcast_test::schema_of("fusion.ekf");

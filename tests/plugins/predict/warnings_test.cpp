@@ -116,6 +116,8 @@ nodes:
   EXPECT_EQ(events_with(o, "pred: nothing predicted after 1 s of input: no estimate has arrived"), 1);
 }
 
+// An accelerometer that never sends: predict.modal steps on the other inputs' clock after
+// accel_timeout (issue 19) and says so once, instead of predicting nothing.
 TEST(PredictorWarnings, ModalWithoutAnAccelerometerSaysSoOnce) {
   const Observed o = run_pipeline(R"(
 name: no_accel
@@ -127,9 +129,10 @@ nodes:
   pred: {kind: predict.modal, params: {warn_after: 2}, inputs: {accel: acc/out, position: pos/out}}
 )");
   ASSERT_TRUE(o.result.ok) << o.result.error;
-  EXPECT_TRUE(o.topic("pred/prediction").empty());
+  EXPECT_FALSE(o.topic("pred/prediction").empty());
   EXPECT_EQ(o.node("pred").warnings, 1u);
-  EXPECT_EQ(events_with(o, "pred: nothing predicted after 2 s of input: no accelerometer sample has arrived"), 1);
+  EXPECT_EQ(events_with(o, "pred: no accelerometer sample for accel_timeout (0.1 s): the filter steps on the other inputs' clock without one"), 1);
+  EXPECT_EQ(events_with(o, "nothing predicted"), 0);
 }
 
 TEST(PredictorWarnings, ModalDropsAccelerometerSamplesOutOfOrderCountedAndSaidOnce) {

@@ -29,6 +29,11 @@
 // Bound (every extrapolation): the model's |value| is clamped to
 //   guard_bound * max |w| over the last guard_window s of truths + guard_floor
 // (a parabola, D.14's type 3, cannot run away); without any truth yet, nothing is clamped.
+// While the model is trusted (chosen, and its discounted squared error at most the best
+// fallback's plus guard_tolerance^2), the floor is guard_trusted_floor (5 cm) instead: a
+// model that has been right at rest may foresee the start it is about to see (the truths
+// of the last seconds, at rest, say nothing of its size); a model found wrong is cut to
+// 3 times what the camera showed plus 5 mm at once.
 //
 // Variance (95 % interval +-1.96 sqrt(variance) honest): the chosen candidate's discounted
 // mean squared error, or the model's own variance if that is larger (model chosen);
@@ -67,6 +72,7 @@ struct GuardParams {
   double bound = 3.0;         ///< model's |value| at most bound * recent max |w| + floor
   double floor = 0.005;       ///< m, added to the bound
   double tolerance = 1e-4;    ///< m RMS: errors this small are not held against the model (5x the thesis camera's noise)
+  double trusted_floor = 0.05;  ///< m, the floor instead of `floor` while the model fits at least as well as the fallbacks
 
   static void describe(FieldList<GuardParams>& f) {
     f.field(&GuardParams::enabled, "guard",
@@ -94,6 +100,12 @@ struct GuardParams {
         .range(1, 1000)
         .runtime();
     f.field(&GuardParams::floor, "guard_floor", "added to the guard's bound on |prediction|").unit("m").range(0, 10).runtime();
+    f.field(&GuardParams::trusted_floor, "guard_trusted_floor",
+            "the floor of the bound while the model fits at least as well as the fallbacks (a start it foresees from rest "
+            "is not cut to guard_floor)")
+        .unit("m")
+        .range(0, 10)
+        .runtime();
     f.field(&GuardParams::tolerance, "guard_tolerance",
             "RMS error not held against the model (added to both sides of the comparison: at rest, at the camera's noise, the model stays)")
         .unit("m")
