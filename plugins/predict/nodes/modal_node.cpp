@@ -182,6 +182,11 @@ class Modal final : public Node {
   void configure_filter() {
     ModalFilterParams p = filter_params_;
     p.omega = params_.frequency > 0 ? params_.frequency : models::d12_natural_frequency(params_.beam_mass + run_.payload);
+    // Beyond D.12's table the frequency prior is an extrapolation: let the filter learn it
+    // (tuning set: a 98 g payload's prior is 8.1 rad/s against 15.8 true).
+    const double mass = params_.beam_mass + run_.payload;
+    if (params_.frequency <= 0 && (mass < models::kD12LightestMass - 1e-12 || mass > models::kD12HeaviestMass + 1e-12))
+      p.omega_sd = std::max(p.omega_sd, 0.3);
     if (params_.damping > 0) p.zeta = params_.damping;
     p.gain = params_.forcing_gain > 0 ? params_.forcing_gain
                                       : cantilever_tip_participation(params_.beam_mass, params_.tip_mass + run_.payload);
