@@ -84,7 +84,11 @@ class EkfModelBased final : public Node {
       return;
     }
     if (ctx.is(camera_in_)) {
-      if (!has_camera_) guard_.allow_fallback(true);
+      if (!has_camera_) {
+        // From now on the camera judges: the scores made against the estimates are dropped.
+        guard_.reset();
+        guard_.allow_fallback(true);
+      }
       has_camera_ = true;
       guard_.observe(m.t, m.as<Scalar>().value);
       return;

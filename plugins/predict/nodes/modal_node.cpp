@@ -46,8 +46,8 @@
 // from rest the rig first crosses its gear play (it starts at one end of it), which the motor
 // model does not hold: compare_predictors at -2.68 V gives 0.134 (0.063 with rig.backlash: 0).
 //
-// The prediction guard (prediction_guard.hpp, `guard`; off by default here for now, see
-// ModalGuardParams in predictor_params.hpp: its bound clamps a foreseen start) scores every prediction
+// The prediction guard (prediction_guard.hpp, `guard`, on by default as on every predictor;
+// a trusted model's bound has the 5 cm guard_trusted_floor, so a foreseen start is not cut) scores every prediction
 // against the camera frames the filter applies, falls back to zero or the recent damped
 // oscillation when the model explains them worse (one event per change), bounds |w| and
 // makes the variance its recent squared error; metrics guard_fallback_share, guard_scored,
@@ -306,6 +306,13 @@ class Modal final : public Node {
       bin_ = next - 1;
       sum_ = 0.0;
       n_ = 0;
+      // The new filter predicts from its priors again: the guard judges afresh from its
+      // first frame, and no start, stop or motion carries over the gap.
+      framed_ = false;
+      guard_.reset();
+      moving_ = false;
+      candidate_since_.reset();
+      pending_.clear();
     }
     for (std::int64_t k = *bin_; k < next; ++k) {
       const double t_end = static_cast<double>(k) * h;

@@ -67,6 +67,8 @@ class NodeGuard {
   }
   void observe(Time t_capture, double w) { guard_.observe(time_to_seconds(t_capture), w); }
   void allow_fallback(bool allowed) { guard_.allow_fallback(allowed); }
+  /// Starts judging afresh (PredictionGuard::reset()).
+  void reset() { guard_.reset(); }
   /// The prediction to publish for the model's (value, variance) at `target`, made at t.
   Prediction guard(Context& ctx, Time t, Time target, double value, double variance) {
     const GuardedPrediction g = guard_.guard(time_to_seconds(t), time_to_seconds(target), value, variance);

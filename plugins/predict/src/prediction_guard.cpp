@@ -40,7 +40,23 @@ PredictionGuard::PredictionGuard(const GuardParams& p) { set_params(p); }
 
 void PredictionGuard::set_params(const GuardParams& p) {
   require_valid_fields(p);
+  const bool turned_on = p.enabled && !p_.enabled;
   p_ = p;
+  if (turned_on) reset();  // what it kept from before it was off would judge stale predictions
+}
+
+void PredictionGuard::reset() {
+  truths_.clear();
+  pending_.clear();
+  osc_.reset();
+  sum_sq_ = {};
+  weight_ = 0.0;
+  last_scored_t_.reset();
+  last_switch_t_.reset();
+  refreshed_t_.reset();
+  max_abs_ = mean_square_ = 0.0;
+  chosen_ = kModel;
+  scored_ = 0;
 }
 
 double PredictionGuard::fallback_share() const {
@@ -154,6 +170,7 @@ double PredictionGuard::oscillation_at(double t_target) const {
   if (!osc_) return 0.0;
   const Oscillation& o = *osc_;
   const double s = (t_target - o.t0) / o.dt;
+  if (!std::isfinite(s)) return 0.0;
   if (s <= 0) return std::clamp(truth_at(t_target).value_or(o.w0), -o.amplitude, o.amplitude);
   const double steps = std::min(s, kMaxSteps);
   const auto n = static_cast<std::size_t>(std::floor(steps));

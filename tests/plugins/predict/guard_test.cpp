@@ -190,7 +190,10 @@ TEST(PredictionGuard, NonFiniteInputsAreRefusedOrCountedNeverPropagated) {
     EXPECT_GE(b.variance, 0.0);
   }
   EXPECT_EQ(guard.rejected(), before + 2 + 6);
-  EXPECT_EQ(guard.scored(), guard.scored()) << "still scoring";
+  // A target time that is not a number: refused (counted), the value finite, no hang.
+  const auto nan_target = guard.guard(3.0, std::numeric_limits<double>::quiet_NaN(), 0.001, 0.0);
+  EXPECT_TRUE(std::isfinite(nan_target.value));
+  EXPECT_EQ(guard.rejected(), before + 2 + 6 + 1);
   const auto later = simulate(guard, 3.0, two_tone, [](double, double target) { return two_tone(target); });
   for (const auto& x : later) ASSERT_TRUE(std::isfinite(x.out.value) && std::isfinite(x.out.variance));
 }
@@ -320,6 +323,36 @@ TEST(PredictionGuard, AStartATrustedModelForeseesIsNotCutToTheFloor) {
   const auto wrong = simulate(doubted, 4.0, start, [&](double, double target) { return start(target) + 0.003; });
   EXPECT_GT(doubted.clamped(), 0u);
   EXPECT_LE(foreseen(wrong), p.floor + 1e-12);
+}
+
+}  // namespace
+
+namespace {
+
+// reset() forgets the truths and scores (a node whose truths change kind, or whose model
+// restarts): a guard that had fallen back predicts with the model again and judges afresh;
+// turning the guard off and on again does the same.
+TEST(PredictionGuard, ResetAndTurningBackOnJudgeAfresh) {
+  GuardParams p;
+  PredictionGuard guard(p);
+  const auto wrong = simulate(guard, 6.0, two_tone, [](double, double) { return 0.02; });
+  ASSERT_TRUE(guard.using_fallback());
+  guard.reset();
+  EXPECT_FALSE(guard.using_fallback());
+  EXPECT_EQ(guard.scored(), 0u);
+  const auto g = guard.guard(6.0, 6.15, 0.02, 0.0);
+  EXPECT_FALSE(g.fallback);
+  EXPECT_DOUBLE_EQ(g.value, 0.02) << "no truths yet: nothing to bound by";
+
+  PredictionGuard toggled(p);
+  simulate(toggled, 6.0, two_tone, [](double, double) { return 0.02; });
+  ASSERT_TRUE(toggled.using_fallback());
+  p.enabled = false;
+  toggled.set_params(p);
+  p.enabled = true;
+  toggled.set_params(p);
+  EXPECT_FALSE(toggled.using_fallback());
+  EXPECT_EQ(toggled.scored(), 0u);
 }
 
 }  // namespace

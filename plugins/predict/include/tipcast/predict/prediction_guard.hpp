@@ -126,8 +126,13 @@ class PredictionGuard {
  public:
   explicit PredictionGuard(const GuardParams& p);
 
-  /// New parameters (runtime changes); the scores so far are kept.
+  /// New parameters (runtime changes); the scores so far are kept, except when the guard is
+  /// turned back on (false -> true): it starts judging afresh (reset()).
   void set_params(const GuardParams& p);
+  /// Forgets every truth, pending prediction and score, and predicts with the model: for a
+  /// node whose truths change kind (its estimates, then camera frames) or whose model
+  /// restarts. The counts (clamped, rejected, the fallback share) are kept.
+  void reset();
   const GuardParams& params() const { return p_; }
 
   /// A delayed truth: the deflection w (m) captured at t_capture (s). Non-finite: refused.
@@ -147,7 +152,7 @@ class PredictionGuard {
 
   /// Share of the guarded predictions given by a fallback (0 when disabled or none yet).
   double fallback_share() const;
-  /// Predictions scored against a truth so far.
+  /// Predictions scored against a truth since the start (or the last reset()).
   std::size_t scored() const { return scored_; }
   /// Non-finite inputs refused (truths) or replaced (model values, variances).
   std::size_t rejected() const { return rejected_; }
