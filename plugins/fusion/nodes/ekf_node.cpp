@@ -143,6 +143,7 @@ class EkfNode final : public Node {
     } else if (ctx.is(velocity_in_)) {
       base_.add(m.t, m.as<Scalar>().value);
       have_velocity_ = true;
+      last_velocity_ = m.t;
       step_without_accel(ctx, m.t);
     } else if (ctx.is(model_in_)) {
       model_w_ = m.as<Scalar>().value;
@@ -185,10 +186,14 @@ class EkfNode final : public Node {
   /// once the first has been missing for `outage` s, else 0.
   double platform_acceleration(Context& ctx) {
     if (modelled_input() && model_a_) return *model_a_;
-    if (have_velocity_) return base_.slope();
-    if (!modelled_input() && model_a_ && time_to_seconds(accel_t_ - *first_accel_) > params_.outage) {
+    // A velocity that stopped coming (the encoder lost mid-run) must not hold its last slope.
+    const bool velocity_current = have_velocity_ && time_to_seconds(accel_t_ - last_velocity_) <= params_.outage;
+    if (velocity_current) return base_.slope();
+    const Time missing_since = have_velocity_ ? last_velocity_ : *first_accel_;
+    if (!modelled_input() && model_a_ && time_to_seconds(accel_t_ - missing_since) > params_.outage) {
       warn_once(ctx, "fusion type " + std::to_string(params_.type) +
-                         " has no velocity input: the model's acceleration (model_acceleration) stands in for the encoder's");
+                         (have_velocity_ ? " lost its velocity input" : " has no velocity input") +
+                         ": the model's acceleration (model_acceleration) stands in for the encoder's");
       return *model_a_;
     }
     note_missing(ctx, modelled_input() ? "model_acceleration" : "velocity");
@@ -228,9 +233,10 @@ class EkfNode final : public Node {
   void accel(Context& ctx, const Message& m) {
     announce_type(ctx);
     const Time t = m.t;
-    if (accel_missing_ && ekf_->started() && t == ekf_->time() && t > last_accel_) {
-      // The first sample back meets the model's step at its own time: it ends the model's
-      // stepping, the next sample steps the filter.
+    if (accel_missing_ && ekf_->started() && t <= ekf_->time() && t > last_accel_) {
+      // The first sample back is at or before the model's last step (the accelerometer's path
+      // may run a little behind the velocity's): it ends the model's stepping, not counted as
+      // out of order; the next sample steps the filter.
       accel_back(ctx, t);
       return;
     }
@@ -385,6 +391,7 @@ class EkfNode final : public Node {
   CameraExtrapolator camera_history_;
   std::optional<double> model_w_, model_a_, delay_;
   bool have_velocity_ = false, fresh_camera_ = false, outage_reported_ = false;
+  Time last_velocity_ = 0;  // the latest velocity sample's time
   Time last_camera_arrival_ = -1, newest_capture_ = -1;
   std::int64_t announced_type_ = 4;
   std::uint64_t saturated_ = 0, rejected_camera_ = 0;

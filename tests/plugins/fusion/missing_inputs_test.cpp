@@ -158,4 +158,59 @@ TEST(FusionEkfMissingInputs, AnAccelerometerFallingSilentHandsOverToTheModelAndB
   EXPECT_LE(o.node("fusion").dropped, 6u) << all_events(o);
 }
 
+
+TEST(FusionEkfMissingInputs, AnAccelerometerBackALittleBehindTheVelocityStillTakesOver) {
+  // As above, but each accelerometer sample is delivered 5 ms after its time (its path runs
+  // behind the velocity's): the first one back is older than the model's last step. It must
+  // end the model's stepping, not be dropped as out of order with every one after it.
+  std::vector<double> at;
+  for (int i = 0; i < 3000; ++i)
+    if (i < 1000 || i >= 2000) at.push_back(i * 1e-3);
+  const int na = static_cast<int>(at.size());
+  const std::string yaml =
+      "name: ekf_back_late\nclock: fast\nduration: 3\nnodes:\n"
+      "  acc: {kind: test.sequence, params: {type: vector3, t: " + yaml_list(na, [&](int i) { return at[i]; }) +
+      ", t_avail: " + yaml_list(na, [&](int i) { return at[i] + 0.005; }) +
+      ", value: " + yaml_list(na, [](int) { return 0.0; }) + "}}\n"
+      "  vel: {kind: test.sequence, params: {t: " + yaml_list(3000, [](int i) { return i * 1e-3; }) +
+      ", value: " + yaml_list(3000, [](int) { return 0.0; }) + "}}\n"
+      "  cam: {kind: test.sequence, params: {t: " + yaml_list(180, [](int i) { return (i + 1) / 60.0; }) +
+      ", t_avail: " + yaml_list(180, [](int i) { return (i + 1) / 60.0 + 0.1; }) +
+      ", value: " + yaml_list(180, [](int) { return 0.0; }) + "}}\n"
+      "  fusion: {kind: fusion.ekf, params: {type: 3}, inputs: {accel: acc/out, camera: cam/out, velocity: vel/out}}\n";
+  const Observed o = run_pipeline(yaml);
+  ASSERT_TRUE(o.result.ok) << o.result.error;
+  EXPECT_EQ(events_with(o, "fusion: accelerometer back"), 1) << all_events(o);
+  // After the hand-back the accelerometer steps the filter: its samples of 2-3 s become
+  // estimates (a few at most are lost to the overlap with the model's last steps).
+  std::size_t after = 0;
+  for (const auto& m : o.topic("fusion/estimate")) after += time_to_seconds(m.t) > 2.01;
+  EXPECT_GE(after, 980u) << all_events(o);
+  EXPECT_LE(o.node("fusion").dropped, 6u + 10u) << all_events(o);
+}
+
+TEST(FusionEkfMissingInputs, AVelocityLostMidRunIsReplacedNotHeldAtItsLastSlope) {
+  // Type 3 with model_acceleration connected; the velocity (a ramp: slope 0.5 m/s^2) stops
+  // at 1 s while the accelerometer goes on to 3 s: its last slope must not be held as the
+  // platform's acceleration; the model's (0 here) stands in once the velocity has been
+  // missing for `outage` s, said once.
+  const std::string yaml =
+      "name: ekf_velocity_lost\nclock: fast\nduration: 3\nnodes:\n"
+      "  acc: {kind: test.sequence, params: {type: vector3, t: " + yaml_list(3000, [](int i) { return (i + 1) * 1e-3; }) +
+      ", value: " + yaml_list(3000, [](int) { return 0.0; }) + "}}\n"
+      "  vel: {kind: test.sequence, params: {t: " + yaml_list(1000, [](int i) { return (i + 1) * 1e-3; }) +
+      ", value: " + yaml_list(1000, [](int i) { return 0.5 * (i + 1) * 1e-3; }) + "}}\n"
+      "  macc: {kind: test.sequence, params: {t: " + yaml_list(3000, [](int i) { return (i + 1) * 1e-3; }) +
+      ", value: " + yaml_list(3000, [](int) { return 0.0; }) + "}}\n"
+      "  cam: {kind: test.sequence, params: {t: " + yaml_list(180, [](int i) { return (i + 1) / 60.0; }) +
+      ", t_avail: " + yaml_list(180, [](int i) { return (i + 1) / 60.0 + 0.1; }) +
+      ", value: " + yaml_list(180, [](int) { return 0.0; }) + "}}\n"
+      "  fusion: {kind: fusion.ekf, params: {type: 3}, inputs: {accel: acc/out, camera: cam/out, velocity: vel/out, "
+      "model_acceleration: macc/out}}\n";
+  const Observed o = run_pipeline(yaml);
+  ASSERT_TRUE(o.result.ok) << o.result.error;
+  EXPECT_EQ(events_with(o, "fusion type 3 lost its velocity input: the model's acceleration (model_acceleration) stands in"), 1)
+      << all_events(o);
+}
+
 }  // namespace
