@@ -289,6 +289,7 @@ int run_command(const RunArgs& args) {
     }
   }
   for (const auto& [name, report] : result.metrics) {
+    if (!report.contains("rmse_m")) continue;  // a node's own figures (a guard's), not a score
     const EvalMetrics m = eval_metrics_from_json(report);
     // Deflections read best in mm; any other quantity in its own SI unit.
     const bool metres = m.unit == "m";

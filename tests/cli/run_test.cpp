@@ -162,6 +162,15 @@ TEST(CliRun, QuietRunPrintsNothingAndANormalRunReportsMetrics) {
   EXPECT_NE(loud.err.find("eval_noise: rmse "), std::string::npos) << describe(loud);
 }
 
+// A guarded predictor's figures (guard_fallback_share, ...) are in the summary's metrics but
+// are not a score: the console reports only the eval nodes' scores.
+TEST(CliRun, TheConsoleScoresOnlyEvalNodesNotAGuardsFigures) {
+  const auto r = run_tipcast({"run", default_pipeline().string(), "--fast", "--no-server", "--duration", "1"});
+  EXPECT_EQ(r.exit_code, 0) << describe(r);
+  EXPECT_NE(r.err.find("eval: rmse "), std::string::npos) << describe(r);
+  EXPECT_EQ(r.err.find("predictor: rmse "), std::string::npos) << describe(r);
+}
+
 TEST(CliRun, DefaultPipelineRunsFastWithTheContractNodes) {
   TempDir tmp;
   const auto r = run_fast(default_pipeline(), {"--duration", "1", "--summary-json", (tmp / "s.json").string()});
