@@ -137,16 +137,24 @@ namespace {
 // twelve "refers to unknown node 'rig'" for the inputs that take the replay's topics.
 TEST(CliBrokenCorpus, ReplayCompareWithoutItsRecordingReportsOnlyTheCause) {
   const fs::path file = source_dir() / "pipelines" / "replay_compare.yaml";
+  // The replay node's line in the file (the error points at it, whatever comments precede it).
+  std::string at;
+  {
+    const std::vector<std::string> text = lines_of(read_file(file));
+    for (std::size_t i = 0; i < text.size() && at.empty(); ++i)
+      if (text[i] == "  replay:") at = ":" + std::to_string(i + 1) + ":3: ";
+    ASSERT_FALSE(at.empty()) << "no '  replay:' line in " << file;
+  }
   auto r = run_tipcast({"validate", file.string()});
   EXPECT_EQ(r.exit_code, 2) << describe(r);
   EXPECT_EQ(lines_of(r.err),
-            std::vector<std::string>{file.string() + ":23:3: error: node 'replay' (replay.recording) needs parameter 'dir'"})
+            std::vector<std::string>{file.string() + at + "error: node 'replay' (replay.recording) needs parameter 'dir'"})
       << describe(r);
   TempDir tmp;
   const std::string missing = (tmp / "no_recording").string();
   r = run_tipcast({"validate", file.string(), "--set", "replay.dir=" + missing});
   EXPECT_EQ(r.exit_code, 2) << describe(r);
-  EXPECT_EQ(lines_of(r.err), std::vector<std::string>{file.string() + ":23:3: error: node 'replay': " + missing +
+  EXPECT_EQ(lines_of(r.err), std::vector<std::string>{file.string() + at + "error: node 'replay': " + missing +
                                                       "/meta.yaml: no recording here (meta.yaml not found)"})
       << describe(r);
 }
