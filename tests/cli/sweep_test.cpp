@@ -216,7 +216,8 @@ TEST(CliSweep, CasesRunOnceEachCrossedWithTheGrids) {
   write_file(s.tmp / "cases.yaml", "- name: small\n  set: {args.amp: 0.01}\n- name: large\n  set: {args.amp: 0.02}\n");
   const auto r = s.run({"fusion.gain=1,3"}, {"--cases", (s.tmp / "cases.yaml").string()});
   ASSERT_EQ(r.exit_code, 0) << describe(r);
-  EXPECT_NE(r.err.find("sweep 3/4 large fusion.gain=1: ok"), std::string::npos) << describe(r);
+  // The count is the finishing order (two jobs at once: any order); the case and values are the run's.
+  EXPECT_NE(r.err.find("/4 large fusion.gain=1: ok"), std::string::npos) << describe(r);
   const auto rows = read_csv(s.out / "summary.csv");
   ASSERT_EQ(rows.size(), 1u + 4 * 2) << read_file(s.out / "summary.csv");
   EXPECT_EQ(rows[0], (std::vector<std::string>{"case", "fusion.gain", "eval", "rmse_m", "max_abs_m", "n", "rms_truth_m",
