@@ -212,6 +212,7 @@ int main(int argc, char** argv) {
       install_stop_signal_handlers();  // before any plugin is loaded (stop_signals.hpp)
       return run_command(run);
     }
+    restore_start_signal_mask();  // blocked since before main (stop_signals.hpp)
     if (*validate_cmd) return validate_command(validate_file, validate_sets);
     if (*plugins_cmd) return plugins_command(plugins_json, plugins_kind);
     if (*graph_cmd) return graph_command(graph_file, graph_sets, graph_dot);

@@ -43,7 +43,34 @@ sigset_t stop_set() {
   return set;
 }
 
+// The mask the process was started with, before the block below.
+sigset_t g_mask_at_start;
+
+// An executable's .preinit_array runs before every shared library's constructor. OpenBLAS
+// (OpenCV -> LAPACK -> BLAS) starts its worker threads in its constructor, and a thread
+// inherits its creator's mask: blocked here, the stop signals stay blocked in those
+// workers, so the kernel hands them only to the watcher, one after the other in the order
+// they were sent. Unblocked, a worker could take the first request and run its handler
+// only after the watcher had taken the second as the first (CI saw it once under load).
+void block_stop_signals_before_libraries(int, char**, char**) {
+  const sigset_t set = stop_set();
+  pthread_sigmask(SIG_BLOCK, &set, &g_mask_at_start);
+}
+
 }  // namespace
+
+extern "C" {
+[[gnu::section(".preinit_array"), gnu::used]] void (*const tipcast_block_stop_signals)(int, char**, char**) =
+    &block_stop_signals_before_libraries;
+}
+
+void restore_start_signal_mask() { pthread_sigmask(SIG_SETMASK, &g_mask_at_start, nullptr); }
+
+bool stop_signals_blocked_in_thread() {
+  sigset_t now;
+  pthread_sigmask(SIG_BLOCK, nullptr, &now);
+  return sigismember(&now, SIGINT) == 1 && sigismember(&now, SIGTERM) == 1;
+}
 
 void install_stop_signal_handlers() {
   if (g_wake_pipe[0] < 0 && pipe2(g_wake_pipe, O_CLOEXEC | O_NONBLOCK) != 0) {

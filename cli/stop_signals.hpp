@@ -1,10 +1,11 @@
 // SIGINT and SIGTERM as a clean stop request, whichever thread the kernel hands them to.
 //
-// A library may start threads before main() with every signal unblocked (OpenBLAS does,
-// pulled in by OpenCV -> GDAL -> armadillo), so blocking the signals in our own threads
-// cannot keep the kernel from picking one of those. Instead a process-wide handler, which
-// is async-signal-safe, only counts the request and writes a byte to a pipe; a watcher
-// thread reads the pipe and asks the runtime to stop. The second request ends the process
+// The signals are blocked before any shared library's constructor runs (the executable's
+// .preinit_array), so the threads a library starts there (OpenBLAS does, pulled in by
+// OpenCV) block them too, and so does every thread tipcast starts: only the watcher takes
+// them, in the order they were sent. The process-wide handler, which is async-signal-safe,
+// only counts the request and writes a byte to a pipe; the watcher thread reads the pipe
+// and asks the runtime to stop. The second request ends the process
 // at once with the conventional status (killed by that signal: 130 for SIGINT, 143 for
 // SIGTERM), for a user whose flush takes too long.
 #pragma once
@@ -19,6 +20,14 @@ namespace tipcast::cli {
 /// inherited as ignored (a non-interactive shell starts `cmd &` so): a user stopping a
 /// background run with `kill -INT` means it. Call before any plugin is loaded.
 void install_stop_signal_handlers();
+
+/// For the commands other than `run`, which keep the default actions: unblocks the stop
+/// signals in the calling thread as they were when the process started (the library
+/// threads started before main keep them blocked, so the kernel hands them to this one).
+void restore_start_signal_mask();
+
+/// Whether SIGINT and SIGTERM are both blocked in the calling thread.
+bool stop_signals_blocked_in_thread();
 
 /// The signal of the first stop request, 0 while there is none.
 int stop_signal_received();

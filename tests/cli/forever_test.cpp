@@ -3,6 +3,7 @@
 // flushed, the summary written, the exit status 0. --duration with it is a usage error;
 // without it an interrupted run still exits 1, and a second signal still kills at once.
 #include <csignal>
+#include <sstream>
 
 #include "cli_util.hpp"
 
@@ -125,6 +126,27 @@ TEST(CliForever, ASecondSignalStillEndsTheProcessAtOnce) {
   const auto r = signalled_run(tmp, "--forever --no-server", 0.3, "kill -INT $pid; kill -TERM $pid");
   EXPECT_TRUE(r.exit_code == 128 + SIGTERM || r.exit_code == 128 + SIGINT) << describe(r);
   EXPECT_EQ(r.err.find("stopped by"), std::string::npos) << r.err;
+}
+
+// Blocked before any library's constructor: the threads OpenBLAS starts there must not
+// take a stop request, or two requests sent in a row could be handled out of order.
+TEST(CliForever, OnlyOneThreadTakesTheStopSignals) {
+  TempDir tmp;
+  const auto r = signalled_run(tmp, "--forever --no-server", 0.2,
+                               "for t in /proc/$pid/task/*; do grep SigBlk $t/status; done; kill -INT $pid");
+  ASSERT_EQ(r.exit_code, 0) << describe(r);
+  int threads = 0;
+  int taking = 0;
+  std::istringstream lines(r.out);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("SigBlk:", 0) != 0) continue;
+    ++threads;
+    const unsigned long long mask = std::stoull(line.substr(7), nullptr, 16);
+    const unsigned long long stop_bits = (1ull << (SIGINT - 1)) | (1ull << (SIGTERM - 1));
+    if ((mask & stop_bits) != stop_bits) ++taking;
+  }
+  EXPECT_GE(threads, 2) << "the main thread and the watcher at least: " << r.out;
+  EXPECT_EQ(taking, 1) << "only the watcher: " << r.out;
 }
 
 TEST(CliForever, HelpSaysFastRunsFlatOutUntilStopped) {
