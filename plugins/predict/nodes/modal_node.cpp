@@ -99,43 +99,6 @@ struct ModalPresetFields {
   }
 };
 
-/// A preset file read: the values of its `modal:` section and the names it gives.
-struct ModalPreset {
-  ModalPresetFields values;
-  std::vector<std::string> given;
-};
-
-/// The sections of an identified preset (tipcast identify rig --out): predict.modal reads
-/// `modal`, the others are other kinds'.
-constexpr const char* kPresetSections[] = {"identified", "motor", "vehicle", "beam", "payload", "modal", "fusion", "rig"};
-
-/// Reads `path`'s `modal:` section. Throws std::runtime_error "FILE:LINE:COL: ..." for an
-/// unreadable file, an unknown section, or a key, type or value the node's parameters refuse.
-ModalPreset read_modal_preset(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw std::runtime_error(path + ": cannot read the preset file");
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error(models::yaml_location(path, e.mark) + e.msg);
-  }
-  if (!root.IsMap()) throw std::runtime_error(models::yaml_location(path, root.Mark()) + "a preset is a map of sections (modal, ...)");
-  ModalPreset preset;
-  for (const auto& entry : root) {
-    const std::string name = entry.first.IsScalar() ? entry.first.Scalar() : std::string();
-    if (std::find(std::begin(kPresetSections), std::end(kPresetSections), name) == std::end(kPresetSections)) {
-      throw std::runtime_error(models::yaml_location(path, entry.first.Mark()) + "unknown section '" + name +
-                               "' (expected identified, motor, vehicle, beam, payload, modal, fusion or rig)");
-    }
-    if (name != "modal") continue;
-    const models::YamlSource source{path, "parameter", "in section 'modal' (predict.modal's parameters)"};
-    const auto not_preset = [](const ParamSpec& spec) { return spec.name != "preset"; };
-    for (auto& key : models::read_fields(entry.second, source, preset.values, not_preset)) preset.given.push_back(std::move(key));
-  }
-  return preset;
-}
-
 class Modal final : public Node {
  public:
   void setup(NodeSpec& spec) override {
@@ -199,9 +162,9 @@ class Modal final : public Node {
   void fill_from_preset(ConfigureContext& ctx) {
     try {
       const std::string path = models::resolve_preset(params_.preset, ctx.pipeline_dir());
-      const ModalPreset preset = read_modal_preset(path);
-      for (const auto& name : preset.given) {
-        if (!ctx.is_given(name)) ctx.set_param(name, fields_of<ModalPresetFields>().find(name)->get(preset.values));
+      ModalPresetFields values;
+      for (const auto& name : models::read_preset_section(path, "modal", values, "predict.modal")) {
+        if (!ctx.is_given(name)) ctx.set_param(name, fields_of<ModalPresetFields>().find(name)->get(values));
       }
     } catch (const ConfigError&) {
       throw;
