@@ -46,51 +46,30 @@ const std::vector<PresetSection>& preset_sections() {
   return sections;
 }
 
-const std::vector<std::string>& other_preset_sections() {
-  static const std::vector<std::string> names = {"identified", "modal", "fusion", "rig"};
-  return names;
-}
-
 bool ModelPreset::gives(std::string_view name) const { return std::find(given.begin(), given.end(), name) != given.end(); }
 
 ModelPreset load_preset_file(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw std::runtime_error(path + ": cannot read the preset file");
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error(yaml_location(path, e.mark) + e.msg);
-  }
-  if (!root.IsMap()) {
-    throw std::runtime_error(yaml_location(path, root.Mark()) + "a preset is a map of sections (motor, vehicle, beam, payload)");
-  }
-  ModelPreset preset;
+  const YAML::Node root = load_preset_root(path);  // every section a known one
+  // A constant in another of the model's sections: say where it belongs.
   for (const auto& entry : root) {
-    const std::string name = entry.first.IsScalar() ? entry.first.Scalar() : std::string();
     const auto& sections = preset_sections();
-    const auto section = std::find_if(sections.begin(), sections.end(), [&](const PresetSection& s) { return s.name == name; });
-    if (section == sections.end()) {
-      const auto& others = other_preset_sections();
-      if (std::find(others.begin(), others.end(), name) != others.end()) continue;  // another kind's
-      throw std::runtime_error(yaml_location(path, entry.first.Mark()) + "unknown section '" + name +
-                               "' (expected motor, vehicle, beam or payload)");
-    }
-    if (entry.second.IsMap()) {
-      // A constant of another section: say where it belongs.
-      for (const auto& kv : entry.second) {
-        const PresetSection* home = kv.first.IsScalar() ? section_of(kv.first.Scalar()) : nullptr;
-        if (home && home != &*section) {
-          throw std::runtime_error(yaml_location(path, kv.first.Mark()) + "unknown constant '" + kv.first.Scalar() +
-                                   "' in section '" + name + "' (it belongs in section '" + home->name + "')");
-        }
+    const auto section = std::find_if(sections.begin(), sections.end(), [&](const PresetSection& s) { return s.name == entry.first.Scalar(); });
+    if (section == sections.end() || !entry.second.IsMap()) continue;
+    for (const auto& kv : entry.second) {
+      const PresetSection* home = kv.first.IsScalar() ? section_of(kv.first.Scalar()) : nullptr;
+      if (home && home != &*section) {
+        throw std::runtime_error(yaml_location(path, kv.first.Mark()) + "unknown constant '" + kv.first.Scalar() + "' in section '" +
+                                 section->name + "' (it belongs in section '" + home->name + "')");
       }
     }
-    const YamlSource source{path, "constant", "in section '" + name + "'"};
+  }
+  ModelPreset preset;
+  for (const auto& section : preset_sections()) {
+    const YamlSource source{path, "constant", "in section '" + section.name + "'"};
     const auto in_section = [&](const ParamSpec& spec) {
-      return std::find(section->constants.begin(), section->constants.end(), spec.name) != section->constants.end();
+      return std::find(section.constants.begin(), section.constants.end(), spec.name) != section.constants.end();
     };
-    for (auto& key : read_fields(entry.second, source, preset.values, in_section)) preset.given.push_back(std::move(key));
+    for (auto& key : read_preset_section(root, section.name, preset.values, source, in_section)) preset.given.push_back(std::move(key));
   }
   return preset;
 }

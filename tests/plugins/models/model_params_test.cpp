@@ -2,7 +2,11 @@
 // files read through them (tipcast/models/model_preset.hpp, param_preset.hpp).
 #include <gtest/gtest.h>
 
+#include <functional>
+#include <regex>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "test_support.hpp"
 #include "tipcast/models/dc_motor.hpp"
@@ -18,13 +22,14 @@ using tipcast_test::TempDir;
 
 namespace {
 
-/// The message load_preset_file throws for a preset file holding `text`.
-std::string preset_error(const std::string& text) {
+/// The message `read` (load_preset_file unless given) throws for a preset file holding `text`.
+std::string preset_error(const std::string& text,
+                         const std::function<void(const std::string&)>& read = [](const std::string& path) { models::load_preset_file(path); }) {
   TempDir dir;
   const auto file = dir / "p.yaml";
   tipcast_test::write_file(file, text);
   try {
-    models::load_preset_file(file.string());
+    read(file.string());
   } catch (const std::runtime_error& e) {
     const std::string what = e.what();
     // The path is the temporary one; the tests compare what follows it.
@@ -136,7 +141,7 @@ TEST(ModelPresets, AnUnknownConstantIsNamedWithItsLine) {
             ":3:9: unknown constant 'mass' in section 'motor' (it belongs in section 'vehicle')");
   // Options are not constants.
   EXPECT_EQ(preset_error("motor: {dead_zone: false}\n"), ":1:9: unknown constant 'dead_zone' in section 'motor'");
-  EXPECT_EQ(preset_error("rotor:\n  ke: 0.5\n"), ":1:1: unknown section 'rotor' (expected motor, vehicle, beam or payload)");
+  EXPECT_EQ(preset_error("rotor:\n  ke: 0.5\n"), ":1:1: unknown section 'rotor' (expected identified, motor, vehicle, beam, payload, modal, fusion or rig)");
 }
 
 TEST(ModelPresets, AValueOutOfRangeOrOfTheWrongTypeIsNamedWithItsLine) {
@@ -145,7 +150,7 @@ TEST(ModelPresets, AValueOutOfRangeOrOfTheWrongTypeIsNamedWithItsLine) {
   EXPECT_EQ(preset_error("payload: {payload: -0.01}\n"), ":1:20: constant 'payload' must be at least 0, got -0.01");
   EXPECT_EQ(preset_error("motor:\n  resistance: low\n"), ":2:15: constant 'resistance' expects double, got 'low'");
   EXPECT_EQ(preset_error("motor: [ke, 0.5]\n"), ":1:8: expected a map of constants in section 'motor'");
-  EXPECT_EQ(preset_error("[]\n"), ":1:1: a preset is a map of sections (motor, vehicle, beam, payload)");
+  EXPECT_EQ(preset_error("[]\n"), ":1:1: a preset is a map of sections (identified, motor, vehicle, beam, payload, modal, fusion or rig)");
 }
 
 TEST(ModelPresets, APresetGivesWhatItSetsAndKeepsTheDefaultsOfTheRest) {
@@ -202,4 +207,95 @@ TEST(ParamPreset, ReadsAnyDescribedStructAndNamesTheKey) {
     EXPECT_EQ(std::string(e.what()), "opts.yaml:1:9: key 'min_r2' must be at most 1, got 1.5");
   }
   EXPECT_EQ(options.min_r2, 0.75);  // a refused value is not written
+}
+
+// models::read_preset_section (param_preset.hpp): the one reader of a preset file's section
+// that model.mflm, predict.modal and fusion.ekf share. A section is read through the struct's
+// description; a missing section leaves the defaults; an unknown section, an unknown key and
+// a value out of range are refused at the file's line and column.
+namespace {
+
+/// A small described struct, as a node kind's parameters are.
+struct PresetKind {
+  double frequency = 0.0;
+  double damping = 0.0;
+  std::string preset;
+
+  static void describe(FieldList<PresetKind>& f) {
+    f.field(&PresetKind::frequency, "frequency", "rad/s, 0 = prior").range(0.0, 300.0);
+    f.field(&PresetKind::damping, "damping", "zeta, 0 = prior").range(0.0, 1.0);
+    f.field(&PresetKind::preset, "preset", "a preset file");
+  }
+};
+
+/// The message read_preset_section throws for `text` read as predict.modal's section `modal`.
+std::string section_error(const std::string& text) {
+  return preset_error(text, [](const std::string& path) {
+    PresetKind kind;
+    models::read_preset_section(path, "modal", kind, "predict.modal");
+  });
+}
+
+}  // namespace
+
+TEST(PresetSection, ReadsItsSectionAndSkipsTheOtherKnownOnes) {
+  TempDir dir;
+  const auto file = (dir / "p.yaml").string();
+  tipcast_test::write_file(dir / "p.yaml",
+                           "identified: {frequency: {value: 1, se: 2}}\nmotor: {ke: 0.5}\nmodal:\n  damping: 0.02\n  frequency: 15.5\n"
+                           "fusion: {accel_bias: 0.1}\nrig: {payload: 0.01}\n");
+  PresetKind kind;
+  EXPECT_EQ(models::read_preset_section(file, "modal", kind), (std::vector<std::string>{"damping", "frequency"}));
+  EXPECT_EQ(kind.frequency, 15.5);
+  EXPECT_EQ(kind.damping, 0.02);
+}
+
+TEST(PresetSection, AMissingSectionLeavesTheValuesAsTheyWere) {
+  TempDir dir;
+  const auto file = (dir / "p.yaml").string();
+  tipcast_test::write_file(dir / "p.yaml", "fusion: {accel_bias: 0.1}\n");
+  PresetKind kind;
+  kind.damping = 0.5;
+  EXPECT_TRUE(models::read_preset_section(file, "modal", kind).empty());
+  EXPECT_EQ(kind.damping, 0.5);
+  EXPECT_EQ(kind.frequency, 0.0);
+}
+
+TEST(PresetSection, AnUnknownSectionIsRefusedAtItsLine) {
+  EXPECT_EQ(section_error("modal: {damping: 0.01}\nmodle: {damping: 0.01}\n"),
+            ":2:1: unknown section 'modle' (expected identified, motor, vehicle, beam, payload, modal, fusion or rig)");
+  EXPECT_EQ(section_error("- modal\n"),
+            ":1:1: a preset is a map of sections (identified, motor, vehicle, beam, payload, modal, fusion or rig)");
+  // Every known section name is accepted: the list is the one known_preset_sections() holds.
+  for (const auto& name : models::known_preset_sections()) {
+    TempDir dir;
+    tipcast_test::write_file(dir / "p.yaml", name + ": {}\n");
+    PresetKind kind;
+    EXPECT_NO_THROW(models::read_preset_section((dir / "p.yaml").string(), "modal", kind)) << name;
+  }
+}
+
+TEST(PresetSection, ABadKeyOrValueIsRefusedWithFileLineAndColumn) {
+  EXPECT_EQ(section_error("modal:\n  frequency: 15\n  damping: -0.1\n"), ":3:12: parameter 'damping' must be at least 0, got -0.1");
+  EXPECT_EQ(section_error("modal:\n  frequency: fast\n"), ":2:14: parameter 'frequency' expects double, got 'fast'");
+  EXPECT_EQ(section_error("modal:\n  dampnig: 0.1\n"), ":2:3: unknown parameter 'dampnig' in section 'modal' (predict.modal's parameters)");
+  // A preset does not name another preset.
+  EXPECT_EQ(section_error("modal: {preset: other.yaml}\n"),
+            ":1:9: unknown parameter 'preset' in section 'modal' (predict.modal's parameters)");
+  // A section in another kind's section is not read, but its name must still be known.
+  EXPECT_EQ(section_error("modal: {damping: 0.1}\nfusoin: {}\n"),
+            ":2:1: unknown section 'fusoin' (expected identified, motor, vehicle, beam, payload, modal, fusion or rig)");
+}
+
+TEST(PresetSection, AnUnreadableFileIsNamed) {
+  PresetKind kind;
+  try {
+    models::read_preset_section("/nonexistent/p.yaml", "modal", kind);
+    FAIL() << "no error for a missing file";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), "/nonexistent/p.yaml: cannot read the preset file");
+  }
+  // A syntax error is yaml-cpp's message at its line and column.
+  const std::string syntax = section_error("modal: {damping: 0.1\n");
+  EXPECT_TRUE(std::regex_search(syntax, std::regex("^:[0-9]+:[0-9]+: \\S"))) << syntax;
 }

@@ -210,7 +210,7 @@ TEST(RigIdentification, APresetWithTheOtherKindsSectionsLoads) {
     load_preset_file(path.string());
     FAIL() << "an unknown section was accepted";
   } catch (const std::runtime_error& e) {
-    EXPECT_EQ(std::string(e.what()), path.string() + ":3:1: unknown section 'modle' (expected motor, vehicle, beam or payload)");
+    EXPECT_EQ(std::string(e.what()), path.string() + ":3:1: unknown section 'modle' (expected identified, motor, vehicle, beam, payload, modal, fusion or rig)");
   }
 }
 

@@ -28,20 +28,20 @@ struct PresetSection {
 };
 /// motor, vehicle, beam, payload.
 const std::vector<PresetSection>& preset_sections();
-/// The sections a preset file may hold for other kinds (`tipcast identify rig` writes them:
-/// identified, modal, fusion, rig); load_preset_file skips them, and refuses any other name.
-const std::vector<std::string>& other_preset_sections();
+/// A preset file may also hold other kinds' sections (identified, modal, fusion, rig:
+/// known_preset_sections(), param_preset.hpp); load_preset_file skips them and refuses any
+/// other name.
 
 /// A preset file read.
 struct ModelPreset {
   MflmParams values;               ///< the defaults, with the file's constants
-  std::vector<std::string> given;  ///< the constants the file sets, in its order
+  std::vector<std::string> given;  ///< the constants the file sets: by section (motor, vehicle, beam, payload), each in the file's order
   bool gives(std::string_view name) const;
 };
 
-/// Reads a preset file. An unreadable file, an unknown section or constant, or a value
-/// that is not a number in the constant's range throws std::runtime_error
-/// "FILE:LINE:COL: ..." naming the key.
+/// Reads a preset file (load_preset_root, read_preset_section: param_preset.hpp). An
+/// unreadable file, an unknown section or constant, or a value that is not a number in the
+/// constant's range throws std::runtime_error "FILE:LINE:COL: ..." naming the key.
 ModelPreset load_preset_file(const std::string& path);
 
 /// Every constant of `p` as a preset file (the sections above), which load_preset_file
