@@ -243,11 +243,12 @@ int identify_accel_command(const std::string& file, bool json) {
 // recording (models/rig_identification.hpp fits; this reads the recording).
 #include <yaml-cpp/yaml.h>
 
-#include <charconv>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 
+#include "tipcast/loader.hpp"
+#include "tipcast/models/identified_preset.hpp"
 #include "tipcast/models/rig_identification.hpp"
 #include "tipcast/recording.hpp"
 #include "tipcast/vision/led_tracker.hpp"
@@ -291,18 +292,7 @@ std::size_t read_topic(const std::string& dir, const RecordedTopic& topic, F&& e
   return n;
 }
 
-struct Row {
-  std::string name;
-  models::Estimate value;
-  std::string unit;
-  std::string what;
-};
-
-std::string shortest(double v) {
-  char text[32];
-  const auto end = std::to_chars(text, text + sizeof text, v).ptr;
-  return std::string(text, end);
-}
+using Row = models::IdentifiedConstant;
 
 }  // namespace
 
@@ -324,7 +314,9 @@ autocorrelation: the data's precision, not what the models leave out):
   accel     x bias while the encoder shows the platform at rest (the beam's leftover vibration
             regressed out)
 --out writes a preset (sections identified, payload, modal, fusion) that model.mflm, fusion.ekf
-and predict.modal read with `preset: FILE` (docs/cli.md#identify-rig lists the keys).
+and predict.modal read with `preset: FILE` (docs/cli.md#identify-rig lists the keys). Each value
+is checked against its reader's parameter range first: one outside it is clamped into it, with a
+warning and `clamped` in the table, the JSON and the preset's `identified` section.
 Exit status: 0 every constant determined, 1 some could not be (the others are printed and
 written), 2 a missing or malformed recording, or a topic it lacks.)";
 }
@@ -466,6 +458,30 @@ int identify_rig_command(const IdentifyRigArgs& args) {
   std::size_t failed = 0;
   for (const auto& r : rows) failed += r.value.ok ? 0 : 1;
 
+  // The preset's keys (docs/cli.md#identify-rig), checked against their readers' own
+  // descriptions (identified_preset.hpp) before anything is printed or written: a value out
+  // of a reader's range is clamped into it, with a warning and a `clamped` mark.
+  std::vector<models::PresetEntry> entries;
+  if (!args.out.empty()) {
+    entries = models::identified_preset_entries(rows);
+    try {
+      for (const auto& warning : models::clamp_to_readers(entries, models::identified_preset_readers(*load_default_plugins())))
+        std::fprintf(stderr, "tipcast identify rig: warning: %s\n", warning.c_str());
+    } catch (const PluginLoadFailed& e) {
+      for (const auto& r : e.reasons()) std::fprintf(stderr, "tipcast identify rig: error: %s\n", r.c_str());
+      std::fprintf(stderr, "tipcast identify rig: error: the preset's values cannot be checked against its readers without the plugins\n");
+      return kExitBadConfig;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "tipcast identify rig: error: %s\n", e.what());
+      return kExitBadConfig;
+    }
+  }
+  const auto clamped_text = [&](const Row& r) {
+    std::string text;
+    for (const auto& key : models::clamped_keys(entries, r.name)) text += (text.empty() ? " [clamped: " : ", ") + key;
+    return text.empty() ? text : text + "]";
+  };
+
   if (args.json) {
     nlohmann::json constants = nlohmann::json::array();
     for (const auto& r : rows) {
@@ -473,7 +489,8 @@ int identify_rig_command(const IdentifyRigArgs& args) {
                            {"value", r.value.ok ? number_or_null(r.value.value) : nlohmann::json()},
                            {"std_error", r.value.ok ? number_or_null(r.value.std_error) : nlohmann::json()},
                            {"unit", r.unit},
-                           {"error", r.value.ok ? nlohmann::json() : nlohmann::json(r.value.error)}});
+                           {"error", r.value.ok ? nlohmann::json() : nlohmann::json(r.value.error)},
+                           {"clamped", models::clamped_keys(entries, r.name)}});
     }
     const nlohmann::json out = {{"recording", args.dir},
                                 {"constants", constants},
@@ -485,9 +502,9 @@ int identify_rig_command(const IdentifyRigArgs& args) {
     std::printf("Rig constants from %s\n\n", args.dir.c_str());
     std::printf("%-26s %-14s %-12s %-7s %s\n", "name", "value", "std error", "unit", "what");
     for (const auto& r : rows) {
-      std::printf("%-26s %-14s %-12s %-7s %s\n", r.name.c_str(),
+      std::printf("%-26s %-14s %-12s %-7s %s%s\n", r.name.c_str(),
                   r.value.ok ? fixed(r.value.value, "%.5g").c_str() : "not determined", r.value.ok ? fixed(r.value.std_error, "%.2g").c_str() : "-",
-                  r.unit.c_str(), r.what.c_str());
+                  r.unit.c_str(), r.what.c_str(), clamped_text(r).c_str());
     }
     std::printf("\nbeam fit: %zu camera deflections, residual rms %s mm, R^2 %s\n", beam.samples,
                 fixed(beam.residual_rms * 1e3, "%.3g").c_str(), fixed(beam.r_squared, "%.4f").c_str());
@@ -503,60 +520,10 @@ int identify_rig_command(const IdentifyRigArgs& args) {
   }
 
   if (!args.out.empty()) {
-    YAML::Emitter y;
-    y << YAML::BeginMap;
-    y << YAML::Key << "identified" << YAML::Value << YAML::BeginMap;
-    for (const auto& r : rows) {
-      y << YAML::Key << r.name << YAML::Value << YAML::Flow << YAML::BeginMap;
-      if (r.value.ok) {
-        y << YAML::Key << "value" << YAML::Value << shortest(r.value.value);
-        y << YAML::Key << "std_error" << YAML::Value << shortest(r.value.std_error);
-      } else {
-        y << YAML::Key << "value" << YAML::Value << YAML::Null;
-        y << YAML::Key << "error" << YAML::Value << r.value.error;
-      }
-      y << YAML::Key << "unit" << YAML::Value << r.unit << YAML::EndMap;
-    }
-    y << YAML::EndMap;
-    const auto value_of = [&](const char* name) -> const models::Estimate& {
-      return std::find_if(rows.begin(), rows.end(), [&](const Row& r) { return r.name == name; })->value;
-    };
-    const auto section = [&](const char* name, std::initializer_list<std::pair<const char*, const char*>> keys,
-                             const std::function<void()>& more = {}) {
-      bool any = false;
-      for (const auto& [key, row] : keys) any |= value_of(row).ok;
-      if (!any) return;
-      y << YAML::Key << name << YAML::Value << YAML::BeginMap;
-      for (const auto& [key, row] : keys) {
-        const models::Estimate& e = value_of(row);
-        // A preset holds values its readers accept: the payload is never below 0.
-        if (e.ok) y << YAML::Key << key << YAML::Value << shortest(std::string_view(row) == "payload" ? std::max(0.0, e.value) : e.value);
-      }
-      if (more) more();
-      y << YAML::EndMap;
-    };
-    section("payload", {{"payload", "payload"}});
-    section("modal", {{"frequency", "frequency"},
-                      {"damping", "damping"},
-                      {"forcing_gain", "forcing_gain"},
-                      {"motor_gain", "motor_gain"},
-                      {"dead_band", "dead_band"},
-                      {"time_constant", "time_constant"},
-                      {"motor_gain_reverse", "motor_gain_reverse"},
-                      {"dead_band_reverse", "dead_band_reverse"}});
-    // fusion.ekf takes frames at their capture time: the camera delay only sets how late a
-    // frame may arrive and still be applied (`history`), with 0.1 s to spare and never below
-    // its 0.5 s default.
-    const models::Estimate& delay_row = value_of("camera_delay");
-    section("fusion", {{"payload", "payload"}, {"beam_frequency", "frequency"}, {"beam_damping", "damping"}, {"accel_bias", "accel_bias"}},
-            [&] {
-              if (delay_row.ok) y << YAML::Key << "history" << YAML::Value << shortest(std::max(0.5, delay_row.value + 0.1));
-            });
-    y << YAML::EndMap;
     std::ofstream file(args.out);
     file << "# tipcast identify rig " << args.dir << " (docs/cli.md#identify): model.mflm, fusion.ekf and\n"
          << "# predict.modal read their sections with `preset: " << fs::path(args.out).filename().string() << "`.\n"
-         << y.c_str() << "\n";
+         << models::identified_preset_yaml(rows, entries);
     if (!file) {
       std::fprintf(stderr, "tipcast identify rig: error: %s: cannot write the preset\n", args.out.c_str());
       return kExitRunFailed;
