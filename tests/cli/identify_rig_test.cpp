@@ -198,6 +198,17 @@ TEST_P(CliIdentifyRig, RecoversTheVariantsConstants) {
   EXPECT_DOUBLE_EQ(y["fusion"]["history"].as<double>(), std::max(0.5, value_of(j, "camera_delay") + 0.1));
   const auto loaded = tipcast::models::load_preset_file(preset.string());
   EXPECT_DOUBLE_EQ(loaded.values.beam.payload, std::max(0.0, value_of(j, "payload")));
+  // Checked against the readers' ranges before writing (identified_preset.hpp): on these
+  // variants only a negative payload (D.12's, above the bare beam's frequency) is outside
+  // them, written as 0 with a warning and marked clamped.
+  const bool negative_payload = value_of(j, "payload") < 0;
+  for (const auto& c : j["constants"]) {
+    const bool clamped = negative_payload && c["name"] == "payload";
+    const nlohmann::json expected = clamped ? nlohmann::json{"payload.payload", "fusion.payload"} : nlohmann::json::array();
+    EXPECT_EQ(c["clamped"], expected) << c.dump();
+  }
+  EXPECT_EQ(r.err.find("tipcast identify rig: warning: payload.payload: the fitted payload ") != std::string::npos, negative_payload) << r.err;
+  EXPECT_EQ(y["identified"]["payload"]["clamped"].IsDefined(), negative_payload);
   RecordProperty("identified", r.out);
 }
 
