@@ -39,7 +39,7 @@ class EkfModelBased final : public Node {
  public:
   void setup(NodeSpec& spec) override {
     estimate_in_ = spec.input("estimate", MessageType::estimate).describe("fused tip estimate (fusion.ekf)");
-    voltage_in_ = spec.input("voltage", MessageType::scalar).optional().describe("measured motor voltage, V: held over the horizon instead of the schedule");
+    voltage_in_ = spec.input("voltage", MessageType::scalar).optional().describe("measured motor voltage, V: held over the horizon instead of the schedule (voltage_lookahead: schedule follows the schedule after it)");
     camera_in_ = spec.input("camera", MessageType::scalar)
                      .optional()
                      .describe("camera deflection, m, t = capture time: the guard's delayed truth (without it, the estimates' values)");

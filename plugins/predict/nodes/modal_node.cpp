@@ -10,9 +10,11 @@
 //   voltage  (scalar, V)      --+                   --> estimate   (w, w', var w now)
 //                                                   --> platform   (v, a, var v now)
 //                                                   --> frequency  (omega estimate, rad/s, 10 Hz)
-//   voltage is optional: without it the schedule (`drive`, `voltage`, `step_start`, `step_duration`)
-//   gives the input now and over the horizon, as the thesis's predictors know it; with it the
-//   latest measured voltage is used and held over the horizon (a recording knows no schedule).
+//   voltage is optional: without it the schedule (`drive`, `voltage`, `step_start`, `step_duration`,
+//   or `voltage_profile`) gives the input now and over the horizon, as the thesis's predictors
+//   know it; with it the latest measured voltage is used and held over the horizon (a recording
+//   knows no schedule), or with `voltage_lookahead: schedule` the schedule over the horizon (a
+//   planned drive followed, the measured voltage still giving the input up to now).
 //   Every input is optional (`tipcast plugins predict.modal` says so); what is lost without one:
 //   - no `accel` (none connected, or no sample for `accel_timeout` s): the filter steps on the
 //     delivery times of the other inputs, without an accelerometer mean; the beam's phase then
@@ -105,7 +107,7 @@ class Modal final : public Node {
     accel_in_ = spec.input("accel", MessageType::vector3).optional().describe("calibrated accelerometer, m/s^2; x along the vibration (without: less accurate, see the top of modal_node.cpp)");
     position_in_ = spec.input("position", MessageType::scalar).optional().describe("platform position from the encoder, m (without: the platform from the motor model and the accelerometer)");
     camera_in_ = spec.input("camera", MessageType::scalar).optional().describe("camera deflection, m, t = capture time");
-    voltage_in_ = spec.input("voltage", MessageType::scalar).optional().describe("measured motor voltage, V: used now and held over the horizon instead of the schedule");
+    voltage_in_ = spec.input("voltage", MessageType::scalar).optional().describe("measured motor voltage, V: used now and held over the horizon instead of the schedule (voltage_lookahead: schedule follows the schedule over the horizon)");
     prediction_out_ = spec.output("prediction", MessageType::prediction, "tip deflection at t + horizon, m");
     estimate_out_ = spec.output("estimate", MessageType::estimate, "tip deflection now (m), its rate (m/s), variance of w (m^2)");
     platform_out_ = spec.output("platform", MessageType::estimate, "platform velocity (m/s), acceleration (m/s^2), variance of the velocity");
@@ -205,6 +207,11 @@ class Modal final : public Node {
   }
 
   double voltage_at(double t) const { return measured_voltage_ ? *measured_voltage_ : schedule_fn_(t); }
+  /// Over the horizon: the measured voltage held, or with `voltage_lookahead: schedule` the
+  /// schedule (a planned drive) while the measured one keeps the filter's steps up to now.
+  double lookahead_voltage(double t) const {
+    return measured_voltage_ && run_.follows_schedule() ? schedule_fn_(t) : voltage_at(t);
+  }
 
   /// With no accelerometer sample delivered for `accel_timeout` (none connected, or it
   /// stalled), the other inputs' delivery times close the filter's steps, each without an
@@ -394,7 +401,7 @@ class Modal final : public Node {
     ctx.publish(platform_out_, tt, Estimate{x(ModalFilter::V), x(ModalFilter::A), filter_->covariance()(ModalFilter::V, ModalFilter::V)});
     const double horizon = params_.horizon;
     double variance = 0.0;
-    const double w = filter_->predict(horizon, [this](double s) { return voltage_at(s); }, &variance);
+    const double w = filter_->predict(horizon, [this](double s) { return lookahead_voltage(s); }, &variance);
     const Time target = tt + seconds_to_time(horizon);
     if (framed_) {
       const GuardedPrediction g = guard_.guard(t, time_to_seconds(target), w, variance);

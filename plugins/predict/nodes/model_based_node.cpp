@@ -41,7 +41,7 @@ class ModelBased final : public Node {
     camera_in_ = spec.input("camera", MessageType::scalar).describe("camera deflection, m, t = capture time");
     displacement_in_ =
         spec.input("displacement", MessageType::scalar).optional().describe("accelerometer-derived displacement, m");
-    voltage_in_ = spec.input("voltage", MessageType::scalar).optional().describe("measured motor voltage, V: held over the horizon instead of the schedule");
+    voltage_in_ = spec.input("voltage", MessageType::scalar).optional().describe("measured motor voltage, V: held over the horizon instead of the schedule (voltage_lookahead: schedule follows the schedule after it)");
     prediction_out_ = spec.output("prediction", MessageType::prediction, "tip deflection at t + horizon, m");
     schedule_.declare(spec);
     spec.params(params_, "model-based predictor");

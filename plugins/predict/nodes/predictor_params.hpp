@@ -20,13 +20,23 @@ namespace tipcast::predict {
 struct PredictorParams {
   double payload = 0.0;     ///< kg at the tip (args.payload)
   double warn_after = 1.0;  ///< s
+  /// With the `voltage` input connected, what the voltage does over the horizon: "hold" (the
+  /// last measured value for ever: nothing is known in advance) or "schedule" (the voltage
+  /// schedule from now on, e.g. a voltage_profile the run follows: a planned drive).
+  std::string voltage_lookahead = "hold";
 
   static void describe(FieldList<PredictorParams>& f) {
     f.field(&PredictorParams::payload, "payload", "tip payload (args.payload)").unit("kg").range(0, 1);
     f.field(&PredictorParams::warn_after, "warn_after", "inputs arriving this long with nothing predicted: a warning saying what is missing")
         .unit("s")
         .range(1e-3, 1e6);
+    f.field(&PredictorParams::voltage_lookahead, "voltage_lookahead",
+            "with the voltage input connected: over the horizon hold the last measured voltage (hold), or follow the "
+            "voltage schedule from now on (schedule: a planned drive, e.g. the rig's voltage_profile)")
+        .choices({"hold", "schedule"});
   }
+
+  bool follows_schedule() const { return voltage_lookahead == "schedule"; }
 
   /// D.12's beam with the payload, kg.
   double beam_and_payload() const { return models::kD12BeamMass + payload; }

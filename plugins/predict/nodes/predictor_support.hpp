@@ -133,7 +133,9 @@ inline void check_d12_mass(Context& ctx, bool& checked, double mass, const char*
 class ForcingTracker {
  public:
   void configure(const ModelAheadParams& p) {
-    lookahead_.emplace(p.model_params(), p.schedule.voltage_function(), p.beam.grid);
+    planned_ = p.schedule.voltage_function();
+    follow_schedule_ = p.run.follows_schedule();
+    lookahead_.emplace(p.model_params(), planned_, p.beam.grid);
     rebuild(p);
   }
   /// After a horizon change: the same model, a new horizon.
@@ -162,12 +164,20 @@ class ForcingTracker {
   double model_deflection(Time t) {
     return lookahead_->deflection(static_cast<std::size_t>(std::max(0.0, std::floor(time_to_seconds(t) / grid_))));
   }
-  /// The measured voltage `v` at time t, held over the horizon from then on (replaces the
-  /// schedule: used when the predictor's `voltage` input is connected).
+  /// The measured voltage `v` at time t (used when the predictor's `voltage` input is
+  /// connected): held over the horizon from then on, or with `voltage_lookahead: schedule`
+  /// for the grid step it falls in, the schedule after it.
   void hold_voltage(Time t, double v) {
-    if (held_ && *held_ == v) return;
+    const auto k = static_cast<std::size_t>(std::max(0.0, std::floor(time_to_seconds(t) / grid_)));
+    if (follow_schedule_) {
+      if (held_ && *held_ == v && held_at_ == k) return;
+      lookahead_->hold_voltage_then(k, v, planned_);
+    } else {
+      if (held_ && *held_ == v) return;
+      lookahead_->hold_voltage(k, v);
+    }
     held_ = v;
-    lookahead_->hold_voltage(static_cast<std::size_t>(std::max(0.0, std::floor(time_to_seconds(t) / grid_))), v);
+    held_at_ = k;
     k_.reset();  // the future accelerations changed: the next window is summed afresh
   }
   /// Drops the model's grid points before time t (the predictor will not look back).
@@ -182,6 +192,9 @@ class ForcingTracker {
   std::optional<BeamHorizon> horizon_;
   std::optional<std::size_t> k_;
   std::optional<double> held_;
+  std::size_t held_at_ = 0;
+  ModelLookahead::Schedule planned_;
+  bool follow_schedule_ = false;
   double grid_ = 1e-3;
 };
 

@@ -64,6 +64,16 @@ ModelLookahead::ModelLookahead(const models::MflmParams& p, Schedule voltage, do
 
 void ModelLookahead::hold_voltage(std::size_t k, double v) {
   voltage_ = [v](double) { return v; };
+  redo_after(k);
+}
+
+void ModelLookahead::hold_voltage_then(std::size_t k, double v, const Schedule& planned) {
+  const double edge = static_cast<double>(k + 1) * grid_;
+  voltage_ = [v, edge, planned](double t) { return t < edge ? v : planned(t); };
+  redo_after(k);
+}
+
+void ModelLookahead::redo_after(std::size_t k) {
   if (k < first_) k = first_;
   const std::size_t keep = k - first_ + 1;
   if (accel_.size() > keep) {

@@ -88,36 +88,20 @@ namespace {
 /// The motor input: the run's voltage schedule (shared with the predictors) or a scripted
 /// profile, and the scripted disturbances.
 struct MflmDriveParams {
-  models::VoltageSchedule schedule;
-  std::vector<double> voltage_profile;         ///< [t0, V0, t1, V1, ...] (s, V); empty: the schedule
-  std::string profile_interpolation = "hold";  ///< "hold" or "linear"
-  YamlText disturbances{"[]"};                 ///< list of {kind, t, ...} (parse_disturbances)
+  models::VoltageSchedule schedule;  ///< the step, the cycle or the scripted voltage_profile
+  YamlText disturbances{"[]"};       ///< list of {kind, t, ...} (parse_disturbances)
 
   static void describe(FieldList<MflmDriveParams>& f) {
     using P = MflmDriveParams;
     f.fields_of(&P::schedule);
-    f.field(&P::voltage_profile, "voltage_profile",
-            "scripted input [t0, V0, t1, V1, ...] (s, V) replacing the step when given; 0 V before t0")
-        .range(-1e6, 1e6);
-    f.field(&P::profile_interpolation, "profile_interpolation", "hold each profile value, or linear between points")
-        .choices({"hold", "linear"});
     f.field(&P::disturbances, "disturbances",
             "scripted disturbances: list of {kind: halt|push|jerks|payload, t, duration, impulse, payload, count}");
   }
 
-  std::optional<FieldProblem> validate() const {
-    if (schedule.cycle() && !voltage_profile.empty()) return FieldProblem{"voltage_profile", "cannot be used with drive: cycle"};
-    if (voltage_profile.size() % 2 != 0) return FieldProblem{"voltage_profile", "needs (t, V) pairs"};
-    return std::nullopt;
-  }
+  std::optional<FieldProblem> validate() const { return schedule.validate(); }
 
   /// The input voltage as a function of time: the profile when given, else the schedule.
-  VoltageFunction voltage_function() const {
-    if (voltage_profile.empty()) return [s = schedule](double t) { return s.at(t); };
-    std::vector<std::pair<double, double>> points;
-    for (std::size_t i = 0; i + 1 < voltage_profile.size(); i += 2) points.emplace_back(voltage_profile[i], voltage_profile[i + 1]);
-    return profile_voltage(std::move(points), profile_interpolation == "linear");
-  }
+  VoltageFunction voltage_function() const { return schedule.voltage_function(); }
 };
 
 /// rig.mflm's own: the beam's start, a clamped base, the voltage and encoder streams.

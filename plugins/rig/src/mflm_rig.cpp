@@ -10,17 +10,6 @@ VoltageFunction step_voltage(double voltage, double start, double duration) {
   return [=](double t) { return (t >= start && (duration < 0 || t < start + duration)) ? voltage : 0.0; };
 }
 
-VoltageFunction profile_voltage(std::vector<std::pair<double, double>> points, bool linear) {
-  std::sort(points.begin(), points.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  return [points = std::move(points), linear](double t) {
-    if (points.empty() || t < points.front().first) return 0.0;
-    auto it = std::upper_bound(points.begin(), points.end(), t, [](double v, const auto& p) { return v < p.first; });
-    const auto& a = *(it - 1);
-    if (!linear || it == points.end()) return a.second;
-    return a.second + (it->second - a.second) * (t - a.first) / (it->first - a.first);
-  };
-}
-
 MflmRig::MflmRig(const RigParams& params, VoltageFunction voltage, std::vector<Disturbance> disturbances)
     : p_(params), voltage_(std::move(voltage)) {
   if (!(p_.step > 0)) throw std::invalid_argument("step must be positive");

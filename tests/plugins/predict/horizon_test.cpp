@@ -97,6 +97,36 @@ TEST(ModelLookahead, NegativeScheduleIsTheMirrorOfThePositiveOne) {
   EXPECT_LT(hold_back.acceleration(2100), 0.0);
 }
 
+// voltage_lookahead: schedule (issue 19): the measured voltage over the grid step it falls in,
+// the planned schedule after it; the held voltage instead ignores the plan.
+TEST(ModelLookahead, AMeasuredVoltageThenThePlanFollowsThePlan) {
+  const tipcast::models::MflmParams mp;
+  const auto plan = [](double t) { return t >= 1.0 && t < 3.0 ? 2.68 : 0.0; };
+  ModelLookahead planned_only(mp, plan, 1e-3), measured_then_plan(mp, plan, 1e-3), held(mp, plan, 1e-3);
+  // At 0.9 s the platform is at rest and the measured voltage is the plan's 0 V.
+  for (std::size_t k = 0; k <= 900; k += 100) {
+    ASSERT_EQ(measured_then_plan.deflection(k), planned_only.deflection(k));
+    held.deflection(k);
+  }
+  measured_then_plan.hold_voltage_then(900, 0.0, plan);
+  held.hold_voltage(900, 0.0);
+  double planned_peak = 0, held_peak = 0;
+  for (std::size_t k = 900; k <= 4000; k += 10) {
+    ASSERT_EQ(measured_then_plan.deflection(k), planned_only.deflection(k)) << k;
+    planned_peak = std::max(planned_peak, std::abs(measured_then_plan.deflection(k)));
+    held_peak = std::max(held_peak, std::abs(held.deflection(k)));
+  }
+  EXPECT_GT(planned_peak, 1e-4) << "the planned start at 1 s is foreseen";
+  EXPECT_EQ(held_peak, 0.0) << "0 V held: nothing moves";
+  // A measured value other than the plan's holds for its grid step only: the model differs
+  // from the plan's run after it, and the plan still starts the platform.
+  ModelLookahead off_plan(mp, plan, 1e-3);
+  off_plan.deflection(1500);
+  off_plan.hold_voltage_then(1500, 2.0, plan);
+  EXPECT_NE(off_plan.acceleration(1501), planned_only.acceleration(1501));
+  EXPECT_GT(off_plan.acceleration(1600), 0.0);
+}
+
 TEST(ModelLookahead, ReversalWithoutStopDoesNotRunAway) {
   const tipcast::models::MflmParams mp;
   const tipcast::models::MflmModel model(mp);

@@ -163,6 +163,22 @@ TEST(ModalNode, AMeasuredReversalIsOneEventAndPredicted) {
   EXPECT_LE(skill(o), 0.5);
 }
 
+TEST(ModalNode, AMeasuredVoltageWithThePlannedProfileFollowsItOverTheHorizon) {
+  // The reversal above, the predictor told the rig's profile as a plan
+  // (voltage_lookahead: schedule): it foresees the start, the reversal and the stop within
+  // its horizon instead of holding the measured voltage; the events still come from the
+  // measured voltage.
+  const std::string rig = "{voltage_profile: [1, 2.68, 4, -2.68, 7, 0]}";
+  const std::string inputs = "{accel: accel/accel, position: odometry/position, camera: camera/deflection, voltage: rig/voltage}";
+  const Observed held = run_on_rig(rig, "{voltage_profile: [1, 2.68, 4, -2.68, 7, 0]}", inputs, 9);
+  const Observed planned = run_on_rig(rig, "{voltage_profile: [1, 2.68, 4, -2.68, 7, 0], voltage_lookahead: schedule}", inputs, 9);
+  ASSERT_TRUE(held.result.ok) << held.result.error;
+  ASSERT_TRUE(planned.result.ok) << planned.result.error;
+  EXPECT_EQ(events_with(planned, "modal: reversal: voltage 2.680000 -> -2.680000 V"), 1);
+  EXPECT_GT(finite_predictions(planned), 3000u);
+  EXPECT_LE(skill(planned), 0.5 * skill(held)) << "held " << skill(held) << ", planned " << skill(planned);
+}
+
 TEST(ModalNode, RunsWithoutAnAccelerometer) {
   const Observed o = run_on_rig("{voltage: 2.68, step_duration: 4}", "{voltage: 2.68, step_duration: 4}",
                                 "{position: odometry/position, camera: camera/deflection}");

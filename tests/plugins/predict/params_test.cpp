@@ -114,11 +114,19 @@ TEST(PredictParams, NamesDefaultsRangesAndRuntimeFlagsAreThoseBefore) {
       {"motor_gain_reverse", 0.0, 0, 10, "m/s/V"}, {"dead_band_reverse", 0.0, 0, 24, "V"},
       {"encoder_gate", 0.0, 0, 1e3, ""},      {"acquire_frequency", true, std::nullopt, std::nullopt, ""},
   };
-  tipcast_test::expect_schema_pinned("predict.modal",
-                                     plus(plus(plus(schedule_before(false), kModalBefore), kGuard), kModalIssue19));
-  tipcast_test::expect_schema_pinned("predict.model_based", plus(plus(schedule_before(true), {{"history", 0.5, 0.01, 10, "s"}}), kGuard));
-  tipcast_test::expect_schema_pinned("predict.ekf_model_based",
-                                     plus(plus(schedule_before(true), {{"type", std::int64_t{4}, 3, 4, ""}}), kGuard));
+  // Issue 19's planned drive, on every predictor: the schedule's scripted profile (the rig's
+  // parameters, moved into the shared schedule) and what the horizon assumes.
+  const std::vector<Pinned> kPlanned19 = {
+      {"voltage_profile", std::vector<double>{}, -1e6, 1e6, ""},
+      {"profile_interpolation", std::string("hold"), std::nullopt, std::nullopt, "", false, {"hold", "linear"}},
+      {"voltage_lookahead", std::string("hold"), std::nullopt, std::nullopt, "", false, {"hold", "schedule"}},
+  };
+  tipcast_test::expect_schema_pinned(
+      "predict.modal", plus(plus(plus(plus(schedule_before(false), kModalBefore), kGuard), kModalIssue19), kPlanned19));
+  tipcast_test::expect_schema_pinned(
+      "predict.model_based", plus(plus(plus(schedule_before(true), {{"history", 0.5, 0.01, 10, "s"}}), kGuard), kPlanned19));
+  tipcast_test::expect_schema_pinned(
+      "predict.ekf_model_based", plus(plus(plus(schedule_before(true), {{"type", std::int64_t{4}, 3, 4, ""}}), kGuard), kPlanned19));
 }
 
 TEST(PredictParams, TheLibrarysModalFilterParamsAreTheNodesDefaults) {
@@ -177,6 +185,27 @@ TEST(PredictParams, TheVoltageScheduleIsTheStepOrTheDriveCycle) {
   const auto problem = check_fields(s);
   ASSERT_TRUE(problem.has_value());
   EXPECT_EQ(problem->field, "drive");
+}
+
+TEST(PredictParams, TheVoltageScheduleFollowsAProfileWhenGiven) {
+  models::VoltageSchedule s;
+  s.voltage_profile = {1.0, 2.0, 3.0, -1.5, 5.0, 0.0};
+  EXPECT_EQ(check_fields(s), std::nullopt);
+  const auto v = s.voltage_function();
+  EXPECT_EQ(v(0.99), 0.0);
+  EXPECT_EQ(v(1.0), 2.0);
+  EXPECT_EQ(v(2.0), 2.0);
+  EXPECT_EQ(v(3.5), -1.5);
+  EXPECT_EQ(v(9.0), 0.0);
+  s.profile_interpolation = "linear";
+  EXPECT_DOUBLE_EQ(s.voltage_function()(2.0), 0.25);  // halfway from 2 V to -1.5 V
+  s.voltage_profile.pop_back();
+  ASSERT_TRUE(check_fields(s).has_value());
+  EXPECT_EQ(check_fields(s)->message, "needs (t, V) pairs");
+  s.voltage_profile = {0.0, 1.0};
+  s.drive = "cycle";
+  ASSERT_TRUE(check_fields(s).has_value());
+  EXPECT_EQ(check_fields(s)->field, "voltage_profile");
 }
 
 TEST(PredictParams, ADriveLagOrAHistoryShorterThanAStepIsRefusedWithTheFieldNamed) {

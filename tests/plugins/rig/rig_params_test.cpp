@@ -125,7 +125,9 @@ TEST(RigParams, MflmDeclaresTheLibraryStructsAndNodeStructsOnly) {
   for (const auto& n : names_of(d->spec)) {
     if (!library.count(n)) own.insert(n);
   }
-  EXPECT_EQ(own, (std::set<std::string>{"voltage_profile", "profile_interpolation", "disturbances", "initial_tip_deflection",
+  // voltage_profile and profile_interpolation moved into the shared VoltageSchedule (issue 19:
+  // the predictors may follow the same profile as a planned drive).
+  EXPECT_EQ(own, (std::set<std::string>{"disturbances", "initial_tip_deflection",
                                         "hold_base", "encoder_rate", "voltage_rate", "encoder_counts_per_rev",
                                         "encoder_error_rate"}));
   // As many parameters as before the structs (7 drive, 39 rig, 7 node, 12 + 7 + 3 sensors, 11 camera, 18 webcam),

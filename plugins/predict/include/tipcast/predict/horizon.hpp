@@ -100,9 +100,13 @@ class ModelLookahead {
   /// From grid point k on, the voltage is `v` for ever (a measured input held: what a
   /// predictor fed the live voltage assumes); points already computed after k are redone.
   void hold_voltage(std::size_t k, double v);
+  /// The measured `v` over the grid step after point k, then the `planned` schedule (a drive
+  /// known in advance followed from the live voltage); points after k are redone.
+  void hold_voltage_then(std::size_t k, double v, const Schedule& planned);
 
  private:
   void extend_to(std::size_t k);
+  void redo_after(std::size_t k);  ///< drops the points computed after k (the voltage changed)
   models::MflmModel model_;
   Schedule voltage_;
   double grid_;

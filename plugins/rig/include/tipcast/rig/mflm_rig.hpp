@@ -22,6 +22,7 @@
 #include <functional>
 #include <vector>
 
+#include "tipcast/models/voltage_schedule.hpp"
 #include "tipcast/rig/beam_modes.hpp"
 #include "tipcast/rig/rig_params.hpp"
 #include "tipcast/time.hpp"
@@ -43,8 +44,8 @@ using VoltageFunction = std::function<double(double)>;
 /// Step input: `voltage` from `start` for `duration` (negative duration: for ever).
 VoltageFunction step_voltage(double voltage, double start, double duration);
 /// Scripted profile: (t, V) points; before the first point 0 V; `linear` interpolates,
-/// otherwise each value holds until the next point.
-VoltageFunction profile_voltage(std::vector<std::pair<double, double>> points, bool linear);
+/// otherwise each value holds until the next point. The schedule's (the predictors know it too).
+using models::profile_voltage;
 
 /// The instantaneous truth of the rig.
 struct RigTruth {
