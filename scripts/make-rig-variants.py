@@ -22,8 +22,10 @@ The family (today's rig, docs/conventions.md, is the centre):
   payload                    0 .. 0.1 kg (the predictors are told it: args.payload)
   camera_lag_mean            0.06 .. 0.15 s; camera_fps_max 30 .. 60 Hz, fps_min 95 % of it
   accel_noise_pp, accel_bias_std  x 1 .. 2 of the thesis's
-Scenarios (rig.voltage_profile, rig.disturbances; the predictors get the measured voltage, so
-none is known to them in advance): a step, a staircase, driving backwards, forward then
+Scenarios (args.voltage_profile, which drives the rig, and rig.disturbances): the predictors
+get the measured voltage, so none is known to them in advance unless a sweep tells them the
+profile with args.voltage_lookahead=schedule (the planned drive, as D.16 knows its step); a
+disturbance is never told. The scenarios: a step, a staircase, driving backwards, forward then
 backwards, a reversal with no stop, a halt while driving, a push at rest, a payload change
 mid-run (not told to the predictors). Voltages 1 to 3.5 V either way, as in the thesis.
 """
@@ -141,7 +143,7 @@ def variant(rng, name, seed, kind):
         ("rig.camera_fps_max", r4(fps_max)),
         ("rig.accel_noise_pp", flow_list([r4(ACCEL_NOISE_PP * noise)] * 3)),
         ("rig.accel_bias_std", r4(ACCEL_BIAS_STD * rng.uniform(1.0, 2.0))),
-        ("rig.voltage_profile", profile),
+        ("args.voltage_profile", profile),  # the rig drives it; a predictor knows it only when told (voltage_lookahead)
         ("rig.disturbances", disturbances),
         ("args.payload", r4(payload)),  # the nominal payload the predictors are told (not a mid-run change)
         ("args.seed", str(seed)),

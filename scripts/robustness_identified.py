@@ -3,7 +3,7 @@
 
 For each case of CASES.yaml (the cases files of pipelines/robustness/, docs/cli.md#sweep):
   1. record the identification drive (pipelines/robustness/identify_drive.yaml) on the case's rig:
-     the case's overrides minus its scenario (rig.voltage_profile, rig.disturbances: the drive is
+     the case's overrides minus its scenario (args.voltage_profile, rig.disturbances: the drive is
      the identification's own), with args.seed = the case's + --seed-offset (another run than the
      evaluation's);
   2. `tipcast identify rig` it to OUTDIR/NAME.preset.yaml (its --json table to NAME.identify.json);
@@ -33,7 +33,7 @@ from pathlib import Path
 import yaml
 
 ROOT = Path(__file__).resolve().parent.parent
-SCENARIO_KEYS = ("rig.voltage_profile", "rig.disturbances")
+SCENARIO_KEYS = ("args.voltage_profile", "rig.voltage_profile", "rig.disturbances")
 
 
 def log(msg: str) -> None:

@@ -22,7 +22,7 @@
     rig.camera_fps_max: 58.53
     rig.accel_noise_pp: [6.606, 6.606, 6.606]
     rig.accel_bias_std: 0.06525
-    rig.voltage_profile: [1.263, -1.109, 6.577, 0]
+    args.voltage_profile: [1.263, -1.109, 6.577, 0]
     rig.disturbances: []
     args.payload: 0.04068
     args.seed: 201
@@ -46,7 +46,7 @@
     rig.camera_fps_max: 38.9
     rig.accel_noise_pp: [5.88, 5.88, 5.88]
     rig.accel_bias_std: 0.06204
-    rig.voltage_profile: [0.8019, 3.386, 9.954, 0]
+    args.voltage_profile: [0.8019, 3.386, 9.954, 0]
     rig.disturbances: [{kind: push, t: 13.17, impulse: 0.2364, duration: 0.02}]
     args.payload: 0.002211
     args.seed: 202
@@ -70,7 +70,7 @@
     rig.camera_fps_max: 43.73
     rig.accel_noise_pp: [4.214, 4.214, 4.214]
     rig.accel_bias_std: 0.07796
-    rig.voltage_profile: [1.389, 2.229, 6.115, -2.838, 11.7, 0]
+    args.voltage_profile: [1.389, 2.229, 6.115, -2.838, 11.7, 0]
     rig.disturbances: []
     args.payload: 0.0316
     args.seed: 203
@@ -94,7 +94,7 @@
     rig.camera_fps_max: 32.11
     rig.accel_noise_pp: [5.137, 5.137, 5.137]
     rig.accel_bias_std: 0.07315
-    rig.voltage_profile: [1.163, 1.516, 5.628, 0, 7.354, -2, 11.6, 0]
+    args.voltage_profile: [1.163, 1.516, 5.628, 0, 7.354, -2, 11.6, 0]
     rig.disturbances: []
     args.payload: 0.07062
     args.seed: 204
@@ -118,7 +118,7 @@
     rig.camera_fps_max: 40.57
     rig.accel_noise_pp: [6.26, 6.26, 6.26]
     rig.accel_bias_std: 0.07746
-    rig.voltage_profile: [1.424, 1.567, 6.83, 0, 9.053, -3.237, 13.22, 0]
+    args.voltage_profile: [1.424, 1.567, 6.83, 0, 9.053, -3.237, 13.22, 0]
     rig.disturbances: []
     args.payload: 0.04699
     args.seed: 205
@@ -142,7 +142,7 @@
     rig.camera_fps_max: 53.11
     rig.accel_noise_pp: [5.371, 5.371, 5.371]
     rig.accel_bias_std: 0.05321
-    rig.voltage_profile: [1.255, 2.517, 4.881, 2.384, 8.597, 2.132, 11.18, 1.837, 14.45, 0]
+    args.voltage_profile: [1.255, 2.517, 4.881, 2.384, 8.597, 2.132, 11.18, 1.837, 14.45, 0]
     rig.disturbances: []
     args.payload: 0.04231
     args.seed: 206
@@ -166,7 +166,7 @@
     rig.camera_fps_max: 56.24
     rig.accel_noise_pp: [3.814, 3.814, 3.814]
     rig.accel_bias_std: 0.06048
-    rig.voltage_profile: [1.271, 1.108, 4.404, 2.656, 7.775, 3.169, 11.09, 3.276, 15.03, 0]
+    args.voltage_profile: [1.271, 1.108, 4.404, 2.656, 7.775, 3.169, 11.09, 3.276, 15.03, 0]
     rig.disturbances: []
     args.payload: 0.009817
     args.seed: 207
@@ -190,7 +190,7 @@
     rig.camera_fps_max: 32.18
     rig.accel_noise_pp: [3.377, 3.377, 3.377]
     rig.accel_bias_std: 0.08901
-    rig.voltage_profile: [1.162, 2.088, 7.644, 0]
+    args.voltage_profile: [1.162, 2.088, 7.644, 0]
     rig.disturbances: []
     args.payload: 0.05961
     args.seed: 208
@@ -214,7 +214,7 @@
     rig.camera_fps_max: 40.73
     rig.accel_noise_pp: [4.393, 4.393, 4.393]
     rig.accel_bias_std: 0.06573
-    rig.voltage_profile: [0.8518, 2.994, 8.934, 0]
+    args.voltage_profile: [0.8518, 2.994, 8.934, 0]
     rig.disturbances: [{kind: halt, t: 3.717, duration: 1.952}]
     args.payload: 0.03882
     args.seed: 209
@@ -238,7 +238,7 @@
     rig.camera_fps_max: 52.41
     rig.accel_noise_pp: [4.063, 4.063, 4.063]
     rig.accel_bias_std: 0.08809
-    rig.voltage_profile: [1.284, 2.851, 7.029, -2.453, 13.01, 0]
+    args.voltage_profile: [1.284, 2.851, 7.029, -2.453, 13.01, 0]
     rig.disturbances: []
     args.payload: 0.008261
     args.seed: 210
@@ -262,7 +262,7 @@
     rig.camera_fps_max: 37.9
     rig.accel_noise_pp: [3.437, 3.437, 3.437]
     rig.accel_bias_std: 0.09074
-    rig.voltage_profile: [1.18, 1.822, 6.679, 0]
+    args.voltage_profile: [1.18, 1.822, 6.679, 0]
     rig.disturbances: []
     args.payload: 0.006293
     args.seed: 211
@@ -286,7 +286,7 @@
     rig.camera_fps_max: 59.93
     rig.accel_noise_pp: [3.969, 3.969, 3.969]
     rig.accel_bias_std: 0.09829
-    rig.voltage_profile: [1.109, 1.802, 7.098, 0]
+    args.voltage_profile: [1.109, 1.802, 7.098, 0]
     rig.disturbances: []
     args.payload: 0.08245
     args.seed: 212
@@ -310,7 +310,7 @@
     rig.camera_fps_max: 31.62
     rig.accel_noise_pp: [3.79, 3.79, 3.79]
     rig.accel_bias_std: 0.0651
-    rig.voltage_profile: [1.198, 2.363, 13.57, 0]
+    args.voltage_profile: [1.198, 2.363, 13.57, 0]
     rig.disturbances: [{kind: halt, t: 4.345, duration: 1.662}]
     args.payload: 0.03847
     args.seed: 213
@@ -334,7 +334,7 @@
     rig.camera_fps_max: 43.71
     rig.accel_noise_pp: [5.541, 5.541, 5.541]
     rig.accel_bias_std: 0.08892
-    rig.voltage_profile: [1.14, 3.477, 6.42, -1.785, 10.85, 0]
+    args.voltage_profile: [1.14, 3.477, 6.42, -1.785, 10.85, 0]
     rig.disturbances: []
     args.payload: 0.02584
     args.seed: 214
@@ -358,7 +358,7 @@
     rig.camera_fps_max: 37.95
     rig.accel_noise_pp: [4.724, 4.724, 4.724]
     rig.accel_bias_std: 0.09955
-    rig.voltage_profile: [1.331, 1.943, 3.888, 1.741, 7.041, 1.682, 10.74, 1.547, 13.39, 0]
+    args.voltage_profile: [1.331, 1.943, 3.888, 1.741, 7.041, 1.682, 10.74, 1.547, 13.39, 0]
     rig.disturbances: []
     args.payload: 0.03489
     args.seed: 215
@@ -382,7 +382,7 @@
     rig.camera_fps_max: 51.35
     rig.accel_noise_pp: [6.008, 6.008, 6.008]
     rig.accel_bias_std: 0.05375
-    rig.voltage_profile: [0.886, -3.329, 8.576, 0]
+    args.voltage_profile: [0.886, -3.329, 8.576, 0]
     rig.disturbances: []
     args.payload: 0.05585
     args.seed: 216
@@ -406,7 +406,7 @@
     rig.camera_fps_max: 31.53
     rig.accel_noise_pp: [5.522, 5.522, 5.522]
     rig.accel_bias_std: 0.07699
-    rig.voltage_profile: [0.9985, 1.215, 7.921, 0]
+    args.voltage_profile: [0.9985, 1.215, 7.921, 0]
     rig.disturbances: [{kind: push, t: 12.19, impulse: 0.1283, duration: 0.02}]
     args.payload: 0.07944
     args.seed: 217
@@ -430,7 +430,7 @@
     rig.camera_fps_max: 39.47
     rig.accel_noise_pp: [4.792, 4.792, 4.792]
     rig.accel_bias_std: 0.09117
-    rig.voltage_profile: [1.221, 1.483, 9.35, 0]
+    args.voltage_profile: [1.221, 1.483, 9.35, 0]
     rig.disturbances: [{kind: push, t: 13.53, impulse: 0.2136, duration: 0.02}]
     args.payload: 0.05449
     args.seed: 218
@@ -454,7 +454,7 @@
     rig.camera_fps_max: 34.28
     rig.accel_noise_pp: [3.733, 3.733, 3.733]
     rig.accel_bias_std: 0.07108
-    rig.voltage_profile: [0.9473, 1.337, 10.13, 0]
+    args.voltage_profile: [0.9473, 1.337, 10.13, 0]
     rig.disturbances: [{kind: halt, t: 3.465, duration: 1.862}]
     args.payload: 0.03837
     args.seed: 219
@@ -478,7 +478,7 @@
     rig.camera_fps_max: 50.1
     rig.accel_noise_pp: [6.292, 6.292, 6.292]
     rig.accel_bias_std: 0.08928
-    rig.voltage_profile: [1.287, 2.546, 9.014, 0]
+    args.voltage_profile: [1.287, 2.546, 9.014, 0]
     rig.disturbances: [{kind: payload, t: 10.33, payload: 0.07474}]
     args.payload: 0.04447
     args.seed: 220
@@ -502,7 +502,7 @@
     rig.camera_fps_max: 58.9
     rig.accel_noise_pp: [4.807, 4.807, 4.807]
     rig.accel_bias_std: 0.0615
-    rig.voltage_profile: [1.246, 1.108, 11.39, 0]
+    args.voltage_profile: [1.246, 1.108, 11.39, 0]
     rig.disturbances: [{kind: halt, t: 3.979, duration: 1.937}]
     args.payload: 0.06292
     args.seed: 221
@@ -526,7 +526,7 @@
     rig.camera_fps_max: 33.54
     rig.accel_noise_pp: [5.222, 5.222, 5.222]
     rig.accel_bias_std: 0.07714
-    rig.voltage_profile: [1.181, 1.052, 6.491, 0, 8.249, -2.166, 13.57, 0]
+    args.voltage_profile: [1.181, 1.052, 6.491, 0, 8.249, -2.166, 13.57, 0]
     rig.disturbances: []
     args.payload: 0.05184
     args.seed: 222
@@ -550,7 +550,7 @@
     rig.camera_fps_max: 56.29
     rig.accel_noise_pp: [4.78, 4.78, 4.78]
     rig.accel_bias_std: 0.05945
-    rig.voltage_profile: [0.8531, 1.605, 4.806, 2.094, 7.709, 2.827, 11.63, 3.454, 14.38, 0]
+    args.voltage_profile: [0.8531, 1.605, 4.806, 2.094, 7.709, 2.827, 11.63, 3.454, 14.38, 0]
     rig.disturbances: []
     args.payload: 0.02426
     args.seed: 223
@@ -574,7 +574,7 @@
     rig.camera_fps_max: 40.79
     rig.accel_noise_pp: [3.55, 3.55, 3.55]
     rig.accel_bias_std: 0.08585
-    rig.voltage_profile: [1.064, 2.665, 6.039, 0, 7.671, -2.5, 13.5, 0]
+    args.voltage_profile: [1.064, 2.665, 6.039, 0, 7.671, -2.5, 13.5, 0]
     rig.disturbances: []
     args.payload: 0.08424
     args.seed: 224
@@ -598,7 +598,7 @@
     rig.camera_fps_max: 58.82
     rig.accel_noise_pp: [4.332, 4.332, 4.332]
     rig.accel_bias_std: 0.06915
-    rig.voltage_profile: [1.424, 1.535, 6.711, 0, 8.874, -2.696, 13.76, 0]
+    args.voltage_profile: [1.424, 1.535, 6.711, 0, 8.874, -2.696, 13.76, 0]
     rig.disturbances: []
     args.payload: 0.04991
     args.seed: 225
@@ -622,7 +622,7 @@
     rig.camera_fps_max: 45.75
     rig.accel_noise_pp: [4.179, 4.179, 4.179]
     rig.accel_bias_std: 0.08185
-    rig.voltage_profile: [1.209, 1.205, 8.597, 0]
+    args.voltage_profile: [1.209, 1.205, 8.597, 0]
     rig.disturbances: []
     args.payload: 0.06529
     args.seed: 226
@@ -646,7 +646,7 @@
     rig.camera_fps_max: 57.04
     rig.accel_noise_pp: [5.53, 5.53, 5.53]
     rig.accel_bias_std: 0.08891
-    rig.voltage_profile: [1.012, 1.219, 8.592, 0]
+    args.voltage_profile: [1.012, 1.219, 8.592, 0]
     rig.disturbances: []
     args.payload: 0.01546
     args.seed: 227
@@ -670,7 +670,7 @@
     rig.camera_fps_max: 41.33
     rig.accel_noise_pp: [4.552, 4.552, 4.552]
     rig.accel_bias_std: 0.05552
-    rig.voltage_profile: [1.238, 1.895, 8.679, 0]
+    args.voltage_profile: [1.238, 1.895, 8.679, 0]
     rig.disturbances: [{kind: push, t: 11.8, impulse: 0.1802, duration: 0.02}]
     args.payload: 0.06013
     args.seed: 228
@@ -694,7 +694,7 @@
     rig.camera_fps_max: 31.51
     rig.accel_noise_pp: [5.747, 5.747, 5.747]
     rig.accel_bias_std: 0.05489
-    rig.voltage_profile: [1.406, -1.809, 8.962, 0]
+    args.voltage_profile: [1.406, -1.809, 8.962, 0]
     rig.disturbances: []
     args.payload: 0.05881
     args.seed: 229
@@ -718,7 +718,7 @@
     rig.camera_fps_max: 31.12
     rig.accel_noise_pp: [4.891, 4.891, 4.891]
     rig.accel_bias_std: 0.09571
-    rig.voltage_profile: [1.388, 2.561, 8.061, 0]
+    args.voltage_profile: [1.388, 2.561, 8.061, 0]
     rig.disturbances: [{kind: payload, t: 11.3, payload: 0.0532}]
     args.payload: 0.01008
     args.seed: 230
@@ -742,7 +742,7 @@
     rig.camera_fps_max: 55.74
     rig.accel_noise_pp: [6.545, 6.545, 6.545]
     rig.accel_bias_std: 0.0788
-    rig.voltage_profile: [1.352, 2.823, 6.114, -2.526, 10.49, 0]
+    args.voltage_profile: [1.352, 2.823, 6.114, -2.526, 10.49, 0]
     rig.disturbances: []
     args.payload: 0.04295
     args.seed: 231
@@ -766,7 +766,7 @@
     rig.camera_fps_max: 39.72
     rig.accel_noise_pp: [4.406, 4.406, 4.406]
     rig.accel_bias_std: 0.05049
-    rig.voltage_profile: [1.175, -2.221, 6.535, 0]
+    args.voltage_profile: [1.175, -2.221, 6.535, 0]
     rig.disturbances: []
     args.payload: 0.05251
     args.seed: 232
@@ -790,7 +790,7 @@
     rig.camera_fps_max: 40.15
     rig.accel_noise_pp: [4.588, 4.588, 4.588]
     rig.accel_bias_std: 0.07845
-    rig.voltage_profile: [1.203, -2.205, 8.597, 0]
+    args.voltage_profile: [1.203, -2.205, 8.597, 0]
     rig.disturbances: []
     args.payload: 0.07586
     args.seed: 233
@@ -814,7 +814,7 @@
     rig.camera_fps_max: 53.02
     rig.accel_noise_pp: [3.564, 3.564, 3.564]
     rig.accel_bias_std: 0.07187
-    rig.voltage_profile: [1.303, 2.054, 10.73, 0]
+    args.voltage_profile: [1.303, 2.054, 10.73, 0]
     rig.disturbances: [{kind: payload, t: 14.45, payload: 0.08457}]
     args.payload: 0.05272
     args.seed: 234
@@ -838,7 +838,7 @@
     rig.camera_fps_max: 33.11
     rig.accel_noise_pp: [6.189, 6.189, 6.189]
     rig.accel_bias_std: 0.07738
-    rig.voltage_profile: [0.843, 1.472, 10.64, 0]
+    args.voltage_profile: [0.843, 1.472, 10.64, 0]
     rig.disturbances: [{kind: payload, t: 13.92, payload: 0.009685}]
     args.payload: 0.03535
     args.seed: 235
@@ -862,7 +862,7 @@
     rig.camera_fps_max: 45.21
     rig.accel_noise_pp: [5.865, 5.865, 5.865]
     rig.accel_bias_std: 0.08133
-    rig.voltage_profile: [1.018, 1.014, 4.549, 1.366, 8.363, 1.646, 11.56, 2.888, 14.94, 0]
+    args.voltage_profile: [1.018, 1.014, 4.549, 1.366, 8.363, 1.646, 11.56, 2.888, 14.94, 0]
     rig.disturbances: []
     args.payload: 0.0202
     args.seed: 236

@@ -1,14 +1,17 @@
 # The robustness sweep of issue 19: the predictors of pipelines/thesis/compare_predictors.yaml
 # (same node and eval names) on rig variants they were not tuned on. Unlike the thesis's
 # pipeline, every predictor gets the measured motor voltage (`voltage: rig/voltage`): a
-# variant's scenario (rig.voltage_profile, rig.disturbances) is not known to them in advance;
-# and each gets the camera's deflection (the delayed truth their guards watch).
+# variant's scenario (args.voltage_profile, rig.disturbances) is not known to them in advance,
+# unless `--set args.voltage_lookahead=schedule` tells them the profile as a planned drive
+# (the disturbances never); and each gets the camera's deflection (the delayed truth their
+# guards watch).
 # The variants are the cases of tuning.yaml (12, may be tuned on) and evaluation.yaml (36,
 # only measured), written by scripts/make-rig-variants.py; results in docs/results/robustness.md.
 #
 #   python3 scripts/make-rig-variants.py      # rewrites tuning.yaml and evaluation.yaml (fixed seeds)
 #   tipcast sweep pipelines/robustness/predictors.yaml --cases pipelines/robustness/evaluation.yaml \
 #       --jobs 2 --out DIR                    # DIR/summary.md, DIR/distribution.csv
+#   tipcast sweep ... --set args.voltage_lookahead=schedule ...   # the same, the drive planned
 #   tipcast run pipelines/robustness/predictors.yaml --set rig.first_mode_frequency=1.5 ...   # one variant
 name: robustness_predictors
 clock: fast
@@ -21,10 +24,13 @@ args:
   horizon: 0.15
   step_start: 1.0
   step_duration: 10.0
+  voltage_profile: []       # the scenario's drive [t0, V0, t1, V1, ...]; empty: the step
+  voltage_lookahead: hold   # what the predictors assume over their horizon (hold or schedule)
 nodes:
   rig:
     kind: rig.mflm
-    params: {voltage: "${voltage}", payload: "${payload}", step_start: "${step_start}", step_duration: "${step_duration}"}
+    params: {voltage: "${voltage}", payload: "${payload}", step_start: "${step_start}", step_duration: "${step_duration}",
+             voltage_profile: "${voltage_profile}"}
   accel:
     kind: signal.accel_calibration
     inputs: {raw: rig/accel}
@@ -60,6 +66,8 @@ nodes:
       payload: "${payload}"
       step_start: "${step_start}"
       step_duration: "${step_duration}"
+      voltage_profile: "${voltage_profile}"
+      voltage_lookahead: "${voltage_lookahead}"
     inputs: {camera: camera/deflection, voltage: rig/voltage}
   ekf3_mbp:
     kind: predict.ekf_model_based
@@ -70,6 +78,8 @@ nodes:
       payload: "${payload}"
       step_start: "${step_start}"
       step_duration: "${step_duration}"
+      voltage_profile: "${voltage_profile}"
+      voltage_lookahead: "${voltage_lookahead}"
     inputs: {estimate: fusion3/estimate, voltage: rig/voltage, camera: camera/deflection}
   ekf4_mbp:
     kind: predict.ekf_model_based
@@ -80,6 +90,8 @@ nodes:
       payload: "${payload}"
       step_start: "${step_start}"
       step_duration: "${step_duration}"
+      voltage_profile: "${voltage_profile}"
+      voltage_lookahead: "${voltage_lookahead}"
     inputs: {estimate: fusion4/estimate, voltage: rig/voltage, camera: camera/deflection}
   modal:
     kind: predict.modal
@@ -89,6 +101,8 @@ nodes:
       payload: "${payload}"
       step_start: "${step_start}"
       step_duration: "${step_duration}"
+      voltage_profile: "${voltage_profile}"
+      voltage_lookahead: "${voltage_lookahead}"
     inputs: {accel: accel/accel, position: odometry/position, camera: camera/deflection, voltage: rig/voltage}
   eval_mbp:
     kind: eval.prediction_error

@@ -22,7 +22,7 @@
     rig.camera_fps_max: 37.83
     rig.accel_noise_pp: [5.964, 5.964, 5.964]
     rig.accel_bias_std: 0.06911
-    rig.voltage_profile: [0.834, 1.875, 5.411, 0, 7.62, -1.11, 13.46, 0]
+    args.voltage_profile: [0.834, 1.875, 5.411, 0, 7.62, -1.11, 13.46, 0]
     rig.disturbances: []
     args.payload: 0.02597
     args.seed: 101
@@ -46,7 +46,7 @@
     rig.camera_fps_max: 50.47
     rig.accel_noise_pp: [3.718, 3.718, 3.718]
     rig.accel_bias_std: 0.05266
-    rig.voltage_profile: [0.9233, -2.872, 8.018, 0]
+    args.voltage_profile: [0.9233, -2.872, 8.018, 0]
     rig.disturbances: []
     args.payload: 0.0507
     args.seed: 102
@@ -70,7 +70,7 @@
     rig.camera_fps_max: 43.01
     rig.accel_noise_pp: [3.503, 3.503, 3.503]
     rig.accel_bias_std: 0.09941
-    rig.voltage_profile: [1.407, 2.837, 11.33, 0]
+    args.voltage_profile: [1.407, 2.837, 11.33, 0]
     rig.disturbances: [{kind: push, t: 15.38, impulse: 0.224, duration: 0.02}]
     args.payload: 0.06325
     args.seed: 103
@@ -94,7 +94,7 @@
     rig.camera_fps_max: 36.8
     rig.accel_noise_pp: [4.73, 4.73, 4.73]
     rig.accel_bias_std: 0.09021
-    rig.voltage_profile: [0.9956, 1.857, 9.638, 0]
+    args.voltage_profile: [0.9956, 1.857, 9.638, 0]
     rig.disturbances: []
     args.payload: 0.000672
     args.seed: 104
@@ -118,7 +118,7 @@
     rig.camera_fps_max: 38.77
     rig.accel_noise_pp: [4.168, 4.168, 4.168]
     rig.accel_bias_std: 0.07491
-    rig.voltage_profile: [0.8642, -2.425, 5.927, 0]
+    args.voltage_profile: [0.8642, -2.425, 5.927, 0]
     rig.disturbances: []
     args.payload: 0.09852
     args.seed: 105
@@ -142,7 +142,7 @@
     rig.camera_fps_max: 35.06
     rig.accel_noise_pp: [4.922, 4.922, 4.922]
     rig.accel_bias_std: 0.08449
-    rig.voltage_profile: [1.337, 2.844, 7.19, -2.094, 12.64, 0]
+    args.voltage_profile: [1.337, 2.844, 7.19, -2.094, 12.64, 0]
     rig.disturbances: []
     args.payload: 0.07427
     args.seed: 106
@@ -166,7 +166,7 @@
     rig.camera_fps_max: 52.18
     rig.accel_noise_pp: [6.087, 6.087, 6.087]
     rig.accel_bias_std: 0.08205
-    rig.voltage_profile: [1.25, 3.047, 11.09, 0]
+    args.voltage_profile: [1.25, 3.047, 11.09, 0]
     rig.disturbances: [{kind: payload, t: 13.75, payload: 0.002955}]
     args.payload: 0.09857
     args.seed: 107
@@ -190,7 +190,7 @@
     rig.camera_fps_max: 55.4
     rig.accel_noise_pp: [3.369, 3.369, 3.369]
     rig.accel_bias_std: 0.05447
-    rig.voltage_profile: [1.421, 2.052, 4.079, 2.797, 7.528, 2.878, 10.33, 3.182, 14, 0]
+    args.voltage_profile: [1.421, 2.052, 4.079, 2.797, 7.528, 2.878, 10.33, 3.182, 14, 0]
     rig.disturbances: []
     args.payload: 0.01492
     args.seed: 108
@@ -214,7 +214,7 @@
     rig.camera_fps_max: 32.81
     rig.accel_noise_pp: [4.206, 4.206, 4.206]
     rig.accel_bias_std: 0.08422
-    rig.voltage_profile: [1.215, 2.21, 4.736, 2.458, 8.514, 2.864, 11.55, 2.914, 14.18, 0]
+    args.voltage_profile: [1.215, 2.21, 4.736, 2.458, 8.514, 2.864, 11.55, 2.914, 14.18, 0]
     rig.disturbances: []
     args.payload: 0.07221
     args.seed: 109
@@ -238,7 +238,7 @@
     rig.camera_fps_max: 37.9
     rig.accel_noise_pp: [5.214, 5.214, 5.214]
     rig.accel_bias_std: 0.09018
-    rig.voltage_profile: [1.075, 1.841, 6.662, 0, 8.861, -1.995, 13.79, 0]
+    args.voltage_profile: [1.075, 1.841, 6.662, 0, 8.861, -1.995, 13.79, 0]
     rig.disturbances: []
     args.payload: 0.05778
     args.seed: 110
@@ -262,7 +262,7 @@
     rig.camera_fps_max: 43.72
     rig.accel_noise_pp: [5.695, 5.695, 5.695]
     rig.accel_bias_std: 0.08576
-    rig.voltage_profile: [1.426, 3.056, 13.33, 0]
+    args.voltage_profile: [1.426, 3.056, 13.33, 0]
     rig.disturbances: [{kind: halt, t: 5.004, duration: 2.317}]
     args.payload: 0.04461
     args.seed: 111
@@ -286,7 +286,7 @@
     rig.camera_fps_max: 39.66
     rig.accel_noise_pp: [4.246, 4.246, 4.246]
     rig.accel_bias_std: 0.05421
-    rig.voltage_profile: [0.9161, 2.683, 10.08, 0]
+    args.voltage_profile: [0.9161, 2.683, 10.08, 0]
     rig.disturbances: []
     args.payload: 0.007946
     args.seed: 112

@@ -366,7 +366,7 @@ TEST(CliSweepRobustness, TheCasesFilesAreWhatTheScriptWrites) {
       EXPECT_LE(v, range.second * (1 + 1e-3)) << c.name << " " << key;
     }
     EXPECT_EQ(set["args.payload"], set["rig.payload"]) << c.name << ": the predictors are told the starting payload";
-    EXPECT_TRUE(set.count("rig.voltage_profile") && set.count("rig.disturbances")) << c.name;
+    EXPECT_TRUE(set.count("args.voltage_profile") && set.count("rig.disturbances")) << c.name;
   }
 }
 
