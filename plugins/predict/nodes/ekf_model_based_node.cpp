@@ -16,6 +16,12 @@
 // 5.2.1), so its horizon is the beam's free response alone. (D.14's listing adds the
 // modelled increments in type 3 as well; the text's definition is followed.)
 // The variance is Phi00^2 var(w): the estimate carries no covariance of w'.
+// `preset: FILE` (an identified preset, `tipcast identify rig --out FILE`; empty: the thesis's
+// constants): the platform model run ahead takes its motor, vehicle, beam and payload
+// sections (read as model.mflm reads them), Phi and S the first mode of its `modal:` section
+// (frequency, damping, forcing_gain; each absent or 0: D.12's frequency, 0.0135, eq. 3.128's
+// m / M). The pipeline's own `payload` wins over the preset's. A bad preset is refused
+// naming FILE:LINE:COL.
 // The prediction guard (prediction_guard.hpp, `guard`, default true) scores the predictions
 // against the delayed truth (the `camera` frames) and falls back to zero or the recent damped
 // oscillation when the model explains it worse, bounds |w| (D.14's free response cannot run
@@ -49,7 +55,8 @@ class EkfModelBased final : public Node {
     guard_.declare(spec);
   }
 
-  void configure(ConfigureContext&) override {
+  void configure(ConfigureContext& ctx) override {
+    schedule_.load_preset(ctx, params_.preset);
     forcing_.configure(schedule_);
     phi_ = forcing_.horizon().transition(forcing_.horizon().horizon());
     guard_.configure();
@@ -67,7 +74,8 @@ class EkfModelBased final : public Node {
   }
 
   void process(Context& ctx) override {
-    check_d12_mass(ctx, mass_checked_, schedule_.run.beam_and_payload(), "check `payload`");
+    if (schedule_.first_mode.frequency <= 0)  // D.12 gives the frequency
+      check_d12_mass(ctx, mass_checked_, schedule_.run.beam_and_payload(), "check `payload`");
     handle(ctx);
     silence_.input(ctx, schedule_.run.warn_after, kWaitingFor);
   }

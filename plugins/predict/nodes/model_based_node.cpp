@@ -14,6 +14,13 @@
 // with w_model the thesis's model (eq. 3.48 and 3.128) run ahead with the known input
 // (`drive`: the voltage step or the drive cycle). Predictions are made at each displacement sample (or each camera frame without it).
 //
+// `preset: FILE` (an identified preset, `tipcast identify rig --out FILE`; empty: the thesis's
+// constants): the model run ahead takes its motor, vehicle, beam and payload sections (read
+// as model.mflm reads them); where its `modal:` section gives the beam's first mode
+// (frequency, damping, forcing_gain), w_model is that mode driven by the model's platform
+// acceleration instead of the thesis's beam (ForcingTracker::model_change). The pipeline's
+// own `payload` wins over the preset's. A bad preset is refused naming FILE:LINE:COL.
+//
 // The prediction guard (prediction_guard.hpp, `guard`, default true) scores these
 // predictions against the camera frames that arrive later and falls back to zero or the
 // recent damped oscillation when the model explains them worse, bounds |w| and makes the
@@ -48,7 +55,8 @@ class ModelBased final : public Node {
     guard_.declare(spec);
   }
 
-  void configure(ConfigureContext&) override {
+  void configure(ConfigureContext& ctx) override {
+    schedule_.load_preset(ctx, params_.preset);
     forcing_.configure(schedule_);
     guard_.configure();
   }
@@ -59,7 +67,8 @@ class ModelBased final : public Node {
   Metrics metrics() const override { return guard_.metrics(); }
 
   void process(Context& ctx) override {
-    check_d12_mass(ctx, mass_checked_, schedule_.run.beam_and_payload(), "check `payload`");
+    if (schedule_.first_mode.frequency <= 0)  // D.12 gives the frequency
+      check_d12_mass(ctx, mass_checked_, schedule_.run.beam_and_payload(), "check `payload`");
     handle(ctx);
     silence_.input(ctx, schedule_.run.warn_after, kWaitingFor);
   }
@@ -110,8 +119,7 @@ class ModelBased final : public Node {
 
   void predict(Context& ctx, Time t, double dlate) {
     const Time target = t + seconds_to_time(forcing_.horizon().horizon());
-    const double change = forcing_.model_deflection(target) - forcing_.model_deflection(t);
-    forcing_.forget_before(t);
+    const double change = forcing_.model_change(t, target);
     ctx.publish(prediction_out_, t, guard_.guard(ctx, t, target, dlate + change, 0.0));
     silence_.published();
   }

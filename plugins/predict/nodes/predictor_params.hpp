@@ -42,21 +42,33 @@ struct PredictorParams {
   double beam_and_payload() const { return models::kD12BeamMass + payload; }
 };
 
-/// predict.model_based's own: how much displacement it keeps.
+/// The `preset` of the predictors that run the thesis's model ahead (predict.model_based,
+/// predict.ekf_model_based): what it reads is ModelAheadParams::load_preset's
+/// (predictor_support.hpp).
+inline constexpr const char* kModelAheadPresetText =
+    "identified preset (tipcast identify rig --out FILE): the model run ahead takes its "
+    "motor, vehicle, beam and payload sections (as model.mflm), the beam's horizon its `modal:` section's frequency, "
+    "damping and forcing_gain; parameters set here win; empty: the thesis's constants";
+
+/// predict.model_based's own: how much displacement it keeps, a preset file.
 struct ModelBasedParams {
   double history = 0.5;  ///< s
+  std::string preset;    ///< a preset file; empty: the thesis's constants
 
   static void describe(FieldList<ModelBasedParams>& f) {
     f.field(&ModelBasedParams::history, "history", "displacement kept to carry a late frame to now").unit("s").range(0.01, 10);
+    f.field(&ModelBasedParams::preset, "preset", kModelAheadPresetText).path();
   }
 };
 
-/// predict.ekf_model_based's own: which of the thesis's EKF predictors it is.
+/// predict.ekf_model_based's own: which of the thesis's EKF predictors it is, a preset file.
 struct EkfModelBasedParams {
   std::int64_t type = 4;
+  std::string preset;  ///< a preset file; empty: the thesis's constants
 
   static void describe(FieldList<EkfModelBasedParams>& f) {
     f.field(&EkfModelBasedParams::type, "type", "EKF type: 4 adds the modelled input over the horizon, 3 does not").range(3, 4);
+    f.field(&EkfModelBasedParams::preset, "preset", kModelAheadPresetText).path();
   }
 };
 

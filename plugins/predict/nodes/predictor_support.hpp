@@ -4,6 +4,12 @@
 // (tipcast/models/voltage_schedule.hpp): `drive: step`, the step of `voltage` from
 // `step_start` for `step_duration`; `drive: cycle`, the repeating drive cycle of
 // tipcast/models/drive_cycle.hpp.
+//
+// `preset: FILE` (ModelAheadParams::load_preset; empty: the thesis's constants, as before): the
+// model run ahead takes the preset's model sections (motor, vehicle, beam, payload: read by
+// models::load_preset_file, as model.mflm reads them), the beam's horizon the first mode of its
+// `modal:` section (frequency, damping, forcing_gain; each 0 or absent: the thesis's). Parameters
+// the pipeline sets (payload) win over the preset's.
 #pragma once
 
 #include <cmath>
@@ -13,20 +19,49 @@
 
 #include "predictor_params.hpp"
 #include "tipcast/models/beam.hpp"
+#include "tipcast/models/model_preset.hpp"
+#include "tipcast/models/param_preset.hpp"
 #include "tipcast/models/voltage_schedule.hpp"
 #include "tipcast/sdk/node.hpp"
 #include "tipcast/predict/horizon.hpp"
+#include "tipcast/predict/modal_filter.hpp"
 #include "tipcast/predict/prediction_guard.hpp"
 
 namespace tipcast::predict {
 
+/// A preset's `modal:` section as predict.modal reads it: the keys are its node's and its
+/// filter's parameters (read_preset_section refuses any other), so it is read through both
+/// descriptions, whatever part of it a reader uses. (modal_node.cpp's ModalPresetFields is
+/// the same two structs.)
+struct ModalSectionFields {
+  ModalNodeParams node;
+  ModalFilterParams filter;
+
+  static void describe(FieldList<ModalSectionFields>& f) {
+    f.fields_of(&ModalSectionFields::node);
+    f.fields_of(&ModalSectionFields::filter);
+  }
+};
+
+/// The beam's first mode a preset gives: w'' + 2 zeta omega w' + omega^2 w = g a. Each 0:
+/// the thesis's (D.12's frequency, zeta 0.0135, eq. 3.128's m / M).
+struct FirstMode {
+  double frequency = 0.0;     ///< omega, rad/s
+  double damping = 0.0;       ///< zeta
+  double forcing_gain = 0.0;  ///< g
+  bool given() const { return frequency > 0 || damping > 0 || forcing_gain > 0; }
+};
+
 /// The parameters of the predictors that run the thesis's model ahead (predict.model_based,
 /// predict.ekf_model_based): the beam's horizon (`horizon`, runtime; `grid`), the run's
-/// voltage schedule, the payload and warn_after. Three described groups, declared together.
+/// voltage schedule, the payload and warn_after. Three described groups, declared together;
+/// with a preset (load_preset), the model's constants and the beam's first mode it gives.
 struct ModelAheadParams {
   BeamHorizonParams beam;            ///< horizon, grid (omega, zeta, kappa: computed, beam_params())
   models::VoltageSchedule schedule;  ///< voltage, step_start, step_duration, drive
   PredictorParams run;               ///< payload, warn_after
+  std::optional<models::MflmParams> model;  ///< the preset's model constants; none: the thesis's
+  FirstMode first_mode;                     ///< the preset's `modal:` first mode; 0s: the thesis's
 
   void declare(NodeSpec& spec) {
     spec.params(beam, "horizon");
@@ -34,22 +69,62 @@ struct ModelAheadParams {
     spec.params(run, "predictor");
   }
 
+  /// Reads the preset file `preset` (a path, relative to the pipeline's folder, or a preset's
+  /// name: models::resolve_preset) at configure time; nothing when empty.
+  ///  - model: its motor, vehicle, beam and payload sections, by models::load_preset_file (the
+  ///    reader model.mflm uses, so both read one preset the same way). `payload` is also this
+  ///    node's parameter: the preset's fills it when the pipeline does not set it.
+  ///  - first_mode: its `modal:` section's frequency, damping and forcing_gain. Of the
+  ///    sections an identified preset holds, that is the one giving the beam's physical first
+  ///    mode in the form the horizon integrates (eq. 3.128: w'' + 2 zeta omega w' + omega^2 w =
+  ///    g a, BeamHorizonParams' omega, zeta, kappa), each value checked against its reader's
+  ///    range (identify clamps a fit outside it: a negative damping would make the horizon's
+  ///    free response grow) and 0 meaning the prior, as in predict.modal. `identified:` is
+  ///    the fit's report (value, standard error, unit; read by no node, values unchecked),
+  ///    `fusion:` has fusion.ekf's beam_frequency and beam_damping but no forcing gain, and
+  ///    `beam:` is model.mflm's material and geometry (E, b, h, L, rho, D), not the first
+  ///    mode identified on the rig.
+  /// Throws ConfigError naming `preset`, its message "FILE:LINE:COL: ..." (the shared readers').
+  void load_preset(ConfigureContext& ctx, const std::string& preset) {
+    if (preset.empty()) return;
+    try {
+      const std::string path = models::resolve_preset(preset, ctx.pipeline_dir());
+      const models::ModelPreset read = models::load_preset_file(path);
+      if (auto problem = read.values.validate()) throw std::runtime_error(path + ": " + problem->field + ": " + problem->message);
+      // `payload` is this node's parameter too: read again through its description (its
+      // range, FILE:LINE:COL), it fills the parameter when the pipeline does not set it.
+      PredictorParams from_preset;
+      for (const auto& name : models::read_preset_section(path, "payload", from_preset))
+        if (!ctx.is_given(name)) ctx.set_param(name, fields_of<PredictorParams>().find(name)->get(from_preset));
+      model = read.values;
+      ModalSectionFields modal;
+      models::read_preset_section(path, "modal", modal, "predict.modal");
+      first_mode = {modal.node.frequency, modal.node.damping, modal.node.forcing_gain};
+    } catch (const ConfigError&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw ConfigError(e.what(), "preset");
+    }
+  }
+
+  /// The model run ahead: the thesis's constants (or the preset's) with the payload.
   models::MflmParams model_params() const {
-    models::MflmParams p;
+    models::MflmParams p = model.value_or(models::MflmParams{});
     p.beam.payload = run.payload;
     return p;
   }
 
   /// The beam as the thesis models it: D.12's frequency for beam + payload, zeta 0.0135,
-  /// eq. 3.128's forcing m / M; the grid and horizon as given.
+  /// eq. 3.128's forcing m / M (of the preset's beam, when it gives one); the preset's first
+  /// mode replaces each where it gives it. The grid and horizon as given.
   BeamHorizonParams beam_params() const {
-    models::BeamParams b;
+    models::BeamParams b = model ? model->beam : models::BeamParams{};
     b.payload = run.payload;
     const auto eq = models::beam_equation(b);
     BeamHorizonParams h = beam;
-    h.omega = models::d12_natural_frequency(run.beam_and_payload());
-    h.zeta = 0.0135;
-    h.kappa = eq.forcing_mass / eq.modal_mass;
+    h.omega = first_mode.frequency > 0 ? first_mode.frequency : models::d12_natural_frequency(run.beam_and_payload());
+    h.zeta = first_mode.damping > 0 ? first_mode.damping : 0.0135;
+    h.kappa = first_mode.forcing_gain > 0 ? first_mode.forcing_gain : eq.forcing_mass / eq.modal_mass;
     return h;
   }
 };
@@ -136,17 +211,22 @@ class ForcingTracker {
     planned_ = p.schedule.voltage_function();
     follow_schedule_ = p.run.follows_schedule();
     lookahead_.emplace(p.model_params(), planned_, p.beam.grid);
+    first_mode_ = p.first_mode.given();
+    mode_x_ = Vec2::Zero();
+    mode_k_ = 0;
     rebuild(p);
   }
   /// After a horizon change: the same model, a new horizon.
   void rebuild(const ModelAheadParams& p) {
     horizon_.emplace(p.beam_params());
+    phi_h_ = horizon_->transition(horizon_->horizon());
     grid_ = p.beam.grid;
     k_.reset();
   }
   /// S for the window starting at the grid point at or before t.
-  const Vec2& forcing_at(Time t) {
-    const auto k = static_cast<std::size_t>(std::max(0.0, std::floor(time_to_seconds(t) / grid_)));
+  const Vec2& forcing_at(Time t) { return forcing_at_step(step_of(t)); }
+  /// S for the window starting at grid point k.
+  const Vec2& forcing_at_step(std::size_t k) {
     if (!k_ || k < *k_ || k > *k_ + horizon_->steps()) {
       std::deque<double> window;
       for (std::size_t i = 0; i < horizon_->steps(); ++i) window.push_back(lookahead_->acceleration(k + i));
@@ -159,6 +239,24 @@ class ForcingTracker {
     }
     lookahead_->forget_before(*k_);
     return horizon_->forcing();
+  }
+  /// The change of the modelled deflection over the horizon from t (predict.model_based's
+  /// D.13 increment): the thesis's model's, w_model(t + h) - w_model(t) (model_deflection);
+  /// with a preset's first mode (ModelAheadParams::first_mode), that mode's instead, driven
+  /// by the model's platform acceleration: [Phi(h) x(k) + S(k)](0) - x(k)(0), x(k) the mode's
+  /// state at t's grid point k (the modelled run from rest), S(k) the forced response over
+  /// the horizon (forcing_at). Drops the model's points before t.
+  double model_change(Time t, Time target) {
+    if (!first_mode_) {
+      const double change = model_deflection(target) - model_deflection(t);
+      forget_before(t);
+      return change;
+    }
+    // The mode's state moves forward only (a time before the last one's step takes that step).
+    for (const std::size_t k = step_of(t); mode_k_ < k; ++mode_k_)
+      mode_x_ = horizon_->phi() * mode_x_ + horizon_->gamma() * lookahead_->acceleration(mode_k_);
+    const Vec2 ahead = phi_h_ * mode_x_ + forcing_at_step(mode_k_);
+    return ahead(0) - mode_x_(0);
   }
   /// The modelled deflection at time t (grid point at or before).
   double model_deflection(Time t) {
@@ -188,6 +286,9 @@ class ForcingTracker {
   BeamHorizon& horizon() { return *horizon_; }
 
  private:
+  /// The grid point at or before t.
+  std::size_t step_of(Time t) const { return static_cast<std::size_t>(std::max(0.0, std::floor(time_to_seconds(t) / grid_))); }
+
   std::optional<ModelLookahead> lookahead_;
   std::optional<BeamHorizon> horizon_;
   std::optional<std::size_t> k_;
@@ -196,6 +297,11 @@ class ForcingTracker {
   ModelLookahead::Schedule planned_;
   bool follow_schedule_ = false;
   double grid_ = 1e-3;
+  Mat2 phi_h_ = Mat2::Identity();  // Phi over the horizon
+  // predict.model_based with a preset's first mode: that mode's modelled state at grid point mode_k_.
+  bool first_mode_ = false;
+  Vec2 mode_x_ = Vec2::Zero();
+  std::size_t mode_k_ = 0;
 };
 
 }  // namespace tipcast::predict

@@ -123,10 +123,14 @@ TEST(PredictParams, NamesDefaultsRangesAndRuntimeFlagsAreThoseBefore) {
   };
   tipcast_test::expect_schema_pinned(
       "predict.modal", plus(plus(plus(plus(schedule_before(false), kModalBefore), kGuard), kModalIssue19), kPlanned19));
+  // Issue 19's identified preset on the two that run the thesis's model ahead (empty: none).
+  const std::vector<Pinned> kModelAheadPreset19 = {{"preset", std::string(), std::nullopt, std::nullopt, ""}};
   tipcast_test::expect_schema_pinned(
-      "predict.model_based", plus(plus(plus(schedule_before(true), {{"history", 0.5, 0.01, 10, "s"}}), kGuard), kPlanned19));
+      "predict.model_based",
+      plus(plus(plus(plus(schedule_before(true), {{"history", 0.5, 0.01, 10, "s"}}), kGuard), kPlanned19), kModelAheadPreset19));
   tipcast_test::expect_schema_pinned(
-      "predict.ekf_model_based", plus(plus(plus(schedule_before(true), {{"type", std::int64_t{4}, 3, 4, ""}}), kGuard), kPlanned19));
+      "predict.ekf_model_based",
+      plus(plus(plus(plus(schedule_before(true), {{"type", std::int64_t{4}, 3, 4, ""}}), kGuard), kPlanned19), kModelAheadPreset19));
 }
 
 TEST(PredictParams, TheLibrarysModalFilterParamsAreTheNodesDefaults) {
