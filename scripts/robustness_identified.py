@@ -131,11 +131,17 @@ def main() -> int:
                     help="the drive's args.seed is the case's plus this (default 1000; not 0)")
     ap.add_argument("--drive-duration", type=float, default=None, help="simulated seconds of the drive (default the file's)")
     ap.add_argument("--duration", type=float, default=None, help="simulated seconds of each predictor run")
+    ap.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
+                    help="an override for every predictor run, as tipcast sweep --set (repeatable; e.g. "
+                         "args.voltage_lookahead=schedule: the planned drive); not for the drives")
     ap.add_argument("--tipcast", default=os.environ.get("TIPCAST", str(ROOT / "build/bin/tipcast")),
                     help="the tipcast binary (default $TIPCAST or build/bin/tipcast)")
     ap.add_argument("--keep-recordings", action="store_true", help="keep the drives' recordings (about 35 MB each)")
     ap.add_argument("--quiet", action="store_true", help="no progress lines")
     a = ap.parse_args()
+    for kv in a.sets:
+        if "=" not in kv or kv.startswith("="):
+            fail_usage(f"--set {kv}: expected KEY=VALUE")
     if not 1 <= a.jobs <= 256:
         fail_usage("--jobs must be 1 to 256")
     if a.seed_offset == 0:
@@ -188,6 +194,8 @@ def main() -> int:
              "--out", str(out / "sweep")]
     if a.duration is not None:
         sweep += ["--duration", str(a.duration)]
+    for kv in a.sets:
+        sweep += ["--set", kv]
     if a.quiet:
         sweep.append("--quiet")
     log(f"predictors on {len(identified)} cases: {' '.join(sweep)}")
