@@ -148,6 +148,30 @@ TEST(ModelAheadPreset, EkfModelBasedTakesThePresetsModelAndFirstMode) {
   EXPECT_GT(largest_difference, 1e-3) << "the preset's beam is not the thesis's: 11 against 16.07 rad/s";
 }
 
+/// A preset without a first mode but with another beam (shorter and denser: another mass):
+/// the model run ahead has that beam, the horizon D.12's frequency and 0.0135 with eq.
+/// 3.128's forcing m / M of that beam with the 30 g payload.
+TEST(ModelAheadPreset, APresetsBeamWithoutAFirstModeGivesTheHorizonItsForcing) {
+  tipcast_test::TempDir dir;
+  const auto preset = (dir / "beam.yaml").string();
+  tipcast_test::write_file(preset, "beam:\n  beam_length: 0.45\n  density: 9000\n");
+  const Observed o = run_ekf({{"beam", "type: 4, payload: 0.03, preset: " + preset}});
+  ASSERT_TRUE(o.result.ok) << o.result.error;
+  const models::MflmParams p = models::load_preset_file(preset).values;
+  models::BeamParams b = p.beam;
+  b.payload = 0.03;
+  const auto eq = models::beam_equation(b);
+  ASSERT_GT(std::abs(eq.forcing_mass / eq.modal_mass - thesis_kappa(0.03)), 0.02) << "another beam mass, another m / M";
+  Reference r(p, 0.03, models::d12_natural_frequency(models::kD12BeamMass + 0.03), 0.0135, eq.forcing_mass / eq.modal_mass);
+  const auto& a = o.topic("beam/prediction");
+  ASSERT_EQ(a.size(), 150u);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const double w = 0.005 * std::sin(2 * M_PI * 2.0 * (i + 1) * 0.01);
+    const Vec2 x = r.horizon.transition(r.horizon.horizon()) * Vec2(w, 0.0) + naive_forcing(r.horizon, r.model, step_of(a[i].t));
+    ASSERT_NEAR(a[i].as<Prediction>().value, x(0), 1e-12) << i;
+  }
+}
+
 /// Type 3 carries the estimate by the free response alone: Phi of the preset's frequency and
 /// damping (the forcing gain and the model do not enter).
 TEST(ModelAheadPreset, EkfType3CarriesTheEstimateByThePresetsFreeResponse) {
