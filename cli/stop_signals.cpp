@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <csignal>
 #include <cstring>
+#include <future>
 #include <stdexcept>
 #include <string>
 
@@ -66,12 +67,6 @@ extern "C" {
 
 void restore_start_signal_mask() { pthread_sigmask(SIG_SETMASK, &g_mask_at_start, nullptr); }
 
-bool stop_signals_blocked_in_thread() {
-  sigset_t now;
-  pthread_sigmask(SIG_BLOCK, nullptr, &now);
-  return sigismember(&now, SIGINT) == 1 && sigismember(&now, SIGTERM) == 1;
-}
-
 void install_stop_signal_handlers() {
   if (g_wake_pipe[0] < 0 && pipe2(g_wake_pipe, O_CLOEXEC | O_NONBLOCK) != 0) {
     throw std::runtime_error(std::string("cannot create the signal pipe: ") + std::strerror(errno));
@@ -95,9 +90,12 @@ void install_stop_signal_handlers() {
 int stop_signal_received() { return g_first_signal.load(); }
 
 StopSignalWatcher::StopSignalWatcher(std::function<void(int)> on_stop) {
-  thread_ = std::thread([this, on_stop = std::move(on_stop)] {
+  std::promise<void> unblocked;
+  std::future<void> ready = unblocked.get_future();
+  thread_ = std::thread([this, on_stop = std::move(on_stop), &unblocked] {
     const sigset_t set = stop_set();
     pthread_sigmask(SIG_UNBLOCK, &set, nullptr);  // requests pending since start-up arrive now
+    unblocked.set_value();  // from here a request is taken: the constructor returns
     pollfd fd{g_wake_pipe[0], POLLIN, 0};
     bool told = false;
     // Lives on after the request: a second one must still find an unblocked thread.
@@ -118,11 +116,16 @@ StopSignalWatcher::StopSignalWatcher(std::function<void(int)> on_stop) {
       }
     }
   });
+  ready.wait();
 }
 
 StopSignalWatcher::~StopSignalWatcher() {
   done_.store(true);
   thread_.join();
+  // The teardown after it (nodes, plugins, exit) must still hear a request: this thread
+  // takes them now, through the same handler (a second one still ends the process at once).
+  const sigset_t set = stop_set();
+  pthread_sigmask(SIG_UNBLOCK, &set, nullptr);
 }
 
 }  // namespace tipcast::cli

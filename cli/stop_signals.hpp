@@ -26,14 +26,12 @@ void install_stop_signal_handlers();
 /// threads started before main keep them blocked, so the kernel hands them to this one).
 void restore_start_signal_mask();
 
-/// Whether SIGINT and SIGTERM are both blocked in the calling thread.
-bool stop_signals_blocked_in_thread();
-
 /// The signal of the first stop request, 0 while there is none.
 int stop_signal_received();
 
 /// Calls `on_stop(signal)` on a thread of its own, once, when a stop request arrives while
-/// it lives (or has arrived before it was made).
+/// it lives (or has arrived before it was made). Once constructed it takes the requests; once
+/// destroyed, the thread that destroyed it does (the handler still counts them).
 class StopSignalWatcher {
  public:
   explicit StopSignalWatcher(std::function<void(int)> on_stop);
