@@ -89,18 +89,6 @@ namespace tipcast::predict {
 
 namespace {
 
-/// What a preset's `modal:` section may set: the node's and the filter's parameters, by
-/// their names (not `preset` itself).
-struct ModalPresetFields {
-  ModalNodeParams node;
-  ModalFilterParams filter;
-
-  static void describe(FieldList<ModalPresetFields>& f) {
-    f.fields_of(&ModalPresetFields::node);
-    f.fields_of(&ModalPresetFields::filter);
-  }
-};
-
 class Modal final : public Node {
  public:
   void setup(NodeSpec& spec) override {
@@ -164,9 +152,9 @@ class Modal final : public Node {
   void fill_from_preset(ConfigureContext& ctx) {
     try {
       const std::string path = models::resolve_preset(params_.preset, ctx.pipeline_dir());
-      ModalPresetFields values;
+      ModalSectionFields values;
       for (const auto& name : models::read_preset_section(path, "modal", values, "predict.modal")) {
-        if (!ctx.is_given(name)) ctx.set_param(name, fields_of<ModalPresetFields>().find(name)->get(values));
+        if (!ctx.is_given(name)) ctx.set_param(name, fields_of<ModalSectionFields>().find(name)->get(values));
       }
     } catch (const ConfigError&) {
       throw;
@@ -279,6 +267,7 @@ class Modal final : public Node {
       // The new filter predicts from its priors again: the guard judges afresh from its
       // first frame, and no start, stop or motion carries over the gap.
       framed_ = false;
+      frames_applied_ = 0;
       guard_.reset();
       moving_ = false;
       candidate_since_.reset();
@@ -299,13 +288,16 @@ class Modal final : public Node {
   }
 
   void note_transients(Context& ctx, double t, double u) {
-    if (measured_voltage_) {
+    // A linear profile's ramps change the voltage every step: no clean steps, so its changes
+    // are found as a measured voltage's are (a minimum step, held).
+    const bool stepwise = !measured_voltage_ && !(schedule_.profiled() && schedule_.profile_interpolation == "linear");
+    if (!stepwise) {
       note_measured_step(ctx, t, u);
     } else if (last_u_ && u != *last_u_) {  // the schedule's steps are clean: every change is one
       filter_->transient_until(t + params_.transient);
       announce(ctx, *last_u_, u);
     }
-    if (!measured_voltage_ || !last_u_) last_u_ = u;
+    if (stepwise || !last_u_) last_u_ = u;
     if (!filter_->started()) return;
     // Hysteresis: the estimate's own jitter at rest must not read as starts and stops.
     const double speed = std::abs(filter_->state()(ModalFilter::V));
@@ -364,7 +356,7 @@ class Modal final : public Node {
     const FrameResult r = filter_->camera(t_capture, z);
     if (r == FrameResult::applied) {
       guard_.observe(t_capture, z);  // the delayed truth the guard scores the predictions with
-      framed_ = true;
+      framed_ = ++frames_applied_ >= settle_frames();
     } else {
       drop_frame(ctx, r == FrameResult::duplicate ? "duplicate capture time" : "older than the history");
     }
@@ -425,7 +417,18 @@ class Modal final : public Node {
   ModalFilterParams filter_params_;    // the filter's own (the priors omega and gain computed)
   ModalGuardParams guard_params_;      // guard (off here by default), guard_window, ...
   PredictionGuard guard_{GuardParams{}};
-  bool framed_ = false;                // a camera frame applied: the guard judges from then on
+  // The filter settles on its first frames (its priors' w and bias give way to the camera's).
+  // With the beam identified (`frequency` given: a preset, say) the guard judges from the
+  // kSettleFrames-th applied frame on, not that settling, so the model predicts the first
+  // start it foresees. With D.12's priors only, it judges from the first frame, settling
+  // included: a model that has not settled within the camera's noise at rest is not trusted
+  // with the first start, which on a rig off D.12's table it foresees worse than zero (tuning
+  // set, planned drive: excusing the settling there takes modal's median skill from 0.276 to
+  // 0.314, its p90 from 0.469 to 0.664; with identified presets it takes 0.188 to 0.077).
+  static constexpr int kSettleFrames = 4;
+  int settle_frames() const { return params_.frequency > 0 ? kSettleFrames : 1; }
+  int frames_applied_ = 0;
+  bool framed_ = false;                // settled on the camera: the guard judges from then on
 
   std::optional<ModalFilter> filter_;
   ModelLookahead::Schedule schedule_fn_;

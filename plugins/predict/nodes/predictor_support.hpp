@@ -31,8 +31,7 @@ namespace tipcast::predict {
 
 /// A preset's `modal:` section as predict.modal reads it: the keys are its node's and its
 /// filter's parameters (read_preset_section refuses any other), so it is read through both
-/// descriptions, whatever part of it a reader uses. (modal_node.cpp's ModalPresetFields is
-/// the same two structs.)
+/// descriptions, whatever part of it a reader uses (predict.modal's fill_from_preset too).
 struct ModalSectionFields {
   ModalNodeParams node;
   ModalFilterParams filter;

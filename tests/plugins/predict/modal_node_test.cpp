@@ -108,9 +108,10 @@ TEST(ModalNode, TheSchedulesStepsAreAnnouncedAtTheirStepAsBefore) {
 
 /// The rig (rig.mflm with `rig_params`) through its sensors into predict.modal (`params`,
 /// `inputs`), scored against the rig's truth 0.15 s ahead, for `seconds`.
-Observed run_on_rig(const std::string& rig_params, const std::string& params, const std::string& inputs, double seconds = 8) {
+Observed run_on_rig(const std::string& rig_params, const std::string& params, const std::string& inputs, double seconds = 8,
+                    int seed = 1) {
   return run_pipeline("name: modal_rig\nclock: fast\nduration: " + std::to_string(seconds) +
-                      "\nseed: 1\nnodes:\n"
+                      "\nseed: " + std::to_string(seed) + "\nnodes:\n"
                       "  rig: {kind: rig.mflm, params: " + rig_params + "}\n"
                       "  accel: {kind: signal.accel_calibration, inputs: {raw: rig/accel}}\n"
                       "  odometry: {kind: odometry.encoder, inputs: {count: rig/encoder}}\n"
@@ -177,6 +178,37 @@ TEST(ModalNode, AMeasuredVoltageWithThePlannedProfileFollowsItOverTheHorizon) {
   EXPECT_EQ(events_with(planned, "modal: reversal: voltage 2.680000 -> -2.680000 V"), 1);
   EXPECT_GT(finite_predictions(planned), 3000u);
   EXPECT_LE(skill(planned), 0.5 * skill(held)) << "held " << skill(held) << ", planned " << skill(planned);
+}
+
+// A rig off D.12's table (tuning-04 of pipelines/robustness/tuning.yaml: 1.586 Hz, heavy
+// friction, a 35 fps camera; its seed), the drive known. With D.12's priors the guard judges the
+// filter's settling on its first frames and predicts zero until the model has shown itself in
+// motion (the start it foresees with the wrong period is worse than zero on such rigs); told
+// the beam's frequency (identified: a preset) it judges from the settled filter on, and the
+// model predicts the first start.
+TEST(ModalNode, WithTheFrequencyIdentifiedTheGuardDoesNotJudgeTheSettlingFrames) {
+  const std::string rig =
+      "{platform_mass: 1.219, torque_constant: 0.1122, emf_constant: 0.4425, backlash: 0.04132, rolling_static: 0.05047, "
+      "rolling_coulomb: 0.02915, rolling_viscous: 0.003171, first_mode_frequency: 1.586, damping_ratio: 0.02386, "
+      "camera_lag_mean: 0.074, camera_fps_min: 34.96, camera_fps_max: 36.8, voltage_profile: [1.0, 1.857, 4.0, 0]}";
+  const Observed priors = run_on_rig(rig, "{voltage_profile: [1.0, 1.857, 4.0, 0]}", kAllInputs, 4, 104);
+  const Observed identified = run_on_rig(rig, "{voltage_profile: [1.0, 1.857, 4.0, 0], frequency: 9.965}", kAllInputs, 4, 104);
+  ASSERT_TRUE(priors.result.ok) << priors.result.error;
+  ASSERT_TRUE(identified.result.ok) << identified.result.error;
+  EXPECT_EQ(events_with(priors, "exceeds zero's"), 1) << "the settling judged: zero until the model fits";
+  EXPECT_EQ(events_with(identified, "guard:"), 0);
+  EXPECT_LE(skill(identified), 0.15);
+  EXPECT_LE(skill(identified), 0.25 * skill(priors));
+}
+
+TEST(ModalNode, ALinearProfilesRampIsOneStartNotAnEventPerStep) {
+  // The schedule only (no voltage input): 0 V ramping to 2.5 V from 0.5 s to 2.5 s, held.
+  const std::string profile = "voltage_profile: [0.5, 0, 2.5, 2.5, 3.5, 2.5], profile_interpolation: linear";
+  const Observed o = run_on_rig("{" + profile + "}", "{" + profile + "}", "{accel: accel/accel, position: odometry/position}", 4);
+  ASSERT_TRUE(o.result.ok) << o.result.error;
+  EXPECT_GE(events_with(o, "modal: start: voltage"), 1);
+  EXPECT_LE(events_with(o, "modal: start: voltage") + events_with(o, "modal: stop: voltage"), 15)
+      << "at least start_step (0.2 V) a change: the 2.5 V ramp is a dozen steps at most, not 1000";
 }
 
 TEST(ModalNode, RunsWithoutAnAccelerometer) {
