@@ -9,8 +9,11 @@ For each case of CASES.yaml (the cases files of pipelines/robustness/, docs/cli.
   2. `tipcast identify rig` it to OUTDIR/NAME.preset.yaml (its --json table to NAME.identify.json);
   3. run the predictors (pipelines/robustness/predictors.yaml) on the case, the case's overrides
      plus `NODE.preset=OUTDIR/NAME.preset.yaml` for every node of the pipeline whose kind takes a
-     `preset` parameter, as one `tipcast sweep --cases OUTDIR/identified-cases.yaml`, so the
-     distribution (OUTDIR/sweep/distribution.csv, summary.md) is the sweep's own.
+     `preset` parameter, as one `tipcast sweep --cases OUTDIR/identified-cases.yaml` (with any
+     --set KEY=VALUE, checked by `tipcast validate` before the drives), so the distribution
+     (OUTDIR/sweep/distribution.csv, summary.md) is the sweep's own. A case's drive written the
+     older way, rig.voltage_profile, is given as args.voltage_profile there, so that the
+     predictors get the same profile (voltage_lookahead: schedule follows it).
 It prints the distribution (median, p90, worst skill, coverage per eval node) at the end.
 
 Exit status: 0 all done; 1 some case's drive, identification or predictor run failed (the others
@@ -155,6 +158,16 @@ def main() -> int:
     nodes = preset_nodes(a.tipcast, a.pipeline)
     if not nodes:
         fail_usage(f"{a.pipeline}: no node takes a preset parameter")
+    for kv in a.sets:
+        if kv.split("=", 1)[0] in {f"{n}.preset" for n in nodes}:
+            fail_usage(f"--set {kv}: the presets are the identified ones")
+    if a.sets:  # a typo found now, not after every drive and identification
+        check = [a.tipcast, "validate", str(a.pipeline)]
+        for kv in a.sets:
+            check += ["--set", kv]
+        r = subprocess.run(check, capture_output=True, text=True)
+        if r.returncode != 0:
+            fail_usage(f"--set: {r.stderr.strip() or r.stdout.strip()}")
     out = a.outdir.resolve()
     if out.exists() and any(out.iterdir()):
         fail_usage(f"{out}: exists and is not empty")
@@ -181,6 +194,8 @@ def main() -> int:
         if c["name"] in failures:
             continue
         s = dict(c["set"])
+        if "rig.voltage_profile" in s and "args.voltage_profile" not in s:
+            s["args.voltage_profile"] = s.pop("rig.voltage_profile")
         for n in nodes:
             s[f"{n}.preset"] = str(out / f"{c['name']}.preset.yaml")
         identified.append({"name": c["name"], "set": s})

@@ -4,7 +4,7 @@
 # predictors.yaml's), driven forward and backward at two levels each with rests between (the
 # dead band and the gain need two levels a way, the accelerometer bias needs rests), 20 s.
 # A variant is the same `--set rig.KEY=VALUE ... args.payload=... args.seed=...` as a case of
-# evaluation.yaml or tuning.yaml, minus its scenario (rig.voltage_profile, rig.disturbances:
+# evaluation.yaml or tuning.yaml, minus its scenario (args.voltage_profile, rig.disturbances:
 # this drive is the identification's own); use another seed than the evaluation run's.
 #   tipcast run pipelines/robustness/identify_drive.yaml --record REC --set rig.platform_mass=1.7 ...
 #   tipcast identify rig REC --out PRESET.yaml

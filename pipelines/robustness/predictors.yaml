@@ -3,8 +3,9 @@
 # pipeline, every predictor gets the measured motor voltage (`voltage: rig/voltage`): a
 # variant's scenario (args.voltage_profile, rig.disturbances) is not known to them in advance,
 # unless `--set args.voltage_lookahead=schedule` tells them the profile as a planned drive
-# (the disturbances never); and each gets the camera's deflection (the delayed truth their
-# guards watch).
+# (the disturbances never; give the drive as args.voltage_profile, not rig.voltage_profile, so
+# that the rig and the predictors get the same); and each gets the camera's deflection (the
+# delayed truth their guards watch).
 # The variants are the cases of tuning.yaml (12, may be tuned on) and evaluation.yaml (36,
 # only measured), written by scripts/make-rig-variants.py; results in docs/results/robustness.md.
 #
@@ -25,12 +26,13 @@ args:
   step_start: 1.0
   step_duration: 10.0
   voltage_profile: []       # the scenario's drive [t0, V0, t1, V1, ...]; empty: the step
+  profile_interpolation: hold  # hold or linear, for the rig and the predictors alike
   voltage_lookahead: hold   # what the predictors assume over their horizon (hold or schedule)
 nodes:
   rig:
     kind: rig.mflm
     params: {voltage: "${voltage}", payload: "${payload}", step_start: "${step_start}", step_duration: "${step_duration}",
-             voltage_profile: "${voltage_profile}"}
+             voltage_profile: "${voltage_profile}", profile_interpolation: "${profile_interpolation}"}
   accel:
     kind: signal.accel_calibration
     inputs: {raw: rig/accel}
@@ -67,6 +69,7 @@ nodes:
       step_start: "${step_start}"
       step_duration: "${step_duration}"
       voltage_profile: "${voltage_profile}"
+      profile_interpolation: "${profile_interpolation}"
       voltage_lookahead: "${voltage_lookahead}"
     inputs: {camera: camera/deflection, voltage: rig/voltage}
   ekf3_mbp:
@@ -79,6 +82,7 @@ nodes:
       step_start: "${step_start}"
       step_duration: "${step_duration}"
       voltage_profile: "${voltage_profile}"
+      profile_interpolation: "${profile_interpolation}"
       voltage_lookahead: "${voltage_lookahead}"
     inputs: {estimate: fusion3/estimate, voltage: rig/voltage, camera: camera/deflection}
   ekf4_mbp:
@@ -91,6 +95,7 @@ nodes:
       step_start: "${step_start}"
       step_duration: "${step_duration}"
       voltage_profile: "${voltage_profile}"
+      profile_interpolation: "${profile_interpolation}"
       voltage_lookahead: "${voltage_lookahead}"
     inputs: {estimate: fusion4/estimate, voltage: rig/voltage, camera: camera/deflection}
   modal:
@@ -102,6 +107,7 @@ nodes:
       step_start: "${step_start}"
       step_duration: "${step_duration}"
       voltage_profile: "${voltage_profile}"
+      profile_interpolation: "${profile_interpolation}"
       voltage_lookahead: "${voltage_lookahead}"
     inputs: {accel: accel/accel, position: odometry/position, camera: camera/deflection, voltage: rig/voltage}
   eval_mbp:
