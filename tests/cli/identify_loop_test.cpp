@@ -114,9 +114,21 @@ class CliIdentifyLoop : public ::testing::Test {
         {"sweep", (tipcast_test::source_dir() / "pipelines/robustness/predictors.yaml").string(), "--cases",
          (*dir_ / "cases.yaml").string(), "--jobs", "2", "--quiet", "--out", (*dir_ / "defaults").string()}));
   }
+  /// The identified cases again with the drive planned (voltage_lookahead: schedule).
+  static const tipcast_test::CommandResult& planned() {
+    if (!planned_) {
+      planned_ = new tipcast_test::CommandResult(tipcast_test::run_command(
+          tipcast_test::tipcast_binary().string(),
+          {"sweep", (tipcast_test::source_dir() / "pipelines/robustness/predictors.yaml").string(), "--cases",
+           (out() / "identified-cases.yaml").string(), "--set", "args.voltage_lookahead=schedule", "--jobs", "2",
+           "--quiet", "--out", (*dir_ / "planned").string()}));
+    }
+    return *planned_;
+  }
   static void TearDownTestSuite() {
     delete result_;
     delete defaults_;
+    delete planned_;
     delete dir_;
   }
   static fs::path out() { return *dir_ / "out"; }
@@ -130,10 +142,12 @@ class CliIdentifyLoop : public ::testing::Test {
   static tipcast_test::TempDir* dir_;
   static tipcast_test::CommandResult* result_;
   static tipcast_test::CommandResult* defaults_;
+  static tipcast_test::CommandResult* planned_;
 };
 tipcast_test::TempDir* CliIdentifyLoop::dir_ = nullptr;
 tipcast_test::CommandResult* CliIdentifyLoop::result_ = nullptr;
 tipcast_test::CommandResult* CliIdentifyLoop::defaults_ = nullptr;
+tipcast_test::CommandResult* CliIdentifyLoop::planned_ = nullptr;
 
 TEST_F(CliIdentifyLoop, RecoversEachVariantsConstantsWithinTheStatedTolerances) {
   ASSERT_EQ(result_->exit_code, 0) << result_->out << result_->err;
@@ -176,7 +190,8 @@ TEST_F(CliIdentifyLoop, RecoversEachVariantsConstantsWithinTheStatedTolerances) 
 // The goal for `modal` (skill at most 0.15) with the identified preset: met on
 // weak_motor_loaded (0.106); NOT met on heavy_soft (0.181 at 4056761, from 0.465 with the
 // defaults: the identification is right, 1.83 Hz against 1.8, zeta 0.0299, and a plain step on
-// that rig scores the same 0.18, so what is left is the filter's). That miss is reported in
+// that rig scores the same 0.18, the drive held over the horizon; with the drive planned it is
+// 0.051, the test at the end). That miss is reported in
 // docs/results/robustness_identified.md, not hidden by a looser threshold here: the goal is
 // asserted where it is met, and on both the preset must not be worse than the defaults and on
 // heavy_soft must at least halve their error.
@@ -200,6 +215,21 @@ TEST_F(CliIdentifyLoop, ModalWithTheIdentifiedPresetIsNoWorseThanTheDefaultsAndH
     std::printf("%s: modal skill defaults %.3f, identified preset %.3f\n", name.c_str(), without, with);
     EXPECT_LE(with, without + 0.005) << name;
     if (name == "heavy_soft") EXPECT_LE(with, 0.5 * without) << name;
+  }
+}
+
+// The goal on both variants when the predictors also know the drive as the thesis's do
+// (D.16; the cases' rig.voltage_profile is given to them as args.voltage_profile by the
+// script): heavy_soft's 0.181 above is the drive held over the horizon, not the filter.
+TEST_F(CliIdentifyLoop, ModalWithTheIdentifiedPresetAndThePlannedDriveMeetsTheGoalOnEachVariant) {
+  ASSERT_EQ(result_->exit_code, 0) << result_->out << result_->err;
+  ASSERT_EQ(planned().exit_code, 0) << planned().out << planned().err;
+  const auto skill = skills(*dir_ / "planned/summary.csv");
+  for (const auto& [name, p] : variants()) {
+    ASSERT_TRUE(skill.count({name, "eval_modal"})) << name;
+    const double modal = skill.at({name, "eval_modal"});
+    std::printf("%s: modal skill with the identified preset, drive planned %.3f (goal <= 0.15)\n", name.c_str(), modal);
+    EXPECT_LE(modal, 0.15) << name;
   }
 }
 
