@@ -214,7 +214,9 @@ TEST_F(CliIdentifyLoop, ModalWithTheIdentifiedPresetIsNoWorseThanTheDefaultsAndH
     const double with = identified.at({name, "eval_modal"}), without = defaults.at({name, "eval_modal"});
     std::printf("%s: modal skill defaults %.3f, identified preset %.3f\n", name.c_str(), without, with);
     EXPECT_LE(with, without + 0.005) << name;
-    if (name == "heavy_soft") EXPECT_LE(with, 0.5 * without) << name;
+    if (name == "heavy_soft") {
+      EXPECT_LE(with, 0.5 * without) << name;
+    }
   }
 }
 

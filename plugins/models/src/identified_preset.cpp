@@ -38,7 +38,12 @@ std::string range_text(const ParamSpec& spec) {
 }  // namespace
 
 std::vector<PresetReader> identified_preset_readers(const PluginRegistry& registry) {
-  std::vector<PresetReader> readers = {{"payload", "model.mflm", {}}, {"modal", "predict.modal", {}}, {"fusion", "fusion.ekf", {}}};
+  // predict.model_based reads the payload section too (its payload, 0 to 1 kg: narrower than
+  // model.mflm's); its modal: first mode goes through predict.modal's own descriptions.
+  std::vector<PresetReader> readers = {{"payload", "model.mflm", {}},
+                                       {"payload", "predict.model_based", {}},
+                                       {"modal", "predict.modal", {}},
+                                       {"fusion", "fusion.ekf", {}}};
   for (auto& r : readers) {
     const KindInfo* kind = registry.find(r.kind);
     if (!kind) throw std::runtime_error("no node kind '" + r.kind + "' among the plugins: cannot check its preset section '" + r.section + "'");
@@ -79,26 +84,29 @@ std::vector<PresetEntry> identified_preset_entries(const std::vector<IdentifiedC
 std::vector<std::string> clamp_to_readers(std::vector<PresetEntry>& entries, const std::vector<PresetReader>& readers) {
   std::vector<std::string> warnings;
   for (auto& e : entries) {
-    const auto reader = std::find_if(readers.begin(), readers.end(), [&](const PresetReader& r) { return r.section == e.section; });
-    if (reader == readers.end()) throw std::runtime_error("no reader for preset section '" + e.section + "'");
-    const auto spec = std::find_if(reader->params.begin(), reader->params.end(), [&](const ParamSpec& p) { return p.name == e.key; });
-    if (spec == reader->params.end()) throw std::runtime_error(reader->kind + " has no parameter '" + e.key + "' (preset section '" + e.section + "')");
     const std::string where = e.section + "." + e.key + ": " +
                               (e.derived.empty() ? "the fitted " + e.constant + " " + brief(e.fitted) : brief(e.fitted) + " (" + e.derived + ")");
     e.value = e.fitted;
     e.clamped = false;
     e.written = std::isfinite(e.fitted);
-    if (!e.written) {
-      warnings.push_back(where + " is not a number: not written");
-      continue;
+    bool read = false;
+    for (const PresetReader& reader : readers) {  // each reader of the section narrows the value to its range
+      if (reader.section != e.section) continue;
+      const auto spec = std::find_if(reader.params.begin(), reader.params.end(), [&](const ParamSpec& p) { return p.name == e.key; });
+      if (spec == reader.params.end()) continue;
+      read = true;
+      if (!e.written || !check_param_value(*spec, e.value)) continue;
+      const double before = e.value;
+      e.value = std::clamp(e.value, spec->min.value_or(-HUGE_VAL), spec->max.value_or(HUGE_VAL));
+      if (const auto still = check_param_value(*spec, e.value)) {
+        throw std::runtime_error(where + ": " + reader.kind + "'s '" + e.key + "' " + *still);  // not a range: cannot be mended
+      }
+      e.clamped = true;
+      warnings.push_back((before == e.fitted ? where : where + ", " + shortest(before) + " for the readers before it") + " is outside " +
+                         reader.kind + "'s range " + range_text(*spec) + ": " + shortest(e.value) + " written");
     }
-    if (!check_param_value(*spec, e.fitted)) continue;
-    e.value = std::clamp(e.fitted, spec->min.value_or(-HUGE_VAL), spec->max.value_or(HUGE_VAL));
-    if (const auto still = check_param_value(*spec, e.value)) {
-      throw std::runtime_error(where + ": " + reader->kind + "'s '" + e.key + "' " + *still);  // not a range: cannot be mended
-    }
-    e.clamped = true;
-    warnings.push_back(where + " is outside " + reader->kind + "'s range " + range_text(*spec) + ": " + shortest(e.value) + " written");
+    if (!read) throw std::runtime_error("no reader of preset section '" + e.section + "' has a parameter '" + e.key + "'");
+    if (!e.written) warnings.push_back(where + " is not a number: not written");
   }
   return warnings;
 }

@@ -115,3 +115,22 @@ TEST(IdentifiedPreset, TheClampedPresetIsAcceptedByItsReadersTheFittedOneIsNot) 
   EXPECT_FALSE(root["identified"]["motor_gain"]["clamped"]);
   EXPECT_FALSE(root["modal"]["motor_gain_reverse"]);
 }
+
+// The payload section has two readers: model.mflm (0 to 10 kg) and predict.model_based (and
+// ekf_model_based: 0 to 1 kg, the predictors' payload). A fit of 2 kg is narrowed to both.
+TEST(IdentifiedPreset, AValueIsNarrowedToEveryReaderOfItsSection) {
+  std::vector<models::IdentifiedConstant> table = out_of_range_table();
+  for (auto& row : table)
+    if (row.name == "payload") row.value = fitted(2.0, 0.01);
+  std::vector<models::PresetEntry> entries = models::identified_preset_entries(table);
+  const auto readers = models::identified_preset_readers(tipcast_test::test_registry());
+  const std::vector<std::string> warnings = models::clamp_to_readers(entries, readers);
+  ASSERT_FALSE(warnings.empty());
+  EXPECT_EQ(warnings.front(), "payload.payload: the fitted payload 2 is outside predict.model_based's range [0, 1]: 1 written");
+  for (const auto& e : entries) {
+    if (e.section == "payload" && e.key == "payload") {
+      EXPECT_TRUE(e.clamped);
+      EXPECT_EQ(e.value, 1.0);
+    }
+  }
+}

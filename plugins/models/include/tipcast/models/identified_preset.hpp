@@ -46,9 +46,10 @@ struct PresetReader {
   std::vector<ParamSpec> params;  ///< the kind's schema (NodeSpec::params)
 };
 
-/// The readers of the sections an identified preset writes (payload: model.mflm, modal:
-/// predict.modal, fusion: fusion.ekf), their schemas from `registry`. Throws
-/// std::runtime_error when a kind is not in it.
+/// The readers of the sections an identified preset writes (payload: model.mflm and
+/// predict.model_based, modal: predict.modal, fusion: fusion.ekf), their schemas from
+/// `registry`. A section may have several readers; clamp_to_readers narrows a value to each.
+/// Throws std::runtime_error when a kind is not in it.
 std::vector<PresetReader> identified_preset_readers(const PluginRegistry& registry);
 
 /// One key of a preset section, from a constant of the table.
