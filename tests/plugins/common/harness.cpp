@@ -57,6 +57,12 @@ const std::vector<Message>& Observed::topic(const std::string& name) const {
   return it == topics.end() ? none : it->second;
 }
 
+int events_with(const Observed& o, const std::string& text) {
+  int n = 0;
+  for (const auto& e : o.events) n += e.find(text) != std::string::npos;
+  return n;
+}
+
 const NodeStats& Observed::node(const std::string& name) const {
   for (const auto& n : result.nodes) {
     if (n.name == name) return n;

@@ -43,6 +43,9 @@ Observed run_pipeline(const std::string& yaml, const Hook& hook = {}, const std:
 /// Runs a built graph with the given options.
 Observed run_graph(tipcast::Graph graph, tipcast::RunOptions options, const Hook& hook = {});
 
+/// How many of the run's events contain `text`.
+int events_with(const Observed& o, const std::string& text);
+
 std::vector<double> scalar_values(const std::vector<tipcast::Message>& messages);
 std::vector<tipcast::Time> capture_times(const std::vector<tipcast::Message>& messages);
 std::vector<tipcast::Time> delivery_times(const std::vector<tipcast::Message>& messages);

@@ -18,11 +18,7 @@ using tipcast_test::Observed;
 using tipcast_test::run_pipeline;
 using tipcast_test::yaml_list;
 
-int events_with(const Observed& o, const std::string& text) {
-  int n = 0;
-  for (const auto& e : o.events) n += e.find(text) != std::string::npos;
-  return n;
-}
+using tipcast_test::events_with;
 
 std::string all_events(const Observed& o) {
   std::string out;

@@ -21,11 +21,7 @@ std::string all_events(const Observed& o) {
   return out;
 }
 
-int events_with(const Observed& o, const std::string& text) {
-  int n = 0;
-  for (const auto& e : o.events) n += e.find(text) != std::string::npos;
-  return n;
-}
+using tipcast_test::events_with;
 
 /// 2 s of accelerometer at 1 kHz and platform velocity at 100 Hz, a camera that publishes
 /// `camera` (a test.sequence's params), no model.

@@ -11,11 +11,7 @@ namespace {
 using tipcast_test::Observed;
 using tipcast_test::run_pipeline;
 
-int events_with(const Observed& o, const std::string& text) {
-  int n = 0;
-  for (const auto& e : o.events) n += e.find(text) != std::string::npos;
-  return n;
-}
+using tipcast_test::events_with;
 
 TEST(ModelWarnings, VoltageSamplesOutOfOrderAreCountedAndSaidOnce) {
   const Observed o = run_pipeline(R"(

@@ -22,12 +22,7 @@ using tipcast_test::Observed;
 using tipcast_test::run_pipeline;
 using tipcast_test::yaml_list;
 
-/// How many events contain `text`.
-int events_with(const Observed& o, const std::string& text) {
-  int n = 0;
-  for (const auto& e : o.events) n += e.find(text) != std::string::npos;
-  return n;
-}
+using tipcast_test::events_with;
 
 /// The first event containing `text` ("" when none).
 std::string event_with(const Observed& o, const std::string& text) {
