@@ -31,6 +31,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "identify_truth.hpp"
 #include "test_support.hpp"
 #include "tipcast/rig/beam_modes.hpp"
 #include "tipcast/rig/led_camera.hpp"
@@ -39,6 +40,7 @@
 namespace {
 
 namespace fs = std::filesystem;
+using namespace identify_test;
 
 constexpr const char* kCases = R"(# two variants outside tuning.yaml and evaluation.yaml (identify_loop_test.cpp)
 - name: heavy_soft
@@ -48,38 +50,6 @@ constexpr const char* kCases = R"(# two variants outside tuning.yaml and evaluat
   set: {rig.torque_constant: 0.114136, rig.emf_constant: 0.42416, rig.payload: 0.06, args.payload: 0.06,
         rig.cable_drag: 0, rig.voltage_profile: [1.0, -3.0, 8.0, 0.0], args.seed: 902}
 )";
-
-/// The constants identify rig should find, from the rig's parameters (as identify_rig_test.cpp's
-/// truth_of: mode 1 of the rig's beam model at the run's amplitude, the first-order platform).
-struct Truth {
-  double omega, zeta, gain, motor_gain, time_constant, dead_band, delay;
-};
-
-Truth truth_of(const tipcast::rig::RigParams& p, double amplitude) {
-  Truth t{};
-  const tipcast::rig::BeamModel beam = tipcast::rig::build_beam(p);
-  t.omega = beam.omega[0] * std::sqrt(tipcast::rig::softening_frequency_ratio2(p.softening, p.softening_amplitude, amplitude));
-  const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> modes(beam.stiffness, beam.mass);
-  const Eigen::VectorXd phi1 = modes.eigenvectors().col(0);  // mass-normalised
-  t.gain = std::abs(beam.tip.dot(phi1) * phi1.dot(beam.coupling));
-  t.zeta = p.damping_ratio;
-  const double r = p.wheel_radius, c = p.gear_viscous + p.rolling_viscous;
-  const double denominator = p.torque_constant * p.emf_constant + p.resistance * c;
-  const double inertia = p.rotor_inertia * p.gear_ratio * p.gear_ratio + p.wheel_inertia + p.total_mass() * r * r;
-  t.motor_gain = r * p.torque_constant / denominator;
-  t.time_constant = inertia * p.resistance / denominator;
-  t.dead_band = (p.rolling_coulomb * p.total_mass() * p.gravity * r + p.gear_coulomb) * p.resistance / p.torque_constant;
-  t.delay = tipcast::rig::LedCameraParams{}.lag_mean;  // neither variant sets the camera
-  return t;
-}
-
-double value_of(const nlohmann::json& j, const std::string& name) {
-  for (const auto& c : j["constants"]) {
-    if (c["name"] == name && c["value"].is_number()) return c["value"].get<double>();
-  }
-  ADD_FAILURE() << "no value for " << name;
-  return std::nan("");
-}
 
 /// summary.csv of a sweep --cases: case,eval,rmse_m,max_abs_m,n,rms_truth_m,status -> skill per (case, eval).
 std::map<std::pair<std::string, std::string>, double> skills(const fs::path& csv) {
@@ -162,28 +132,11 @@ TEST_F(CliIdentifyLoop, RecoversEachVariantsConstantsWithinTheStatedTolerances) 
           << node;
     }
     const auto j = nlohmann::json::parse(tipcast_test::read_file(out() / (name + ".identify.json")));
-    double ss = 0;
-    const auto rows = tipcast_test::read_numeric_csv(out() / "recordings" / name / "rig.truth.csv");
-    for (const auto& row : rows) ss += row[1] * row[1];
-    const Truth t = truth_of(p, std::sqrt(2.0 * ss / static_cast<double>(rows.size())));
-    std::vector<std::tuple<std::string, double, double>> checks = {
-        {"frequency", t.omega, 0.03 * t.omega},
-        {"damping", t.zeta, 0.30 * t.zeta},
-        {"forcing_gain", t.gain, 0.05 * t.gain},
-        {"motor_gain", t.motor_gain, 0.10 * t.motor_gain},
-        {"motor_gain_reverse", t.motor_gain, 0.10 * t.motor_gain},
-        {"time_constant", t.time_constant, 0.20 * t.time_constant},
-        {"time_constant_reverse", t.time_constant, 0.20 * t.time_constant},
-        {"dead_band", t.dead_band, 0.15},
-        {"dead_band_reverse", t.dead_band, 0.15},
-        {"camera_delay", t.delay, 0.005}};
+    // Neither variant sets the camera: its delay is the rig's default lag.
+    auto checks = identify_checks(rig_truth(p, recorded_amplitude(out() / "recordings" / name)),
+                                  tipcast::rig::LedCameraParams{}.lag_mean);
     if (p.first_mode_frequency == 0.0) checks.emplace_back("payload", p.payload, 0.010);
-    std::printf("variant %s\n%-22s %-12s %-12s %s\n", name.c_str(), "constant", "true", "identified", "tolerance");
-    for (const auto& [constant, truth, tolerance] : checks) {
-      const double got = value_of(j, constant);
-      std::printf("%-22s %-12.5g %-12.5g %.3g\n", constant.c_str(), truth, got, tolerance);
-      EXPECT_NEAR(got, truth, tolerance) << constant;
-    }
+    expect_recovered(name, j, checks);
   }
 }
 

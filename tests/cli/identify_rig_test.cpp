@@ -29,6 +29,7 @@
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include "identify_truth.hpp"
 #include "test_support.hpp"
 #include "tipcast/models/model_preset.hpp"
 #include "tipcast/rig/beam_modes.hpp"
@@ -37,6 +38,7 @@
 namespace {
 
 namespace fs = std::filesystem;
+using namespace identify_test;
 using tipcast_test::run_tipcast;
 
 struct Variant {
@@ -85,12 +87,8 @@ std::vector<Variant> variants() {
   return out;
 }
 
-/// The constants the identification should find, from the rig's parameters.
-struct Truth {
-  double omega, zeta, gain, motor_gain, time_constant, dead_band, delay, bias;
-};
-
-Truth truth_of(const Variant& v, double amplitude) {
+/// The rig of a variant (tests/cli/identify_rig.yaml's with the variant's overrides).
+tipcast::rig::RigParams rig_of(const Variant& v) {
   tipcast::rig::RigParams p;
   p.platform_mass = v.platform_mass;
   p.torque_constant = v.torque_constant;
@@ -99,46 +97,19 @@ Truth truth_of(const Variant& v, double amplitude) {
   p.payload = v.payload;
   for (double& w : p.table_omega) w *= v.omega_scale;
   p.first_mode_frequency = v.first_mode_frequency;
-  Truth t{};
-  // Beam: mode 1 of the rig's own modal model at the run's amplitude; its forcing gain is the
-  // tip participation (tip . phi1)(phi1 . P) of the mass-normalised mode (M q'' + K q = -P a).
-  const tipcast::rig::BeamModel beam = tipcast::rig::build_beam(p);
-  t.omega = beam.omega[0] * std::sqrt(tipcast::rig::softening_frequency_ratio2(p.softening, p.softening_amplitude, amplitude));
-  const Eigen::MatrixXd m = beam.mass, k = beam.stiffness;
-  const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> modes(k, m);
-  const Eigen::VectorXd phi1 = modes.eigenvectors().col(0);  // mass-normalised
-  t.gain = std::abs(beam.tip.dot(phi1) * phi1.dot(beam.coupling));
-  t.zeta = p.damping_ratio;
-  // Platform, steady and first order: K = r k_i / (k_i k_e + R c), tau = J R / (k_i k_e + R c),
-  // dead band = the sliding friction torque's voltage at stall (rolling + gear Coulomb) R / k_i.
-  const double r = p.wheel_radius, c = p.gear_viscous + p.rolling_viscous;
-  const double denominator = p.torque_constant * p.emf_constant + p.resistance * c;
-  const double inertia = p.rotor_inertia * p.gear_ratio * p.gear_ratio + p.wheel_inertia + p.total_mass() * r * r;
-  t.motor_gain = r * p.torque_constant / denominator;
-  t.time_constant = inertia * p.resistance / denominator;
-  t.dead_band = (p.rolling_coulomb * p.total_mass() * p.gravity * r + p.gear_coulomb) * p.resistance / p.torque_constant;
-  t.delay = v.camera_lag;
-  // x at rest: the offset the Table 4.2 calibration does not know, and z's gravity through c_xz.
+  return p;
+}
+
+/// x at rest: the offset the Table 4.2 calibration does not know, and z's gravity through c_xz.
+double accel_bias_of(const Variant& v) {
   const double gain_x = 0.43215, c_xz = 0.0045;
-  t.bias = v.accel_offset_shift / gain_x * 9.81 + c_xz * 9.81;
-  return t;
+  return v.accel_offset_shift / gain_x * 9.81 + c_xz * 9.81;
 }
 
 class CliIdentifyRig : public ::testing::TestWithParam<Variant> {
  protected:
   tipcast_test::TempDir dir_;
 };
-
-double value_of(const nlohmann::json& j, const std::string& name) {
-  for (const auto& c : j["constants"]) {
-    if (c["name"] == name) {
-      EXPECT_TRUE(c["value"].is_number()) << name << ": " << c.dump();
-      return c["value"].is_number() ? c["value"].get<double>() : std::nan("");
-    }
-  }
-  ADD_FAILURE() << "no constant " << name;
-  return std::nan("");
-}
 
 TEST_P(CliIdentifyRig, RecoversTheVariantsConstants) {
   const Variant& v = GetParam();
@@ -152,32 +123,10 @@ TEST_P(CliIdentifyRig, RecoversTheVariantsConstants) {
   const auto r = run_tipcast({"identify", "rig", rec.string(), "--json", "--quiet", "--out", preset.string()});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  // The run's amplitude: sqrt(2) x the RMS of the true deflection.
-  double ss = 0;
-  const auto rows = tipcast_test::read_numeric_csv(rec / "rig.truth.csv");
-  for (const auto& row : rows) ss += row[1] * row[1];
-  const Truth t = truth_of(v, std::sqrt(2.0 * ss / static_cast<double>(rows.size())));
-
-  // name, true, tolerance (absolute); printed as the recovered-vs-true table of the variant.
-  std::vector<std::tuple<std::string, double, double>> checks = {
-      {"frequency", t.omega, 0.03 * t.omega},
-      {"damping", t.zeta, 0.30 * t.zeta},
-      {"forcing_gain", t.gain, 0.05 * t.gain},
-      {"motor_gain", t.motor_gain, 0.10 * t.motor_gain},
-      {"motor_gain_reverse", t.motor_gain, 0.10 * t.motor_gain},
-      {"time_constant", t.time_constant, 0.20 * t.time_constant},
-      {"time_constant_reverse", t.time_constant, 0.20 * t.time_constant},
-      {"dead_band", t.dead_band, 0.15},
-      {"dead_band_reverse", t.dead_band, 0.15},
-      {"camera_delay", t.delay, 0.005},
-      {"accel_bias", t.bias, 0.05}};
+  auto checks = identify_checks(rig_truth(rig_of(v), recorded_amplitude(rec)), v.camera_lag);
+  checks.emplace_back("accel_bias", accel_bias_of(v), 0.05);
   if (v.omega_scale == 1.0 && v.first_mode_frequency == 0.0) checks.emplace_back("payload", v.payload, 0.010);
-  std::printf("variant %s\n%-22s %-12s %-12s %s\n", v.name.c_str(), "constant", "true", "identified", "tolerance");
-  for (const auto& [name, truth, tolerance] : checks) {
-    const double got = value_of(j, name);
-    std::printf("%-22s %-12.5g %-12.5g %.3g\n", name.c_str(), truth, got, tolerance);
-    EXPECT_NEAR(got, truth, tolerance) << name;
-  }
+  expect_recovered(v.name, j, checks);
   for (const auto& c : j["constants"]) {
     EXPECT_TRUE(c["std_error"].is_number() && c["std_error"].get<double>() >= 0) << c.dump();
   }
