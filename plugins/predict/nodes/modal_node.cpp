@@ -114,6 +114,8 @@ class Modal final : public Node {
     if (!params_.preset.empty()) fill_from_preset(ctx);
     configure_filter();
     schedule_fn_ = schedule_.voltage_function();
+    follow_schedule_ = run_.follows_schedule();
+    ramped_schedule_ = schedule_.profiled() && schedule_.profile_interpolation == "linear";
     guard_.set_params(guard_params_.guard);
   }
   void on_parameter_changed(std::string_view name) override {
@@ -198,7 +200,7 @@ class Modal final : public Node {
   /// Over the horizon: the measured voltage held, or with `voltage_lookahead: schedule` the
   /// schedule (a planned drive) while the measured one keeps the filter's steps up to now.
   double lookahead_voltage(double t) const {
-    return measured_voltage_ && run_.follows_schedule() ? schedule_fn_(t) : voltage_at(t);
+    return measured_voltage_ && follow_schedule_ ? schedule_fn_(t) : voltage_at(t);
   }
 
   /// With no accelerometer sample delivered for `accel_timeout` (none connected, or it
@@ -290,7 +292,7 @@ class Modal final : public Node {
   void note_transients(Context& ctx, double t, double u) {
     // A linear profile's ramps change the voltage every step: no clean steps, so its changes
     // are found as a measured voltage's are (a minimum step, held).
-    const bool stepwise = !measured_voltage_ && !(schedule_.profiled() && schedule_.profile_interpolation == "linear");
+    const bool stepwise = !measured_voltage_ && !ramped_schedule_;
     if (!stepwise) {
       note_measured_step(ctx, t, u);
     } else if (last_u_ && u != *last_u_) {  // the schedule's steps are clean: every change is one
@@ -432,6 +434,8 @@ class Modal final : public Node {
 
   std::optional<ModalFilter> filter_;
   ModelLookahead::Schedule schedule_fn_;
+  bool follow_schedule_ = false;  // voltage_lookahead: schedule (configure)
+  bool ramped_schedule_ = false;  // a linear voltage_profile: no clean steps (configure)
   std::optional<double> measured_voltage_, last_accel_t_, last_u_;  // last_u_: the voltage level now
   std::optional<double> last_accel_delivery_, first_input_;            // s, for accel_timeout
   bool without_accel_ = false;                                         // the other inputs' clock steps
