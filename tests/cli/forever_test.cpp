@@ -123,7 +123,9 @@ TEST(CliForever, WithoutForeverAnInterruptedRunStillExits1) {
 
 TEST(CliForever, ASecondSignalStillEndsTheProcessAtOnce) {
   TempDir tmp;
-  const auto r = signalled_run(tmp, "--forever --no-server", 0.3, "kill -INT $pid; kill -TERM $pid");
+  // Sent while the process is stopped, so both are pending together (signals_test.cpp: two
+  // kills in a row may be a scheduling slice apart on a loaded machine).
+  const auto r = signalled_run(tmp, "--forever --no-server", 0.3, "kill -STOP $pid; kill -INT $pid; kill -TERM $pid; kill -CONT $pid");
   EXPECT_TRUE(r.exit_code == 128 + SIGTERM || r.exit_code == 128 + SIGINT) << describe(r);
   EXPECT_EQ(r.err.find("stopped by"), std::string::npos) << r.err;
 }
