@@ -47,6 +47,9 @@
 // Signed voltages (driving backwards, reversals) run through the same motor model. Backwards
 // from rest the rig first crosses its gear play (it starts at one end of it), which the motor
 // model does not hold: compare_predictors at -2.68 V gives 0.134 (0.063 with rig.backlash: 0).
+// A halt (the encoder still, the drive on) is followed by the filter (modal_filter.hpp): the
+// platform is run held, not restarted, until the encoder moves or the drive steps (each step
+// of the drive gives a held platform the motor's time constant to move again).
 //
 // The prediction guard (prediction_guard.hpp, `guard`, on by default as on every predictor;
 // a trusted model's bound has the 5 cm guard_trusted_floor, so a foreseen start is not cut) scores every prediction
@@ -297,6 +300,7 @@ class Modal final : public Node {
       note_measured_step(ctx, t, u);
     } else if (last_u_ && u != *last_u_) {  // the schedule's steps are clean: every change is one
       filter_->transient_until(t + params_.transient);
+      filter_->drive_changed(t);
       announce(ctx, *last_u_, u);
     }
     if (stepwise || !last_u_) last_u_ = u;
@@ -325,6 +329,7 @@ class Modal final : public Node {
       candidate_sum_ = 0.0;
       candidate_n_ = 0;
       filter_->transient_until(t + params_.transient);
+      filter_->drive_changed(t);
     } else if (change < 0.5 * params_.start_step) {
       candidate_since_.reset();
       return;

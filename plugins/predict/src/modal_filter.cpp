@@ -15,6 +15,7 @@ using Row = Eigen::Matrix<double, 1, ModalFilter::N>;
 constexpr double kMoving = 1e-4;  // m/s: below, the platform counts as at rest (stiction)
 constexpr double kSlipTime = 0.02;     // s: an encoder miss beyond the gate is taken to have built up over this
 constexpr double kAcquirePeak = 3e-4;  // m: a half period counts for the acquisition when it swings this far
+constexpr double kHeldAfter = 0.01;    // s: least stillness of a moving platform taken as held (encoder ticks jitter)
 
 double sign(double v) { return v > 0 ? 1.0 : (v < 0 ? -1.0 : 0.0); }
 }  // namespace
@@ -83,13 +84,19 @@ void ModalFilter::update(State& x, Cov& P, const Row& H, double innovation, doub
   P -= K * PHt.transpose();
 }
 
-void ModalFilter::advance_mean(State& x, double u, double* dm_dv, double* dm_df) const {
+void ModalFilter::advance_mean(State& x, double u, bool held, double* dm_dv, double* dm_df) const {
   const double h = h_, k = h_ / p_.motor.drive_lag;
-  const double m = motor(x, u, dm_dv, dm_df);
+  double m = 0.0;
+  if (held) {
+    if (dm_dv) *dm_dv = 0.0;
+    if (dm_df) *dm_df = 0.0;
+  } else {
+    m = motor(x, u, dm_dv, dm_df);
+  }
   const State x0 = x;
   x(A) = x0(A) + k * (m - x0(A));
   x(V) = x0(V) + h * x0(A);
-  if (holds_at_rest(x0, u) && (std::abs(x0(V)) < kMoving || sign(x(V)) != sign(x0(V)))) {
+  if ((held || holds_at_rest(x0, u)) && (std::abs(x0(V)) < kMoving || sign(x(V)) != sign(x0(V)))) {
     x(V) = 0.0;  // stuck, or came to rest within the step: static friction holds it
     x(A) = (1.0 - k) * x0(A) * (std::abs(x0(V)) < kMoving ? 1.0 : 0.0);
   }
@@ -121,7 +128,7 @@ void ModalFilter::run_step(const State& x_in, const Cov& P_in, Entry& e) const {
   Cov P0 = P_in;
   if (e.reseed_omega > 0) reseed(x0, P0, e.reseed_omega);
   State x = x0;
-  advance_mean(x, e.voltage, &dm_dv, &dm_df);
+  advance_mean(x, e.voltage, e.held, &dm_dv, &dm_df);
 
   // Jacobian of the step.
   Cov Fm = Cov::Identity();
@@ -185,9 +192,15 @@ void ModalFilter::run_step(const State& x_in, const Cov& P_in, Entry& e) const {
       // The platform moved as no model holds (a halt, a push, a slip, a wrong motor
       // constant): its position, velocity and acceleration are let go by what the miss
       // implies over kSlipTime, and the encoder finds them again over the next steps.
-      const double dv = r / kSlipTime, da = dv / kSlipTime;
+      // An impulse on the platform changes its velocity at once and the beam keeps its
+      // momentum: w' moves by g times the velocity's change (eq. 3.128 integrated over the
+      // impulse), so v and w' are let go together.
+      const double dv = r / kSlipTime, da = dv / kSlipTime, g = x(G);
       P(PX, PX) += r * r;
       P(V, V) += dv * dv;
+      P(V, WD) += g * dv * dv;
+      P(WD, V) += g * dv * dv;
+      P(WD, WD) += g * g * dv * dv;
       P(A, A) += da * da;
     }
     update(x, P, Row::Unit(PX), r, rr);
@@ -221,6 +234,7 @@ void ModalFilter::step(double t_end, double voltage, const double* accel_mean, c
     e.has_encoder = true;
     e.encoder = *encoder;
   }
+  e.held = held_against_drive(t_end, voltage, encoder);
   if (history_.empty()) {
     State x = State::Zero();
     x(PX) = encoder ? *encoder : 0.0;
@@ -246,6 +260,41 @@ void ModalFilter::step(double t_end, double voltage, const double* accel_mean, c
   }
   history_.push_back(std::move(e));
   while (history_.size() > 2 && history_.front().t < t_end - p_.frames.history) history_.pop_front();
+}
+
+bool ModalFilter::held_against_drive(double t_end, double voltage, const double* encoder) {
+  // A halt (a hand, an obstacle, a wheel caught): the drive demands motion and the encoder
+  // shows none. The motor model would otherwise start the platform again at every step and
+  // over every horizon, foreseeing a start that does not come. Held:
+  //   - a platform that was moving the drive's way: when the encoder stops for 5 of its
+  //     last intervals between motions (at least kHeldAfter), far longer than its ticks
+  //     at that speed;
+  //   - a platform that has not moved the drive's way since the drive began (a start, a
+  //     reversal, where the gear play is crossed first): after the motor's time constant,
+  //     in which a free platform reaches most of its speed.
+  // until the encoder moves again. Without an encoder nothing says the platform is held.
+  HoldWatch& w = hold_;
+  if (!encoder) return false;
+  if (!w.has_position || std::abs(*encoder - w.position) > p_.encoder_noise) {
+    if (w.has_position) {
+      w.moved_direction = sign(*encoder - w.position);
+      w.interval = t_end - w.moved_t;
+    }
+    w.has_position = true;
+    w.position = *encoder;
+    w.moved_t = t_end;
+  }
+  const bool demands = !history_.empty() && !holds_at_rest(history_.back().x, voltage);
+  const double direction = demands ? sign(voltage) : 0.0;
+  if (direction != w.demand_direction) {
+    w.demand_direction = direction;
+    w.demand_since = t_end;
+  }
+  if (!demands) return false;
+  const double still = t_end - w.moved_t;
+  if (w.moved_direction == direction && w.moved_t >= w.demand_since && w.interval > 0)
+    return still >= std::max(kHeldAfter, 5.0 * w.interval);
+  return t_end - std::max(w.demand_since, w.moved_t) >= p_.motor.time_constant;
 }
 
 FrameResult ModalFilter::camera(double t_capture, double deflection) {
@@ -303,7 +352,15 @@ double ModalFilter::predict(double horizon, const VoltageAt& voltage, double* va
   const Entry& now = history_.back();
   State x = now.x;
   const int n = std::max(0, static_cast<int>(std::lround(horizon / h_)));
-  for (int k = 0; k < n; ++k) advance_mean(x, voltage(now.t + k * h_), nullptr, nullptr);
+  // A platform held against its drive stays held over the horizon (its release is not
+  // foreseeable) unless the drive changes in it (a planned step).
+  bool held = now.held;
+  const double u_now = n > 0 ? voltage(now.t) : 0.0;
+  for (int k = 0; k < n; ++k) {
+    const double u = voltage(now.t + k * h_);
+    if (u != u_now) held = false;
+    advance_mean(x, u, held, nullptr, nullptr);
+  }
   if (variance) {
     // The beam's 2x2 block carried with the frozen frequency and damping: what the horizon
     // adds to the error of w now (the platform's share is left out).

@@ -174,4 +174,22 @@ TEST(ModalGeneralise, AHaltIsFollowedWithinAFewStepsNotFoughtForATenthOfASecond)
   EXPECT_LT(gated, 0.3 * ungated) << "gated " << gated << " ungated " << ungated;
 }
 
+TEST(ModalGeneralise, AHeldPlatformIsPredictedHeldNotStartingAgainAndTheBeamTakesTheImpulse) {
+  // A halt with the drive still on: the beam keeps its momentum (w' jumps by g times the
+  // platform's speed) and the platform stays still. The filter lets w' go with v at the
+  // encoder's miss, and once the encoder has stood still for a few of its intervals runs the
+  // platform held over the horizon instead of restarting it with the motor model.
+  const auto voltage = [](double t) { return t >= 0.5 ? 2.68 : 0.0; };
+  Rig rig;
+  rig.held_from = 2.0;
+  ModalFilterParams p;
+  p.omega = 16.0;
+  p.gain = 1.4;
+  ModalFilter f(p);
+  double rms_truth = 0.0;
+  const double rmse = run(rig, f, voltage, 3.0, 2.15, &rms_truth);
+  EXPECT_GT(rms_truth, 2e-3) << "the halt made a vibration of mm";
+  EXPECT_LT(rmse, 0.1 * rms_truth) << "rmse " << rmse << " rms " << rms_truth;
+}
+
 }  // namespace

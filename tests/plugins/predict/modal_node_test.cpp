@@ -253,8 +253,11 @@ TEST(ModalNode, TheGuardLeavesAFittingModelAlone) {
 
 TEST(ModalNode, GuardedItFallsBackWhenItsModelIsWrongAndSaysSo) {
   // The frequency prior 40 % low and held (omega_sd 0): the model's phase drifts off the
-  // camera's; the guard says so once per change and its predictions score better.
-  const std::string wrong = "{voltage: 2.68, step_duration: 4, frequency: 9.6, omega_sd: 0";
+  // camera's; the guard says so once per change and its predictions score better. The
+  // encoder gate is off so that the model stays as wrong as the scenario means: with the
+  // default gate (3) the encoder's misses let w' go with v and this wrong model scores 0.825
+  // bare, the guard 0.853 (its fallback, not the model, is then the worse; issue 19's note).
+  const std::string wrong = "{voltage: 2.68, step_duration: 4, frequency: 9.6, omega_sd: 0, encoder_gate: 0";
   const Observed guarded = run_on_rig("{voltage: 2.68, step_duration: 4}", wrong + ", guard: true}", kAllInputs);
   const Observed bare = run_on_rig("{voltage: 2.68, step_duration: 4}", wrong + ", guard: false}", kAllInputs);
   ASSERT_TRUE(guarded.result.ok) << guarded.result.error;
@@ -264,7 +267,7 @@ TEST(ModalNode, GuardedItFallsBackWhenItsModelIsWrongAndSaysSo) {
   const auto& m = guarded.result.metrics.at("modal");
   EXPECT_GT(m.at("guard_fallback_share").get<double>(), 0.0);
   EXPECT_GT(m.at("guard_scored").get<std::int64_t>(), 1000);
-  EXPECT_LT(skill(guarded), skill(bare));
+  EXPECT_LT(skill(guarded), skill(bare)) << "bare " << skill(bare);
   EXPECT_GT(finite_predictions(guarded), 3000u);
 }
 

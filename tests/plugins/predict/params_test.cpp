@@ -112,7 +112,7 @@ TEST(PredictParams, NamesDefaultsRangesAndRuntimeFlagsAreThoseBefore) {
       {"frequency", 0.0, 0, 1e3, "rad/s"},    {"damping", 0.0, 0, 1, ""},         {"forcing_gain", 0.0, 0, 10, ""},
       {"preset", std::string(), std::nullopt, std::nullopt, ""},
       {"motor_gain_reverse", 0.0, 0, 10, "m/s/V"}, {"dead_band_reverse", 0.0, 0, 24, "V"},
-      {"encoder_gate", 0.0, 0, 1e3, ""},      {"acquire_frequency", true, std::nullopt, std::nullopt, ""},
+      {"encoder_gate", 3.0, 0, 1e3, ""},      {"acquire_frequency", true, std::nullopt, std::nullopt, ""},
   };
   // Issue 19's planned drive, on every predictor: the schedule's scripted profile (the rig's
   // parameters, moved into the shared schedule) and what the horizon assumes.

@@ -21,7 +21,10 @@
 //     the payload as their prior, learned from the motion;
 //   - starts and stops (voltage steps, the platform starting or coming to rest) inflate the
 //     platform's uncertainty for `transient` seconds: the backlash and stiction there are
-//     what no model holds (section 6.5.2's error spikes).
+//     what no model holds (section 6.5.2's error spikes);
+//   - a halt (issue 19): an encoder miss beyond `encoder_gate` lets the platform's velocity
+//     and w' go together (the beam keeps its momentum), and a platform the encoder shows
+//     still against its drive is run held, not restarted by the motor model, until it moves.
 //
 // State x (N = 11):
 //   w, w'    tip deflection relative to the platform (m, w > 0: the tip lags) and its rate
@@ -92,8 +95,8 @@ struct ModalFilterParams {
   // Measurement noise (sd).
   double accel_noise = 0.3;      ///< m/s^2, of a step's mean (sensor noise plus higher modes)
   double encoder_noise = 1e-4;   ///< m
-  double encoder_gate = 0.0;      ///< sd: an encoder innovation beyond lets the platform's state go (0: never; off by
-                                 ///< default: 10 followed halts faster but scored worse on the tuning set's push and halt)
+  double encoder_gate = 3.0;      ///< sd: an encoder innovation beyond lets the platform's state, and w' with it, go
+                                 ///< (0: never; issue 19, on the tuning set: 3 best of 0, 3, 5, 10 once w' goes with v)
   double camera_noise = 4e-5;    ///< m (issue 19: 2e-5 trusted the camera over the model on beams off D.12)
   // Process noise (sd per sqrt(s)).
   double beam_noise = 0.004;       ///< m/s^2 on w'' (higher modes, softening; issue 19: was 0.01, tuned on rig variants)
@@ -181,8 +184,12 @@ class ModalFilter {
   FrameResult camera(double t_capture, double deflection);
   /// Mark a start or stop: the platform's process noise is `transient_noise` until `until`.
   void transient_until(double until) { transient_until_ = until; }
+  /// Mark a step of the drive at t (a start, a stop, a new level): a platform held against
+  /// the old drive is given the motor's time constant to move under the new one.
+  void drive_changed(double t) { hold_.demand_since = t; }
 
   /// w at t() + horizon, running the model ahead with `voltage`; its variance in *variance.
+  /// A platform held against its drive stays held until `voltage` changes over the horizon.
   double predict(double horizon, const VoltageAt& voltage, double* variance) const;
 
   bool started() const { return !history_.empty(); }
@@ -201,6 +208,7 @@ class ModalFilter {
     bool has_accel = false, has_encoder = false;
     std::vector<Frame> frames;
     double reseed_omega = 0.0;  ///< > 0: the frequency acquisition re-centres omega here (rad/s)
+    bool held = false;          ///< the platform is held against its drive over this step (held_against_drive)
     State x;
     Cov P;
   };
@@ -211,8 +219,11 @@ class ModalFilter {
   double friction(const State& x, double direction) const;
   /// True when the drive of voltage u cannot overcome the friction from rest.
   bool holds_at_rest(const State& x, double u) const;
-  /// The mean over one step with voltage u; the motor model's derivatives by v and f.
-  void advance_mean(State& x, double u, double* dm_dv, double* dm_df) const;
+  /// The mean over one step with voltage u (`held`: the platform held still whatever the
+  /// drive); the motor model's derivatives by v and f.
+  void advance_mean(State& x, double u, bool held, double* dm_dv, double* dm_df) const;
+  /// Whether the step to t_end finds the platform held against its drive (see step()).
+  bool held_against_drive(double t_end, double voltage, const double* encoder);
   /// Advances (x, P) over one step into e.x, e.P and applies e's measurements.
   void run_step(const State& x, const Cov& P, Entry& e) const;
   /// The frequency re-centred to omega (and the damping with it), its covariance the prior's.
@@ -232,7 +243,15 @@ class ModalFilter {
     std::deque<double> half_periods;
   } acquisition_;
   /// Takes a frame (in capture order) into the acquisition; returns omega to re-centre to, or 0.
-  double acquire(double t_capture, double deflection);  ///< when the platform was last found held against its drive (< 0: it is not)
+  double acquire(double t_capture, double deflection);
+  /// The hold watch (held_against_drive): the encoder position the last motion was measured
+  /// at, when, its direction and the interval before it; the direction the drive demands
+  /// (0: none, it cannot beat the friction) and since when (or since its last step).
+  struct HoldWatch {
+    bool has_position = false;
+    double position = 0.0, moved_t = 0.0, interval = 0.0, demand_since = -1.0;
+    double moved_direction = 0.0, demand_direction = 0.0;
+  } hold_;
   mutable std::uint64_t rejected_accel_ = 0;
 };
 
