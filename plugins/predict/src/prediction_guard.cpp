@@ -51,6 +51,7 @@ void PredictionGuard::reset() {
   osc_.reset();
   sum_sq_ = {};
   weight_ = 0.0;
+  osc_truth_ = osc_sq_ = 0.0;
   last_scored_t_.reset();
   last_switch_t_.reset();
   refreshed_t_.reset();
@@ -112,6 +113,8 @@ void PredictionGuard::score_ready() {
         const double e = q.value[c] - *truth;
         sum_sq_[c] = sum_sq_[c] * decay + e * e;
       }
+      osc_truth_ = osc_truth_ * decay + q.oscillation * *truth;
+      osc_sq_ = osc_sq_ * decay + q.oscillation * q.oscillation;
       if (!last_scored_t_ || q.t_target > *last_scored_t_) last_scored_t_ = q.t_target;
       ++scored_;
     }  // a target before the oldest truth kept cannot be scored: forgotten
@@ -249,12 +252,17 @@ GuardedPrediction PredictionGuard::guard(double t_now, double t_target, double v
   }
   v[kModel] = m;
   v[kZero] = 0.0;
-  v[kOscillation] = oscillation_at(t_target);
+  // The oscillation shrunk toward zero by its recent least-squares gain against the truths
+  // (in [0, 1]): where its phase or size has gone wrong it predicts less of itself, so that
+  // the blend is never worse than zero nor than itself over the discounted window.
+  const double oscillation = oscillation_at(t_target);
+  const double shrink = osc_sq_ > 0 ? std::clamp(osc_truth_ / osc_sq_, 0.0, 1.0) : 1.0;
+  v[kOscillation] = shrink * oscillation;
   GuardedPrediction out;
   out.event = decide(t_now);
   if (std::isfinite(t_target)) {
     if (pending_.size() >= kMaxPending) pending_.pop_front();
-    pending_.push_back({t_target, v});
+    pending_.push_back({t_target, v, oscillation});
   } else {
     ++rejected_;
   }

@@ -117,6 +117,26 @@ TEST(PredictionGuard, ACleanSinusoidTheModelPredictsIsNeverSwitched) {
   EXPECT_EQ(guard.fallback_share(), 0.0);
 }
 
+TEST(PredictionGuard, TheOscillationIsShrunkByItsRecentGainAgainstTheTruths) {
+  // The fallback oscillation, run 0.25 s ahead of the newest frame, shrunk toward zero by its
+  // least-squares gain over the discounted window. A runaway model is thrown out in both runs.
+  const auto ratio = [](const std::function<double(double)>& truth) {
+    PredictionGuard guard{GuardParams{}};
+    (void)simulate(guard, 20.0, truth, [](double, double target) { return 0.002 * target * target; });
+    EXPECT_GT(guard.fallback_share(), 0.8);
+    return guard.mse(PredictionGuard::kOscillation) / guard.mse(PredictionGuard::kZero);
+  };
+  // A 2.5 Hz vibration whose sign flips every 0.25 s (a drive that keeps changing): the
+  // oscillation is as often wrong as right. Unshrunk it scored 1.35 times zero's error.
+  const double flipping = ratio([](double t) {
+    const double sign = static_cast<int>(std::floor(t / 0.25)) % 2 == 0 ? 1.0 : -1.0;
+    return 0.004 * sign * std::sin(2 * kPi * 2.5 * t);
+  });
+  EXPECT_LE(flipping, 1.01);
+  // Two tones an AR(2) cannot hold: partly right, it is worth part of itself (unshrunk 0.84).
+  EXPECT_LT(ratio(two_tone), 0.75);
+}
+
 TEST(PredictionGuard, ItReturnsToTheModelWhenTheModelFitsAgain) {
   PredictionGuard guard{GuardParams{}};
   // wrong sign and twice the size for 6 s, then right

@@ -15,7 +15,10 @@
 //     fitted by least squares to the last `guard_fit` s of truths resampled on their mean
 //     spacing, its roots pulled inside |z| <= 0.999 (it cannot grow), run from the newest
 //     truth to the target and clamped to the largest |w| of the recent truths (it cannot
-//     extrapolate beyond what was seen).
+//     extrapolate beyond what was seen), then shrunk toward zero by its least-squares gain
+//     against the truths, sum(truth x oscillation) / sum(oscillation^2) in [0, 1] discounted
+//     as the errors are (issue 19: where the drive keeps changing it was often of the wrong
+//     sign, and the fallback scored worse than zero).
 // Each candidate's squared errors are summed discounted with time constant `guard_window`
 // s (by target time); their ratio is the candidates' relative mean squared error.
 //
@@ -168,6 +171,7 @@ class PredictionGuard {
   struct Pending {
     double t_target;
     std::array<double, kCandidates> value;
+    double oscillation = 0.0;  // the oscillation's own value, before the shrink
   };
   struct Oscillation {  // w_k = a1 w_(k-1) + a2 w_(k-2) + c on step dt from (t0, w0), (t0 - dt, w1)
     double a1 = 0, a2 = 0, c = 0, dt = 0, t0 = 0, w0 = 0, w1 = 0, amplitude = 0;
@@ -187,6 +191,7 @@ class PredictionGuard {
   std::optional<Oscillation> osc_;
   std::array<double, kCandidates> sum_sq_{};  // discounted
   double weight_ = 0.0;                       // discounted count
+  double osc_truth_ = 0.0, osc_sq_ = 0.0;     // discounted sums of truth x oscillation and oscillation^2 (the shrink)
   std::optional<double> last_scored_t_;
   std::optional<double> last_switch_t_;
   std::optional<double> refreshed_t_;
