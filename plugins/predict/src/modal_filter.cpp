@@ -119,6 +119,11 @@ void ModalFilter::reseed(State& x, Cov& P, double omega) const {
   // The beam's state was tracked with the wrong frequency: let the data place it again.
   P(W, W) += std::pow(x(W), 2);
   P(WD, WD) += std::pow(x(WD), 2);
+  // So was the camera's offset, which took up part of the phase the wrong frequency lost.
+  P.row(D).setZero();
+  P.col(D).setZero();
+  P(D, D) = p_.delay_sd * p_.delay_sd;
+  x(D) = 0.0;
 }
 
 void ModalFilter::run_step(const State& x_in, const Cov& P_in, Entry& e) const {

@@ -23,6 +23,7 @@ struct Rig {
   double omega = 16.0, zeta = 0.0135, g = 1.4, tilt = 27.9, bias = 0.05;
   double gain = 0.0518, dead_band = 0.535, gain_reverse = 0.0518, dead_band_reverse = 0.535, tau = 0.206;
   double held_from = 1e9;  ///< s: from then on the platform is blocked (a halt), the drive still on
+  double retuned_from = 1e9, retuned_omega = 0.0;  ///< s, rad/s: the first mode from then on (a payload taken off)
   double w = 0.0, wd = 0.0, p = 0.0, v = 0.0, a = 0.0;
 
   /// Advances from t by dt with voltage u; returns the accelerometer's x (noise-free).
@@ -30,6 +31,7 @@ struct Rig {
     const double k = u < 0 ? gain_reverse : gain, db = u < 0 ? dead_band_reverse : dead_band;
     const double friction = k * db / tau;
     const double drive = k * u / tau;
+    if (t >= retuned_from) omega = retuned_omega;
     if (t >= held_from) {
       a = -v / dt;  // stopped within the step
       v = 0.0;
@@ -189,6 +191,24 @@ TEST(ModalGeneralise, AHeldPlatformIsPredictedHeldNotStartingAgainAndTheBeamTake
   double rms_truth = 0.0;
   const double rmse = run(rig, f, voltage, 3.0, 2.15, &rms_truth);
   EXPECT_GT(rms_truth, 2e-3) << "the halt made a vibration of mm";
+  EXPECT_LT(rmse, 0.1 * rms_truth) << "rmse " << rmse << " rms " << rms_truth;
+}
+
+TEST(ModalGeneralise, AFirstModeThatChangesMidRunIsFollowedOnceFoundAgain) {
+  // The payload taken off while the beam rings at rest: its first mode goes from 16 to 24
+  // rad/s. The frequency acquisition re-centres omega, and the camera's offset, which had
+  // taken up part of the phase the old frequency lost, is let go with it: a second after the
+  // change the ring-down is predicted as well as before it.
+  Rig rig;
+  rig.retuned_from = 4.0;
+  rig.retuned_omega = 24.0;
+  ModalFilterParams p;
+  p.omega = 16.0;
+  p.gain = 1.4;
+  ModalFilter f(p);
+  double rms_truth = 0.0;
+  const double rmse = run(rig, f, step_of(2.68), 8.0, 5.0, &rms_truth);
+  EXPECT_NEAR(std::sqrt(f.state()(ModalFilter::S)), 24.0, 0.02 * 24.0);
   EXPECT_LT(rmse, 0.1 * rms_truth) << "rmse " << rmse << " rms " << rms_truth;
 }
 
