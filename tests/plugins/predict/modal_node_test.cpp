@@ -252,12 +252,11 @@ TEST(ModalNode, TheGuardLeavesAFittingModelAlone) {
 }
 
 TEST(ModalNode, GuardedItFallsBackWhenItsModelIsWrongAndSaysSo) {
-  // The frequency prior 40 % low and held (omega_sd 0): the model's phase drifts off the
-  // camera's; the guard says so once per change and its predictions score better. The
-  // encoder gate is off so that the model stays as wrong as the scenario means: with the
-  // default gate (3) the encoder's misses let w' go with v and this wrong model scores 0.825
-  // bare, the guard 0.853 (its fallback, not the model, is then the worse; issue 19's note).
-  const std::string wrong = "{voltage: 2.68, step_duration: 4, frequency: 9.6, omega_sd: 0, encoder_gate: 0";
+  // The frequency prior 40 % low and held (omega_sd 0, and no acquisition: it would find the
+  // beam's frequency again, after which the model is no longer wrong): the model's phase
+  // drifts off the camera's; the guard says so once per change and its predictions score
+  // better (skill 0.86 against 1.70 bare).
+  const std::string wrong = "{voltage: 2.68, step_duration: 4, frequency: 9.6, omega_sd: 0, acquire_frequency: false";
   const Observed guarded = run_on_rig("{voltage: 2.68, step_duration: 4}", wrong + ", guard: true}", kAllInputs);
   const Observed bare = run_on_rig("{voltage: 2.68, step_duration: 4}", wrong + ", guard: false}", kAllInputs);
   ASSERT_TRUE(guarded.result.ok) << guarded.result.error;
