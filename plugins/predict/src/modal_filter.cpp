@@ -110,23 +110,24 @@ void ModalFilter::reseed(State& x, Cov& P, double omega) const {
   const double old = std::sqrt(x(S));
   x(S) = omega * omega;
   x(Z) *= omega / old;
-  for (const int i : {static_cast<int>(S), static_cast<int>(Z)}) {
+  // The camera's offset goes back to its prior with them: while the wrong frequency ran, it
+  // took up part of the phase that frequency lost. (Keeping its value with the variance
+  // widened by its square, as the beam's state below, left the phase wrong: tuning-07 0.611
+  // against 0.481.)
+  for (const int i : {static_cast<int>(S), static_cast<int>(Z), static_cast<int>(D)}) {
     P.row(i).setZero();
     P.col(i).setZero();
   }
   P(S, S) = std::pow(2.0 * p_.omega_sd * x(S), 2);
   P(Z, Z) = std::pow(p_.zeta_sd * x(Z), 2);
+  P(D, D) = p_.delay_sd * p_.delay_sd;
+  x(D) = 0.0;
   // The beam's state was tracked with the wrong frequency: let the data place it again.
   P(W, W) += std::pow(x(W), 2);
   P(WD, WD) += std::pow(x(WD), 2);
-  // So was the camera's offset, which took up part of the phase the wrong frequency lost.
-  P.row(D).setZero();
-  P.col(D).setZero();
-  P(D, D) = p_.delay_sd * p_.delay_sd;
-  x(D) = 0.0;
 }
 
-void ModalFilter::run_step(const State& x_in, const Cov& P_in, Entry& e) const {
+void ModalFilter::run_step(const State& x_in, const Cov& P_in, bool missed_before, Entry& e) const {
   const double h = h_, k = h_ / p_.motor.drive_lag;
   double dm_dv = 0.0, dm_df = 0.0;
   State x0 = x_in;
@@ -193,10 +194,13 @@ void ModalFilter::run_step(const State& x_in, const Cov& P_in, Entry& e) const {
   }
   if (e.has_encoder) {
     const double r = e.encoder - x(PX), rr = p_.encoder_noise * p_.encoder_noise;
-    if (p_.encoder_gate > 0 && r * r > p_.encoder_gate * p_.encoder_gate * (P(PX, PX) + rr)) {
+    e.encoder_missed = p_.encoder_gate > 0 && r * r > p_.encoder_gate * p_.encoder_gate * (P(PX, PX) + rr);
+    if (e.encoder_missed && missed_before) {
       // The platform moved as no model holds (a halt, a push, a slip, a wrong motor
       // constant): its position, velocity and acceleration are let go by what the miss
-      // implies over kSlipTime, and the encoder finds them again over the next steps.
+      // implies over kSlipTime, and the encoder finds them again over the next steps. Two
+      // misses in a row, not one: an encoder with noise of its sd misses 3 sd by chance a
+      // few times a second, and each let-go also loosens w' (below).
       // An impulse on the platform changes its velocity at once and the beam keeps its
       // momentum: w' moves by g times the velocity's change (eq. 3.128 integrated over the
       // impulse), so v and w' are let go together.
@@ -259,9 +263,9 @@ void ModalFilter::step(double t_end, double voltage, const double* accel_mean, c
     P(Z, Z) = std::pow(p_.zeta_sd * x(Z), 2);
     P(G, G) = p_.gain_sd * p_.gain_sd;
     P(D, D) = p_.delay_sd * p_.delay_sd;
-    run_step(x, P, e);
+    run_step(x, P, false, e);
   } else {
-    run_step(history_.back().x, history_.back().P, e);
+    run_step(history_.back().x, history_.back().P, history_.back().encoder_missed, e);
   }
   history_.push_back(std::move(e));
   while (history_.size() > 2 && history_.front().t < t_end - p_.frames.history) history_.pop_front();
@@ -271,35 +275,43 @@ bool ModalFilter::held_against_drive(double t_end, double voltage, const double*
   // A halt (a hand, an obstacle, a wheel caught): the drive demands motion and the encoder
   // shows none. The motor model would otherwise start the platform again at every step and
   // over every horizon, foreseeing a start that does not come. Held:
-  //   - a platform that was moving the drive's way: when the encoder stops for 5 of its
-  //     last intervals between motions (at least kHeldAfter), far longer than its ticks
-  //     at that speed;
-  //   - a platform that has not moved the drive's way since the drive began (a start, a
-  //     reversal, where the gear play is crossed first): after the motor's time constant,
-  //     in which a free platform reaches most of its speed.
-  // until the encoder moves again. Without an encoder nothing says the platform is held.
-  HoldWatch& w = hold_;
-  if (!encoder) return false;
-  if (!w.has_position || std::abs(*encoder - w.position) > p_.encoder_noise) {
-    if (w.has_position) {
-      w.moved_direction = sign(*encoder - w.position);
-      w.interval = t_end - w.moved_t;
-    }
-    w.has_position = true;
-    w.position = *encoder;
-    w.moved_t = t_end;
-  }
+  //   - a platform moving the drive's way: when the encoder stops for 5 of its intervals
+  //     between two motions under this drive (at least kHeldAfter), far longer than its
+  //     ticks at that speed;
+  //   - otherwise (a start, a reversal, where the gear play is crossed first, or a single
+  //     tick): after the motor's time constant since the drive began or the encoder last
+  //     moved, in which a free platform reaches most of its speed;
+  // until the encoder moves again or the drive steps (drive_changed). A step without a
+  // fresh encoder sample keeps the last decision; without an encoder nothing is held. A
+  // motion is a change of more than encoder_noise (about a count of a quantized encoder).
+  HoldWatch& hold = hold_;
+  if (!encoder) return hold.held;
   const bool demands = !history_.empty() && !holds_at_rest(history_.back().x, voltage);
   const double direction = demands ? sign(voltage) : 0.0;
-  if (direction != w.demand_direction) {
-    w.demand_direction = direction;
-    w.demand_since = t_end;
+  if (direction != hold.demand_direction) {
+    hold.demand_direction = direction;
+    hold.demand_since = t_end;
   }
+  if (!hold.has_position || std::abs(*encoder - hold.position) > p_.encoder_noise) {
+    const double moved = hold.has_position ? sign(*encoder - hold.position) : 0.0;
+    // Two motions in a row under this drive and the same way give the encoder's interval
+    // at this speed; the first after a rest, a reversal or a drive step gives none.
+    hold.interval = hold.has_position && moved == hold.moved_direction && hold.moved_t >= hold.demand_since
+                        ? t_end - hold.moved_t
+                        : 0.0;
+    hold.has_position = true;
+    hold.position = *encoder;
+    hold.moved_t = t_end;
+    hold.moved_direction = moved;
+  }
+  hold.held = false;
   if (!demands) return false;
-  const double still = t_end - w.moved_t;
-  if (w.moved_direction == direction && w.moved_t >= w.demand_since && w.interval > 0)
-    return still >= std::max(kHeldAfter, 5.0 * w.interval);
-  return t_end - std::max(w.demand_since, w.moved_t) >= p_.motor.time_constant;
+  const double still = t_end - hold.moved_t;
+  if (hold.moved_direction == direction && hold.interval > 0)
+    hold.held = still >= std::max(kHeldAfter, 5.0 * hold.interval);
+  else
+    hold.held = t_end - std::max(hold.demand_since, hold.moved_t) >= p_.motor.time_constant;
+  return hold.held;
 }
 
 FrameResult ModalFilter::camera(double t_capture, double deflection) {
@@ -315,7 +327,7 @@ FrameResult ModalFilter::camera(double t_capture, double deflection) {
     const double omega = acquire(t_capture, deflection);
     if (omega > 0) history_.back().reseed_omega = omega;
   }
-  for (auto e = it; e != history_.end(); ++e) run_step(std::prev(e)->x, std::prev(e)->P, *e);
+  for (auto e = it; e != history_.end(); ++e) run_step(std::prev(e)->x, std::prev(e)->P, std::prev(e)->encoder_missed, *e);
   return FrameResult::applied;
 }
 

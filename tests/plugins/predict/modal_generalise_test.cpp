@@ -57,9 +57,9 @@ struct Rig {
 /// of the truth there in *rms_truth.
 template <class Voltage>
 double run(Rig& rig, ModalFilter& f, const Voltage& voltage, double duration, double score_from, double* rms_truth,
-           unsigned seed = 3) {
+           unsigned seed = 3, double encoder_sd = 0.0) {
   std::mt19937 rng(seed);
-  std::normal_distribution<double> accel_noise(0.0, 0.3), camera_noise(0.0, 5e-6);
+  std::normal_distribution<double> accel_noise(0.0, 0.3), camera_noise(0.0, 5e-6), encoder_noise(0.0, 1.0);
   const double dt = 1e-4, h = 2e-3, horizon = 0.15;
   const int sub = static_cast<int>(std::lround(h / dt));
   std::vector<std::pair<double, double>> frames;  // (capture time, deflection) in flight
@@ -79,7 +79,8 @@ double run(Rig& rig, ModalFilter& f, const Voltage& voltage, double duration, do
         next_capture += 1.0 / 60;
       }
     }
-    const double mean = sum / sub + accel_noise(rng), enc = rig.p;
+    const double mean = sum / sub + accel_noise(rng);
+    const double enc = encoder_sd > 0 ? rig.p + encoder_sd * encoder_noise(rng) : rig.p;
     f.step(t, u, &mean, &enc);
     while (!frames.empty() && frames.front().first + 0.1 <= t) {
       f.camera(frames.front().first, frames.front().second);
@@ -210,6 +211,25 @@ TEST(ModalGeneralise, AFirstModeThatChangesMidRunIsFollowedOnceFoundAgain) {
   const double rmse = run(rig, f, step_of(2.68), 8.0, 5.0, &rms_truth);
   EXPECT_NEAR(std::sqrt(f.state()(ModalFilter::S)), 24.0, 0.02 * 24.0);
   EXPECT_LT(rmse, 0.1 * rms_truth) << "rmse " << rmse << " rms " << rms_truth;
+}
+
+TEST(ModalGeneralise, AnEncodersChanceMissesDoNotLetTheBeamGo) {
+  // An encoder with Gaussian noise of encoder_noise's sd misses its 3-sd gate by chance a few
+  // times a second. A let-go also loosens w', so it takes two misses in a row (a halt or a
+  // push gives many): with the gate on, the step's ring-down is predicted as well as with it
+  // off.
+  auto rmse_with_gate = [](double gate, double* rms_truth) {
+    Rig rig;
+    ModalFilterParams p;
+    p.omega = 16.0;
+    p.gain = 1.4;
+    p.encoder_gate = gate;
+    ModalFilter f(p);
+    return run(rig, f, step_of(2.68), 6.0, 0.3, rms_truth, 3, p.encoder_noise);
+  };
+  double rms_truth = 0.0;
+  const double gated = rmse_with_gate(3.0, &rms_truth), ungated = rmse_with_gate(0.0, &rms_truth);
+  EXPECT_LT(gated, 1.1 * ungated) << "gated " << gated << " ungated " << ungated << " rms " << rms_truth;
 }
 
 }  // namespace

@@ -24,7 +24,8 @@
 //     what no model holds (section 6.5.2's error spikes);
 //   - a halt (issue 19): an encoder miss beyond `encoder_gate` lets the platform's velocity
 //     and w' go together (the beam keeps its momentum), and a platform the encoder shows
-//     still against its drive is run held, not restarted by the motor model, until it moves.
+//     still against its drive is run held, not restarted by the motor model, until it moves
+//     or the drive steps.
 //
 // State x (N = 11):
 //   w, w'    tip deflection relative to the platform (m, w > 0: the tip lags) and its rate
@@ -96,7 +97,7 @@ struct ModalFilterParams {
   double accel_noise = 0.3;      ///< m/s^2, of a step's mean (sensor noise plus higher modes)
   double encoder_noise = 1e-4;   ///< m
   double encoder_gate = 3.0;      ///< sd: an encoder innovation beyond lets the platform's state, and w' with it, go
-                                 ///< (0: never; issue 19, on the tuning set: 3 best of 0, 3, 5, 10 once w' goes with v)
+                                 ///< (0: never; issue 19, measured on the tuning set only: 3 of 0, 2, 3, 5, 10)
   double camera_noise = 4e-5;    ///< m (issue 19: 2e-5 trusted the camera over the model on beams off D.12)
   // Process noise (sd per sqrt(s)).
   double beam_noise = 0.004;       ///< m/s^2 on w'' (higher modes, softening; issue 19: was 0.01, tuned on rig variants)
@@ -134,7 +135,7 @@ struct ModalFilterParams {
     f.field(&P::camera_noise, "camera_noise", "sd of a camera deflection (the LED tracker: about 5 um on the rig)").unit("m").range(1e-7, 1);
     f.field(&P::encoder_noise, "encoder_noise", "sd of the encoder position").unit("m").range(1e-7, 1);
     f.field(&P::encoder_gate, "encoder_gate",
-            "encoder innovations beyond this many sd (a halt, a push, a wrong motor constant) widen the platform's position, velocity and acceleration; 0: never")
+            "encoder innovations beyond this many sd, two steps in a row (a halt, a push, a wrong motor constant), widen the platform's position, velocity and acceleration, and w' with the velocity; 0: never")
         .range(0, 1e3);
     f.field(&P::omega_sd, "omega_sd", "prior sd of the frequency, relative to D.12's").range(0, 1);
     f.field(&P::acquire_frequency, "acquire_frequency",
@@ -186,7 +187,10 @@ class ModalFilter {
   void transient_until(double until) { transient_until_ = until; }
   /// Mark a step of the drive at t (a start, a stop, a new level): a platform held against
   /// the old drive is given the motor's time constant to move under the new one.
-  void drive_changed(double t) { hold_.demand_since = t; }
+  void drive_changed(double t) {
+    hold_.demand_since = t;
+    hold_.held = false;
+  }
 
   /// w at t() + horizon, running the model ahead with `voltage`; its variance in *variance.
   /// A platform held against its drive stays held until `voltage` changes over the horizon.
@@ -209,6 +213,7 @@ class ModalFilter {
     std::vector<Frame> frames;
     double reseed_omega = 0.0;  ///< > 0: the frequency acquisition re-centres omega here (rad/s)
     bool held = false;          ///< the platform is held against its drive over this step (held_against_drive)
+    bool encoder_missed = false;  ///< the encoder missed the model beyond encoder_gate at this step (run_step's result)
     State x;
     Cov P;
   };
@@ -224,8 +229,9 @@ class ModalFilter {
   void advance_mean(State& x, double u, bool held, double* dm_dv, double* dm_df) const;
   /// Whether the step to t_end finds the platform held against its drive (see step()).
   bool held_against_drive(double t_end, double voltage, const double* encoder);
-  /// Advances (x, P) over one step into e.x, e.P and applies e's measurements.
-  void run_step(const State& x, const Cov& P, Entry& e) const;
+  /// Advances (x, P) over one step into e.x, e.P and applies e's measurements;
+  /// `missed_before`: the step before missed the encoder beyond its gate.
+  void run_step(const State& x, const Cov& P, bool missed_before, Entry& e) const;
   /// The frequency re-centred to omega (and the damping with it), its covariance the prior's.
   void reseed(State& x, Cov& P, double omega) const;
   void update(State& x, Cov& P, const Eigen::Matrix<double, 1, N>& H, double innovation, double r) const;
@@ -248,7 +254,7 @@ class ModalFilter {
   /// at, when, its direction and the interval before it; the direction the drive demands
   /// (0: none, it cannot beat the friction) and since when (or since its last step).
   struct HoldWatch {
-    bool has_position = false;
+    bool has_position = false, held = false;
     double position = 0.0, moved_t = 0.0, interval = 0.0, demand_since = -1.0;
     double moved_direction = 0.0, demand_direction = 0.0;
   } hold_;
