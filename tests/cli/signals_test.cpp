@@ -60,7 +60,8 @@ TEST(CliSignals, ASecondStopRequestEndsTheProcessAtOnce) {
   // The second signal comes while the first one's stop and flush are under way. Both are
   // sent while the process is stopped, so that they are pending together when it goes on: two
   // kills in a row leave the shell free to be descheduled between them on a loaded machine,
-  // and the clean stop then finished before the second arrived (CI saw it once).
+  // and the clean stop then finished before the second arrived (this test failed so once in
+  // a full local run, CliForever's twin once in CI).
   const auto r = interrupted_run(tmp, "", "kill -STOP $pid; kill -INT $pid; kill -TERM $pid; kill -CONT $pid");
   // Killed by whichever of the two was handled second (two library threads may run the
   // handler at the same time), not the clean exit 1.

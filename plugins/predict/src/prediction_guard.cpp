@@ -252,9 +252,9 @@ GuardedPrediction PredictionGuard::guard(double t_now, double t_target, double v
   }
   v[kModel] = m;
   v[kZero] = 0.0;
-  // The oscillation shrunk toward zero by its recent least-squares gain against the truths
-  // (in [0, 1]): where its phase or size has gone wrong it predicts less of itself, so that
-  // the blend is never worse than zero nor than itself over the discounted window.
+  // The oscillation shrunk toward zero by its least-squares gain against the truths so far
+  // (discounted, in [0, 1]): where its phase or size keeps going wrong it predicts less of
+  // itself. The gain is the best in hindsight; applied ahead it lags a change of regime.
   const double oscillation = oscillation_at(t_target);
   const double shrink = osc_sq_ > 0 ? std::clamp(osc_truth_ / osc_sq_, 0.0, 1.0) : 1.0;
   v[kOscillation] = shrink * oscillation;
