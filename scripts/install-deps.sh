@@ -5,6 +5,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake make pkg-config git ca-certificates
+  binutils  # ld.gold, which .ci/run links with
   libeigen3-dev libpng-dev  # recorded frames: grey PNG through libpng (core/src/png_frames.cpp)
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-videoio-dev
   libboost-dev libboost-system-dev
