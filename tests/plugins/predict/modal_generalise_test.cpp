@@ -107,6 +107,14 @@ auto step_of(double u) {
   return [u](double t) { return t >= 0.5 && t < 3.0 ? u : 0.0; };
 }
 
+/// predict.modal's defaults with the test rig's own first mode and forcing gain as priors.
+ModalFilterParams priors_of_the_rig() {
+  ModalFilterParams p;
+  p.omega = Rig{}.omega;
+  p.gain = Rig{}.g;
+  return p;
+}
+
 void expect_finds_first_mode(double hz) {
   SCOPED_TRACE(hz);
   Rig rig;
@@ -163,9 +171,7 @@ TEST(ModalGeneralise, AHaltIsFollowedWithinAFewStepsNotFoughtForATenthOfASecond)
   auto speed_after_halt = [&](double gate) {
     Rig rig;
     rig.held_from = 2.0;
-    ModalFilterParams p;
-    p.omega = 16.0;
-    p.gain = 1.4;
+    ModalFilterParams p = priors_of_the_rig();
     p.encoder_gate = gate;
     ModalFilter f(p);
     double rms_truth = 0.0;
@@ -185,10 +191,7 @@ TEST(ModalGeneralise, AHeldPlatformIsPredictedHeldNotStartingAgainAndTheBeamTake
   const auto voltage = [](double t) { return t >= 0.5 ? 2.68 : 0.0; };
   Rig rig;
   rig.held_from = 2.0;
-  ModalFilterParams p;
-  p.omega = 16.0;
-  p.gain = 1.4;
-  ModalFilter f(p);
+  ModalFilter f(priors_of_the_rig());
   double rms_truth = 0.0;
   const double rmse = run(rig, f, voltage, 3.0, 2.15, &rms_truth);
   EXPECT_GT(rms_truth, 2e-3) << "the halt made a vibration of mm";
@@ -203,10 +206,7 @@ TEST(ModalGeneralise, AFirstModeThatChangesMidRunIsFollowedOnceFoundAgain) {
   Rig rig;
   rig.retuned_from = 4.0;
   rig.retuned_omega = 24.0;
-  ModalFilterParams p;
-  p.omega = 16.0;
-  p.gain = 1.4;
-  ModalFilter f(p);
+  ModalFilter f(priors_of_the_rig());
   double rms_truth = 0.0;
   const double rmse = run(rig, f, step_of(2.68), 8.0, 5.0, &rms_truth);
   EXPECT_NEAR(std::sqrt(f.state()(ModalFilter::S)), 24.0, 0.02 * 24.0);
@@ -220,9 +220,7 @@ TEST(ModalGeneralise, AnEncodersChanceMissesDoNotLetTheBeamGo) {
   // off.
   auto rmse_with_gate = [](double gate, double* rms_truth) {
     Rig rig;
-    ModalFilterParams p;
-    p.omega = 16.0;
-    p.gain = 1.4;
+    ModalFilterParams p = priors_of_the_rig();
     p.encoder_gate = gate;
     ModalFilter f(p);
     return run(rig, f, step_of(2.68), 6.0, 0.3, rms_truth, 3, p.encoder_noise);
